@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(photohead VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(PHOTOHEAD_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(PHOTOHEAD_BUILD_BENCH "Build the benchmarks" ON)
+option(PHOTOHEAD_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(PhotoheadOptions)
+include(PhotoheadDependencies)
+
+# Where deploy/setup.sh put the npm model files and the derived template.
+set(PHOTOHEAD_ASSET_DIR "${CMAKE_CURRENT_SOURCE_DIR}/.cache/assets" CACHE PATH "Installed asset cache")
+
+add_subdirectory(core)
+add_subdirectory(head)
+add_subdirectory(render)
+add_subdirectory(gltf)
+add_subdirectory(synth)
+add_subdirectory(landmarks)
+add_subdirectory(fitting)
+add_subdirectory(texturing)
+add_subdirectory(rig)
+add_subdirectory(services)
+add_subdirectory(api)
+
+if(PHOTOHEAD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(PHOTOHEAD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,1 @@
+# photohead_api: see docs/ARCHITECTURE.md

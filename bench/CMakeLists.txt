@@ -1,0 +1,1 @@
+# Benchmark programs; bench/run NAME is the entry point.

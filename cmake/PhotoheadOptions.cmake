@@ -1,0 +1,20 @@
+# Compiler flags shared by every photohead target.
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+add_library(photohead_flags INTERFACE)
+target_compile_options(photohead_flags INTERFACE -Wall -Wextra -Wno-unused-parameter)
+if(PHOTOHEAD_SANITIZE)
+  target_compile_options(photohead_flags INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(photohead_flags INTERFACE -fsanitize=address,undefined)
+endif()
+
+# photohead_add_library(NAME SOURCES ... [PUBLIC libs] [PRIVATE libs])
+function(photohead_add_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PUBLIC ${ARG_PUBLIC} PRIVATE photohead_flags ${ARG_PRIVATE})
+endfunction()

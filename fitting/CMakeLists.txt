@@ -1,0 +1,1 @@
+# photohead_fitting: see docs/ARCHITECTURE.md

@@ -1,0 +1,1 @@
+# photohead_gltf: see docs/ARCHITECTURE.md

@@ -1,0 +1,1 @@
+# photohead_head: see docs/ARCHITECTURE.md

@@ -1,0 +1,1 @@
+# photohead_landmarks: see docs/ARCHITECTURE.md

@@ -1,0 +1,1 @@
+# photohead_render: see docs/ARCHITECTURE.md

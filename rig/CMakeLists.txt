@@ -1,0 +1,1 @@
+# photohead_rig: see docs/ARCHITECTURE.md

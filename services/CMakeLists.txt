@@ -1,0 +1,1 @@
+# photohead_services: see docs/ARCHITECTURE.md

@@ -1,0 +1,1 @@
+# photohead_synth: see docs/ARCHITECTURE.md

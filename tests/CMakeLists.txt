@@ -1,0 +1,15 @@
+include(GoogleTest)
+
+# photohead_add_test(NAME SOURCES ... LIBS ...): one gtest binary, tests discovered by ctest.
+function(photohead_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE photohead_flags ${ARG_LIBS} GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    PHOTOHEAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    PHOTOHEAD_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "PHOTOHEAD_ASSET_DIR=${PHOTOHEAD_ASSET_DIR}")
+endfunction()
+
+add_subdirectory(core)

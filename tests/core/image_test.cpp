@@ -1,0 +1,118 @@
+#include "core/image.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+namespace ph {
+namespace {
+
+Image gradient(int w, int h) {
+  Image img(w, h, 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      uint8_t* p = img.pixel(x, y);
+      p[0] = uint8_t(x * 255 / (w - 1));
+      p[1] = uint8_t(y * 255 / (h - 1));
+      p[2] = 128;
+    }
+  return img;
+}
+
+TEST(Image, PngRoundTripIsExact) {
+  const Image img = gradient(80, 64);
+  auto bytes = encodeImage(img, "png");
+  ASSERT_TRUE(bytes.ok());
+  auto back = decodeImage(*bytes);
+  ASSERT_TRUE(back.ok()) << back.error().toString();
+  EXPECT_EQ(back->width, 80);
+  EXPECT_EQ(back->height, 64);
+  EXPECT_EQ(back->pixels, img.pixels);
+}
+
+TEST(Image, JpegRoundTripIsClose) {
+  const Image img = gradient(128, 96);
+  auto bytes = encodeImage(img, "jpg", 95);
+  ASSERT_TRUE(bytes.ok());
+  auto back = decodeImage(*bytes);
+  ASSERT_TRUE(back.ok()) << back.error().toString();
+  double err = 0;
+  for (size_t i = 0; i < img.pixels.size(); ++i) err += std::abs(int(img.pixels[i]) - int(back->pixels[i]));
+  EXPECT_LT(err / img.pixels.size(), 3.0);
+}
+
+TEST(Image, ReducedResolutionJpegDecode) {
+  const Image img = gradient(800, 600);
+  auto bytes = encodeImage(img, "jpg", 90);
+  ImageReadOptions opt;
+  opt.max_needed_dimension = 200;
+  ImageInfo info;
+  auto small = decodeImage(*bytes, opt, &info);
+  ASSERT_TRUE(small.ok());
+  EXPECT_EQ(small->width, 200);  // 1/4 is the smallest DCT scale with a long side >= 200
+  EXPECT_EQ(info.width, 800);
+  EXPECT_FLOAT_EQ(info.decode_scale, 0.25f);
+}
+
+TEST(Image, BadInputsHaveSpecificCodes) {
+  const std::vector<uint8_t> text = {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd', '!'};
+  EXPECT_EQ(decodeImage(text).code(), ErrorCode::kNotAnImage);
+
+  auto jpeg = encodeImage(gradient(256, 256), "jpg").value();
+  std::vector<uint8_t> truncated(jpeg.begin(), jpeg.begin() + jpeg.size() / 2);
+  EXPECT_EQ(decodeImage(truncated).code(), ErrorCode::kTruncatedImage);
+
+  auto png = encodeImage(gradient(256, 256), "png").value();
+  std::vector<uint8_t> truncated_png(png.begin(), png.begin() + png.size() / 2);
+  EXPECT_EQ(decodeImage(truncated_png).code(), ErrorCode::kTruncatedImage);
+
+  ImageReadOptions small_limit;
+  small_limit.max_pixels = 1000;
+  EXPECT_EQ(decodeImage(png, small_limit).code(), ErrorCode::kImageTooLarge);
+
+  auto tiny = encodeImage(gradient(16, 16), "png").value();
+  EXPECT_EQ(decodeImage(tiny).code(), ErrorCode::kImageTooSmall);
+
+  EXPECT_EQ(readImage("/nonexistent/photo.jpg").code(), ErrorCode::kIoError);
+  ImageReadOptions bad;
+  bad.channels = 2;
+  EXPECT_EQ(decodeImage(png, bad).code(), ErrorCode::kInvalidArgument);
+}
+
+// Inserts a minimal EXIF APP1 segment holding only Orientation after the JPEG's SOI marker.
+std::vector<uint8_t> withOrientation(std::vector<uint8_t> jpeg, uint8_t orientation) {
+  const std::vector<uint8_t> tiff = {'M', 'M', 0, 42, 0, 0, 0, 8,  // big-endian header, IFD at 8
+                                     0, 1,                          // one entry
+                                     0x01, 0x12, 0, 3, 0, 0, 0, 1, 0, orientation, 0, 0,
+                                     0, 0, 0, 0};                   // no next IFD
+  std::vector<uint8_t> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
+  app1.insert(app1.end(), tiff.begin(), tiff.end());
+  const size_t len = app1.size() - 2;
+  app1[2] = uint8_t(len >> 8);
+  app1[3] = uint8_t(len & 0xFF);
+  jpeg.insert(jpeg.begin() + 2, app1.begin(), app1.end());
+  return jpeg;
+}
+
+TEST(Image, ExifOrientationIsApplied) {
+  // Stored 120 wide, 80 high; Orientation 6 means "rotate 90 degrees clockwise to view".
+  const Image stored = gradient(120, 80);
+  auto jpeg = withOrientation(encodeImage(stored, "jpg", 95).value(), 6);
+  ImageInfo info;
+  auto upright = decodeImage(jpeg, {}, &info);
+  ASSERT_TRUE(upright.ok()) << upright.error().toString();
+  EXPECT_EQ(info.exif_orientation, 6);
+  EXPECT_EQ(upright->width, 80);
+  EXPECT_EQ(upright->height, 120);
+  EXPECT_EQ(info.width, 80);
+  // After a clockwise turn the stored bottom-left corner (x=0: red 0, y=79: green 255) is top-left.
+  EXPECT_LT(upright->pixel(0, 0)[0], 20);
+  EXPECT_GT(upright->pixel(0, 0)[1], 235);
+  // The stored top-left corner (red 0, green 0) is now top-right.
+  EXPECT_LT(upright->pixel(79, 0)[0], 20);
+  EXPECT_LT(upright->pixel(79, 0)[1], 20);
+}
+
+}  // namespace
+}  // namespace ph

@@ -1,0 +1,1 @@
+# photohead_texturing: see docs/ARCHITECTURE.md
