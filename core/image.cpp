@@ -106,6 +106,17 @@ Image downscale(const Image& src, int factor) {
   return dst;
 }
 
+// Opens an in-memory image with the one reader named by `ext`, so OIIO does not probe other
+// format plugins (some of which misbehave on memory proxies).
+std::unique_ptr<OIIO::ImageInput> openInput(OIIO::Filesystem::IOMemReader& reader, const std::string& ext) {
+  auto in = OIIO::ImageInput::create(ext.substr(1), false);
+  if (!in) return nullptr;
+  if (!in->supports("ioproxy") || !in->set_ioproxy(&reader)) return nullptr;
+  OIIO::ImageSpec spec;
+  if (!in->open("mem" + ext, spec)) return nullptr;
+  return in;
+}
+
 struct HeaderFacts {
   int orientation = 1;
   float focal_35mm = 0.0f;
@@ -114,9 +125,7 @@ struct HeaderFacts {
 HeaderFacts readHeaderFacts(std::span<const uint8_t> bytes, const std::string& ext) {
   HeaderFacts facts;
   OIIO::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-  OIIO::ImageSpec config;
-  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &reader);
-  auto in = OIIO::ImageInput::open("mem" + ext, &config, &reader);
+  auto in = openInput(reader, ext);
   if (!in) {
     (void)OIIO::geterror();
     return facts;
@@ -163,9 +172,7 @@ Expected<Image> decodeJpeg(std::span<const uint8_t> bytes, int max_needed_dimens
 
 Expected<Image> decodeWithOiio(std::span<const uint8_t> bytes, const std::string& ext) {
   OIIO::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-  OIIO::ImageSpec config;
-  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &reader);
-  auto in = OIIO::ImageInput::open("mem" + ext, &config, &reader);
+  auto in = openInput(reader, ext);
   if (!in) return makeError(ErrorCode::kNotAnImage, "not an image we can read: " + OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
   Image img(spec.width, spec.height, std::clamp(spec.nchannels, 1, 4));
@@ -199,9 +206,7 @@ Expected<Image> decodeImage(std::span<const uint8_t> bytes, const ImageReadOptio
   int full_w = 0, full_h = 0;
   {
     OIIO::Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-    OIIO::ImageSpec config;
-    config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &reader);
-    auto in = OIIO::ImageInput::open("mem" + ext, &config, &reader);
+    auto in = openInput(reader, ext);
     if (!in) return makeError(ErrorCode::kTruncatedImage, "cannot read the image header: " + OIIO::geterror());
     full_w = in->spec().width;
     full_h = in->spec().height;
