@@ -12,4 +12,9 @@ function(photohead_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "PHOTOHEAD_ASSET_DIR=${PHOTOHEAD_ASSET_DIR}")
 endfunction()
 
-add_subdirectory(core)
+# Each module's tests mirror its source folder; folders appear as modules land.
+foreach(dir core head render gltf synth landmarks fitting texturing rig services api)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
+    add_subdirectory(${dir})
+  endif()
+endforeach()
