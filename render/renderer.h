@@ -1,0 +1,49 @@
+#pragma once
+// Headless CPU rasteriser. Used for synthetic test photos, visibility, thumbnails and QA.
+
+#include <vector>
+
+#include "core/camera.h"
+#include "core/error.h"
+#include "core/image.h"
+#include "core/mesh.h"
+#include "core/types.h"
+
+namespace ph {
+
+struct Light {
+  Vec3f direction = Vec3f(0.3f, 0.4f, 1.0f).normalized();  // world, pointing towards the light
+  float ambient = 0.35f;                                      // 0..1
+  float diffuse = 0.65f;                                      // 0..1; 0 gives unlit texture colour
+};
+
+// What a part is drawn with: a texture sampled by the mesh's corner UVs, or a flat colour.
+struct PartMaterial {
+  const Image* texture = nullptr;  // not owned; nullptr means use `color`
+  Vec3f color = Vec3f(0.8f, 0.8f, 0.8f);  // linear 0..1 when there is no texture
+};
+
+struct RenderOptions {
+  Light light;
+  // Indexed like Mesh::partNames(); parts without an entry use `default_material`.
+  std::vector<PartMaterial> part_materials;
+  PartMaterial default_material;
+  Vec3f background = Vec3f(0, 0, 0);  // 0..1
+  int supersample = 1;                // 1..4; k*k samples per pixel for colour and mask
+  bool cull_backfaces = false;        // true hides triangles facing away from the camera
+
+  Status check() const;
+};
+
+struct RenderResult {
+  Image color;                  // RGB, camera.width x camera.height
+  Raster<float> depth;          // camera-space z of the nearest surface; +inf where empty
+  Raster<uint8_t> mask;         // 255 inside the mesh's silhouette (coverage with supersampling)
+  Raster<int32_t> triangle_id;  // nearest triangle per pixel centre; -1 where empty
+  Raster<Vec3f> barycentric;    // weights of that triangle's corners at the pixel centre
+};
+
+// Errors: INVALID_ARGUMENT (bad options or camera size), INVALID_MESH.
+Expected<RenderResult> renderMesh(const Mesh& mesh, const Camera& camera, const RenderOptions& options = {});
+
+}  // namespace ph
