@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 
@@ -58,6 +60,25 @@ TEST(Expected, CarriesValueOrError) {
   EXPECT_EQ(bad.error().toString(), "INVALID_ARGUMENT: odd");
   EXPECT_TRUE(chain(2).ok());
   EXPECT_EQ(chain(1).code(), ErrorCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace ph
+
+namespace ph {
+namespace {
+
+// docs/errors.md is the users' reference; it must list every code with its exit code.
+TEST(ErrorCode, DocumentedInDocsErrorsMd) {
+  std::ifstream f(std::string(PHOTOHEAD_SOURCE_DIR) + "/docs/errors.md");
+  ASSERT_TRUE(f.good());
+  const std::string doc((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  for (ErrorCode c : kAllCodes) {
+    if (c == ErrorCode::kOk) continue;
+    const std::string row = "| `" + std::string(errorCodeName(c)) + "` | " + std::to_string(int(c)) +
+                            " | " + std::to_string(exitCodeFor(c)) + " |";
+    EXPECT_NE(doc.find(row), std::string::npos) << "missing row: " << row;
+  }
 }
 
 }  // namespace
