@@ -1,0 +1,54 @@
+#pragma once
+// A texture atlas for the head: the template's UV islands (cut where the source model cut
+// them, so seams stay where MakeHuman put them: behind the ears, under the chin, at the back of
+// the head), rescaled to one texel density and re-packed to fill [0,1]^2.
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/error.h"
+#include "core/mesh.h"
+#include "core/types.h"
+
+namespace ph {
+
+struct AtlasOptions {
+  int size = 2048;             // texture side in texels: 1024, 2048 or 4096
+  int gutter_px = 0;           // empty texels between islands; 0 = size / 128 (16 at 2048)
+  bool allow_rotation = true;  // islands may turn 90 degrees and to their minimum-area box
+  // Relative texel density (linear) per part name; parts not listed get 1. The mouth interior
+  // is procedural and mostly hidden, so it needs few texels.
+  std::vector<std::pair<std::string, float>> part_density = {
+      {"mouth_cavity", 0.35f}, {"teeth_upper", 0.35f}, {"teeth_lower", 0.35f}, {"tongue", 0.35f}};
+
+  int gutter() const { return gutter_px > 0 ? gutter_px : size / 128; }
+  Status check() const;
+};
+
+struct AtlasIsland {
+  std::vector<int> faces;   // face indices
+  int part = -1;            // index into Mesh::partNames()
+  float area_3d = 0.0f;     // m^2
+  Eigen::AlignedBox2f box;  // texels, in the packed atlas (without gutter)
+  bool rotated = false;
+};
+
+struct Atlas {
+  int size = 0;
+  std::vector<Vec2f> corner_uvs;  // #F*3 in [0,1]^2, the v-up convention of uv_raster.h
+  std::vector<int> face_island;   // #F
+  std::vector<AtlasIsland> islands;
+  float fill = 0.0f;              // fraction of [0,1]^2 covered by triangles
+  float texels_per_metre = 0.0f;  // at density 1
+};
+
+// Islands are maximal sets of faces joined by edges whose two corner UVs agree in both faces.
+// Islands whose source UVs are degenerate get a planar projection. Errors: INVALID_MESH (no
+// UVs), INVALID_ARGUMENT (options).
+Expected<Atlas> buildAtlas(const Mesh& mesh, const AtlasOptions& options = {});
+
+// Islands as found in the source UVs (before packing), for tests and QA.
+std::vector<std::vector<int>> uvIslands(const Mesh& mesh);
+
+}  // namespace ph

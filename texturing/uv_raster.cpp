@@ -1,0 +1,90 @@
+#include "texturing/uv_raster.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+namespace ph {
+namespace {
+
+// Barycentric coordinates of p in triangle (a, b, c); false when the triangle is degenerate.
+bool barycentricOf(const Vec2f& a, const Vec2f& b, const Vec2f& c, const Vec2f& p, Vec3f* w) {
+  const float d = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
+  if (std::abs(d) < 1e-12f) return false;
+  const float w1 = ((p.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (p.y() - a.y())) / d;
+  const float w2 = ((b.x() - a.x()) * (p.y() - a.y()) - (p.x() - a.x()) * (b.y() - a.y())) / d;
+  *w = Vec3f(1.0f - w1 - w2, w1, w2);
+  return true;
+}
+
+// Nearest point of the triangle in barycentric terms: clamp and renormalise. Exact inside, a
+// good approximation a few texels outside, which is all the gutter needs.
+Vec3f clampBarycentric(Vec3f w) {
+  w = w.cwiseMax(0.0f);
+  const float s = w.sum();
+  return s > 0 ? Vec3f(w / s) : Vec3f(1.0f / 3, 1.0f / 3, 1.0f / 3);
+}
+
+}  // namespace
+
+TexelMap rasterizeUv(std::span<const Vec2f> corner_uvs, int width, int height, int dilate_px) {
+  TexelMap map;
+  map.width = width;
+  map.height = height;
+  map.face = Raster<int32_t>(width, height, -1);
+  map.barycentric = Raster<Vec3f>(width, height, Vec3f::Zero());
+  map.inside = Raster<uint8_t>(width, height, 0);
+  const int num_faces = int(corner_uvs.size() / 3);
+  std::vector<Vec2f> texel_pos(corner_uvs.size());
+  for (size_t i = 0; i < corner_uvs.size(); ++i)
+    texel_pos[i] = uvToTexel(corner_uvs[i], width, height);
+
+  for (int f = 0; f < num_faces; ++f) {
+    const Vec2f& a = texel_pos[3 * f];
+    const Vec2f& b = texel_pos[3 * f + 1];
+    const Vec2f& c = texel_pos[3 * f + 2];
+    const int x0 = std::max(0, int(std::floor(std::min({a.x(), b.x(), c.x()}) - 0.5f)));
+    const int x1 = std::min(width - 1, int(std::ceil(std::max({a.x(), b.x(), c.x()}) - 0.5f)));
+    const int y0 = std::max(0, int(std::floor(std::min({a.y(), b.y(), c.y()}) - 0.5f)));
+    const int y1 = std::min(height - 1, int(std::ceil(std::max({a.y(), b.y(), c.y()}) - 0.5f)));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        Vec3f w;
+        if (!barycentricOf(a, b, c, Vec2f(x + 0.5f, y + 0.5f), &w)) continue;
+        // A small negative tolerance closes hairline cracks between neighbouring triangles.
+        if (w.minCoeff() < -1e-5f) continue;
+        map.face.at(x, y) = f;
+        map.barycentric.at(x, y) = clampBarycentric(w);
+        map.inside.at(x, y) = 1;
+      }
+  }
+
+  // Gutter: breadth-first rings; each new texel extrapolates from a covered neighbour's triangle.
+  std::vector<int32_t> frontier;
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x)
+      if (map.face.at(x, y) >= 0) frontier.push_back(y * width + x);
+  std::vector<int32_t> next;
+  for (int ring = 0; ring < dilate_px; ++ring) {
+    next.clear();
+    for (int c : frontier) {
+      const int x = c % width, y = c / width;
+      const int f = map.face.data[c];
+      const int nb[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
+      for (const auto& n : nb) {
+        if (!map.face.contains(n[0], n[1]) || map.face.at(n[0], n[1]) >= 0) continue;
+        Vec3f w;
+        if (!barycentricOf(texel_pos[3 * f], texel_pos[3 * f + 1], texel_pos[3 * f + 2],
+                           Vec2f(n[0] + 0.5f, n[1] + 0.5f), &w))
+          continue;
+        map.face.at(n[0], n[1]) = f;
+        map.barycentric.at(n[0], n[1]) = clampBarycentric(w);
+        next.push_back(n[1] * width + n[0]);
+      }
+    }
+    frontier.swap(next);
+  }
+  return map;
+}
+
+}  // namespace ph

@@ -1,0 +1,34 @@
+#pragma once
+// Rasterising a mesh in UV space: which triangle, and where in it, every texel centre lies.
+
+#include <cstdint>
+#include <span>
+
+#include "core/types.h"
+
+namespace ph {
+
+// UV convention (OBJ / glTF-after-flip): u to the right, v up; texel row 0 is at v = 1.
+// Texel (x, y) has its centre at uv = ((x + 0.5) / width, 1 - (y + 0.5) / height).
+inline Vec2f uvToTexel(const Vec2f& uv, int width, int height) {
+  return Vec2f(uv.x() * width, (1.0f - uv.y()) * height);
+}
+inline Vec2f texelToUv(const Vec2f& texel, int width, int height) {
+  return Vec2f(texel.x() / width, 1.0f - texel.y() / height);
+}
+
+struct TexelMap {
+  int width = 0;
+  int height = 0;
+  Raster<int32_t> face;       // triangle per texel; -1 where no triangle (not even by dilation)
+  Raster<Vec3f> barycentric;  // weights of the triangle's corners, clamped into the triangle
+  Raster<uint8_t> inside;     // 1: centre inside its triangle; 0: filled by gutter dilation
+};
+
+// corner_uvs: #F*3. Texels whose centres fall in several triangles keep the last one.
+// dilate_px > 0 extends every island outwards by that many texels (each new texel takes the
+// nearest triangle of an already covered 4-neighbour), so bilinear and mip sampling at island
+// borders reads surface colour, not background.
+TexelMap rasterizeUv(std::span<const Vec2f> corner_uvs, int width, int height, int dilate_px);
+
+}  // namespace ph
