@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# bench/run fitting [fitting_bench flags]: ICT-FaceKit oracle benchmark of the template fit.
+# Last line: JSON with heads, unfitted/global/full median and mean error (mm), fit_ms.
+set -euo pipefail
+shared="${PHOTOHEAD_SHARED_DIR:-$PHOTOHEAD_ROOT/../shared}"
+if [ ! -f "$shared/datasets/ict-facekit/generic_neutral_mesh.obj" ]; then
+  echo "SKIP: $shared/datasets/ict-facekit not found (../shared absent)"
+  echo '{"skipped": true, "reason": "ict-facekit not found"}'
+  exit 0
+fi
+build="${PHOTOHEAD_BUILD_DIR}"
+exe="$build/bench/fitting/fitting_bench"
+if [ ! -x "$exe" ]; then
+  cmake --build "$build" --target fitting_bench >&2
+fi
+PHOTOHEAD_SHARED_DIR="$shared" OMP_NUM_THREADS=1 exec "$exe" --heads 20 "$@"

@@ -1,0 +1,348 @@
+// Fitting benchmark on ICT-FaceKit identities (see bench/fitting.sh). Oracle inputs: landmarks
+// projected from the known mesh and silhouettes rasterised from it; error: distance from every
+// true narrow-face vertex to the fitted surface after a similarity alignment on landmarks.
+#include <CGAL/AABB_traits.h>
+#include <CGAL/AABB_tree.h>
+#include <CGAL/AABB_triangle_primitive.h>
+#include <CGAL/Simple_cartesian.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <random>
+#include <sstream>
+#include <string>
+
+#include "core/mesh.h"
+#include "fitting/fit.h"
+#include "head/template_head.h"
+
+namespace fs = std::filesystem;
+using namespace ph;
+
+namespace {
+
+using K = CGAL::Simple_cartesian<double>;
+using Tri = K::Triangle_3;
+using Tree = CGAL::AABB_tree<
+    CGAL::AABB_traits<K, CGAL::AABB_triangle_primitive<K, std::vector<Tri>::iterator>>>;
+
+constexpr int kNarrowFaceLast = 6705;
+constexpr float kCmToM = 0.01f;
+
+std::vector<Vec3f> readObjPositions(const fs::path& path) {
+  std::ifstream in(path);
+  std::vector<Vec3f> v;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.size() < 2 || line[0] != 'v' || line[1] != ' ') continue;
+    float x, y, z;
+    if (std::sscanf(line.c_str() + 2, "%f %f %f", &x, &y, &z) == 3)
+      v.emplace_back(x * kCmToM, y * kCmToM, z * kCmToM);
+  }
+  return v;
+}
+
+// Pixel-centre coverage of all triangles.
+Raster<uint8_t> rasterise(std::span<const Vec3f> pos, std::span<const Vec3i> tris,
+                          const Camera& cam) {
+  Raster<uint8_t> mask(cam.width, cam.height, 0);
+  std::vector<Vec2f> p(pos.size());
+  for (size_t i = 0; i < pos.size(); ++i) p[i] = cam.project(pos[i]).head<2>();
+  for (const Vec3i& t : tris) {
+    const Vec2f a = p[size_t(t[0])], b = p[size_t(t[1])], c = p[size_t(t[2])];
+    const float area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+    if (area == 0) continue;
+    const float s = area > 0 ? 1.f : -1.f;
+    const int x0 = std::max(0, int(std::floor(std::min({a.x(), b.x(), c.x()}))));
+    const int x1 = std::min(cam.width - 1, int(std::ceil(std::max({a.x(), b.x(), c.x()}))));
+    const int y0 = std::max(0, int(std::floor(std::min({a.y(), b.y(), c.y()}))));
+    const int y1 = std::min(cam.height - 1, int(std::ceil(std::max({a.y(), b.y(), c.y()}))));
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const Vec2f q(x + 0.5f, y + 0.5f);
+        const float w0 = s * ((b - q).x() * (c - q).y() - (b - q).y() * (c - q).x());
+        const float w1 = s * ((c - q).x() * (a - q).y() - (c - q).y() * (a - q).x());
+        const float w2 = s * ((a - q).x() * (b - q).y() - (a - q).y() * (b - q).x());
+        if (w0 >= 0 && w1 >= 0 && w2 >= 0) mask.at(x, y) = 255;
+      }
+  }
+  return mask;
+}
+
+Vec3f evalPoint(const SurfacePoint& sp, std::span<const Vec3f> pos) {
+  Vec3f p = Vec3f::Zero();
+  for (int k = 0; k < 3; ++k)
+    if (sp.vertices[k] >= 0) p += sp.weights[k] * pos[size_t(sp.vertices[k])];
+  return p;
+}
+
+// Mirror map by nearest neighbour of (-x, y, z) on a hash grid.
+std::vector<int> mirrorMap(std::span<const Vec3f> pos, float cell) {
+  std::map<std::tuple<int, int, int>, std::vector<int>> grid;
+  auto key = [&](const Vec3f& p) {
+    return std::make_tuple(int(std::floor(p.x() / cell)), int(std::floor(p.y() / cell)),
+                           int(std::floor(p.z() / cell)));
+  };
+  for (size_t i = 0; i < pos.size(); ++i) grid[key(pos[i])].push_back(int(i));
+  std::vector<int> out(pos.size(), -1);
+  for (size_t i = 0; i < pos.size(); ++i) {
+    const Vec3f m(-pos[i].x(), pos[i].y(), pos[i].z());
+    auto [kx, ky, kz] = key(m);
+    float best = 1e30f;
+    for (int dx = -1; dx <= 1; ++dx)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dz = -1; dz <= 1; ++dz) {
+          auto it = grid.find({kx + dx, ky + dy, kz + dz});
+          if (it == grid.end()) continue;
+          for (int j : it->second) {
+            const float d = (pos[size_t(j)] - m).squaredNorm();
+            if (d < best) best = d, out[i] = j;
+          }
+        }
+  }
+  return out;
+}
+
+struct Stats {
+  std::vector<double> all;
+  void add(const std::vector<double>& d) { all.insert(all.end(), d.begin(), d.end()); }
+  double median() {
+    std::vector<double> v = all;
+    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  }
+  double mean() const {
+    double s = 0;
+    for (double d : all) s += d;
+    return s / double(all.size());
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  cv::setNumThreads(1);
+  std::string shared =
+      std::getenv("PHOTOHEAD_SHARED_DIR") ? std::getenv("PHOTOHEAD_SHARED_DIR") : "../shared";
+  int heads = 20;
+  std::string template_kind = "auto";
+  FitOptions options;
+  options.use_outline_features =
+      false;  // ICT's jaw landmarks are fixed vertices, not outline points
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&] { return std::string(argv[++i]); };
+    if (a == "--heads")
+      heads = std::stoi(next());
+    else if (a == "--template")
+      template_kind = next();
+    else if (a == "--rounds")
+      options.icp_rounds = std::stoi(next());
+    else if (a == "--patch")
+      options.feature_patch_radius = std::stof(next());
+    else if (a == "--arap-iterations")
+      options.arap.iterations = std::stoi(next());
+    else if (a == "--global-rounds")
+      options.global_contour_rounds = std::stoi(next());
+    else if (a == "--symmetry")
+      options.symmetry_weight = std::stof(next());
+    else if (a == "--front-min")
+      options.front_contour_min_height = std::stof(next());
+    else if (a == "--max-dist")
+      options.contour_max_distance = std::stof(next());
+    else if (a == "--outline")
+      options.use_outline_features = true;
+    else {
+      std::cerr << "unknown argument " << a << "\n";
+      return 2;
+    }
+  }
+  const fs::path dir = fs::path(shared) / "datasets" / "ict-facekit";
+  if (!fs::exists(dir / "generic_neutral_mesh.obj")) {
+    std::cout << "SKIP: " << dir << " not found (../shared absent)\n";
+    std::cout << R"({"skipped": true, "reason": "ict-facekit not found"})"
+              << "\n";
+    return 0;
+  }
+  auto neutral_mesh = readMesh(dir / "generic_neutral_mesh.obj");
+  if (!neutral_mesh) {
+    std::cerr << neutral_mesh.error().toString() << "\n";
+    return 1;
+  }
+  const std::vector<Vec3f> neutral = readObjPositions(dir / "generic_neutral_mesh.obj");
+  if (int(neutral.size()) != neutral_mesh->numVertices()) {
+    std::cerr << "OBJ vertex order mismatch\n";
+    return 1;
+  }
+  std::vector<std::vector<Vec3f>> ids;
+  for (int k = 0; k < 30; ++k) {
+    char name[64];
+    std::snprintf(name, sizeof name, "identity%03d.obj", k);
+    ids.push_back(readObjPositions(dir / name));
+    if (ids.back().size() != neutral.size()) {
+      std::cerr << "bad identity " << name << "\n";
+      return 1;
+    }
+  }
+  nlohmann::json vij;
+  std::ifstream(dir / "vertex_indices.json") >> vij;
+  const std::vector<int> lmk = vij["idx_to_landmark_verts"].get<std::vector<int>>();
+  const std::vector<Vec3i> ict_tris(neutral_mesh->triangles().begin(),
+                                    neutral_mesh->triangles().end());
+
+  // The template: photohead's head when installed, else ICT's own neutral mesh as a proxy.
+  FitTemplate tmpl;
+  std::string template_name;
+#if PHOTOHEAD_HAVE_HEAD
+  if (template_kind != "ict") {
+    auto head = loadTemplateHead();
+    if (head) {
+      tmpl = makeFitTemplate(*head);
+      template_name = "photohead";
+    } else if (template_kind == "head") {
+      std::cerr << head.error().toString() << "\n";
+      return 1;
+    }
+  }
+#endif
+  if (template_kind == "head" && template_name.empty()) {
+    std::cerr << "photohead_head is not built\n";
+    return 1;
+  }
+  if (template_name.empty()) {
+    template_name = "ict_neutral_proxy";
+    Mesh m = *neutral_mesh;
+    m.setPositions(neutral);
+    tmpl.mesh = m;
+    for (int i = 0; i < 68; ++i) {
+      FeaturePoint f;
+      f.id = ibugId(i);
+      f.point.vertices = Vec3i(lmk[size_t(i)], -1, -1);
+      tmpl.features.push_back(f);
+    }
+    tmpl.symmetry = mirrorMap(neutral, 0.005f);
+    for (int v = 14062; v <= 24590; ++v) tmpl.rigid.push_back(v);  // gums, tongue, teeth, eyeballs
+    for (int v = 24591; v < int(neutral.size()); ++v) tmpl.rigid.push_back(v);  // lashes, fluid
+    for (int i = 0; i <= 16; ++i) tmpl.outline_features.push_back(ibugId(i));
+  }
+  std::cerr << "template: " << template_name << ", " << tmpl.mesh.numVertices() << " vertices\n";
+
+  std::vector<int> tmpl_lmk_features(68, -1);  // template feature index of ibug.N
+  for (size_t f = 0; f < tmpl.features.size(); ++f)
+    if (auto n = ibugIndex(tmpl.features[f].id); n && *n < 68 && tmpl_lmk_features[size_t(*n)] < 0)
+      tmpl_lmk_features[size_t(*n)] = int(f);
+
+  Stats stage[3];
+  std::vector<double> fit_ms;
+  int done = 0;
+  for (int h = 0; h < heads; ++h) {
+    std::mt19937 rng(20260000u + unsigned(h));
+    std::normal_distribution<float> normal(0.0f, 1.0f);
+    std::vector<Vec3f> person = neutral;
+    for (int k = 0; k < 30; ++k) {
+      const float w = normal(rng);
+      for (size_t v = 0; v < person.size(); ++v) person[v] += w * (ids[size_t(k)][v] - neutral[v]);
+    }
+    Eigen::AlignedBox3f box;
+    for (int v = 0; v <= 11247; ++v) box.extend(person[size_t(v)]);
+    const int W = 512, H = 512;
+    const float ppu = 0.85f * float(H) / box.sizes().y();
+    const Camera front = Camera::orbitOrthographic(0, 0, box.center(), ppu, W, H);
+    const Camera profile = Camera::orbitOrthographic(90, 0, box.center(), ppu, W, H);
+    FitInputs in;
+    in.front.camera = front;
+    in.profile.camera = profile;
+    for (int i = 0; i < 68; ++i) {
+      const Vec3f p = person[size_t(lmk[size_t(i)])];
+      in.front.landmarks.push_back({ibugId(i), front.project(p).head<2>(), 1.0f});
+      // The profile shows the midline and the person's left (+X) side.
+      if (i > 16 && p.x() > -0.003f)
+        in.profile.landmarks.push_back({ibugId(i), profile.project(p).head<2>(), 1.0f});
+    }
+    in.front.mask = rasterise(person, ict_tris, front);
+    in.profile.mask = rasterise(person, ict_tris, profile);
+
+    const auto t0 = std::chrono::steady_clock::now();
+    auto fit = fitHead(tmpl, in, options);
+    const auto t1 = std::chrono::steady_clock::now();
+    if (!fit) {
+      std::cerr << "head " << h << ": " << fit.error().toString() << "\n";
+      continue;
+    }
+    fit_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
+
+    // Ground truth points and the landmark pairs for the similarity alignment (jaw excluded).
+    std::vector<Vec3f> truth_lmk;
+    for (int i = 17; i < 68; ++i) truth_lmk.push_back(person[size_t(lmk[size_t(i)])]);
+    const Mesh* meshes[3] = {&tmpl.mesh, &fit->global_mesh, &fit->mesh};
+    double med[3];
+    for (int s = 0; s < 3; ++s) {
+      const auto pos = meshes[s]->positions();
+      std::vector<Vec3f> src;
+      for (int i = 17; i < 68; ++i)
+        src.push_back(evalPoint(tmpl.features[size_t(tmpl_lmk_features[size_t(i)])].point, pos));
+      Eigen::Matrix3Xf a(3, src.size()), b(3, src.size());
+      for (size_t i = 0; i < src.size(); ++i)
+        a.col(long(i)) = src[i], b.col(long(i)) = truth_lmk[i];
+      const Eigen::Matrix4f T = Eigen::umeyama(a, b, true);
+      std::vector<Tri> tris;
+      std::vector<K::Point_3> P;
+      for (const Vec3f& p : pos) {
+        const Vec3f q = T.block<3, 3>(0, 0) * p + T.block<3, 1>(0, 3);
+        P.emplace_back(q.x(), q.y(), q.z());
+      }
+      for (const Vec3i& t : meshes[s]->triangles())
+        tris.emplace_back(P[size_t(t[0])], P[size_t(t[1])], P[size_t(t[2])]);
+      Tree tree(tris.begin(), tris.end());
+      tree.accelerate_distance_queries();
+      std::vector<double> d;
+      for (int v = 0; v <= kNarrowFaceLast; ++v) {
+        const Vec3f& p = person[size_t(v)];
+        d.push_back(1000.0 * std::sqrt(tree.squared_distance(K::Point_3(p.x(), p.y(), p.z()))));
+      }
+      stage[s].add(d);
+      Stats one;
+      one.add(d);
+      med[s] = one.median();
+    }
+    ++done;
+    std::fprintf(stderr,
+                 "head %2d: median mm unfitted %.3f global %.3f full %.3f | %.1f ms | lmk rms px "
+                 "%.2f/%.2f contour rms px "
+                 "%.2f/%.2f (%d/%d) scale %.3f %.3f %.3f\n",
+                 h, med[0], med[1], med[2], fit_ms.back(), fit->landmark_rms_px[0],
+                 fit->landmark_rms_px[1], fit->contour_rms_px[0], fit->contour_rms_px[1],
+                 fit->contour_matches[0], fit->contour_matches[1], fit->axis_scale.x(),
+                 fit->axis_scale.y(), fit->axis_scale.z());
+  }
+  if (done == 0) {
+    std::cout << R"({"error": "no head fitted"})"
+              << "\n";
+    return 1;
+  }
+  std::sort(fit_ms.begin(), fit_ms.end());
+  double ms_mean = 0;
+  for (double t : fit_ms) ms_mean += t;
+  ms_mean /= double(fit_ms.size());
+  nlohmann::json out;
+  out["heads"] = done;
+  out["template"] = template_name;
+  out["unfitted_median_mm"] = stage[0].median();
+  out["unfitted_mean_mm"] = stage[0].mean();
+  out["global_median_mm"] = stage[1].median();
+  out["global_mean_mm"] = stage[1].mean();
+  out["full_median_mm"] = stage[2].median();
+  out["full_mean_mm"] = stage[2].mean();
+  out["full_vs_unfitted"] = stage[2].median() / stage[0].median();
+  out["fit_ms"] = ms_mean;
+  out["fit_ms_median"] = fit_ms[fit_ms.size() / 2];
+  std::cout << out.dump() << "\n";
+  return 0;
+}

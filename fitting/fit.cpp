@@ -1,0 +1,768 @@
+#include "fitting/fit.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <numbers>
+#include <set>
+
+#include "fitting/silhouette.h"
+
+namespace ph {
+namespace {
+
+using fitting_internal::ContourTarget;
+using fitting_internal::VertexFaces;
+
+constexpr int kFront = 0;
+constexpr int kProfile = 1;
+const Mat3f kMirror = Vec3f(-1, 1, 1).asDiagonal();
+
+Mat3f rotX(double a) { return Eigen::AngleAxisf(float(a), Vec3f::UnitX()).toRotationMatrix(); }
+Mat3f rotY(double a) { return Eigen::AngleAxisf(float(a), Vec3f::UnitY()).toRotationMatrix(); }
+Mat3f rotZ(double a) { return Eigen::AngleAxisf(float(a), Vec3f::UnitZ()).toRotationMatrix(); }
+double deg(double rad) { return rad * 180.0 / std::numbers::pi; }
+
+Vec3f evalPoint(const SurfacePoint& sp, std::span<const Vec3f> pos) {
+  Vec3f p = Vec3f::Zero();
+  for (int k = 0; k < 3; ++k)
+    if (sp.vertices[k] >= 0) p += sp.weights[k] * pos[size_t(sp.vertices[k])];
+  return p;
+}
+int dominantVertex(const SurfacePoint& sp) {
+  int best = 0;
+  for (int k = 1; k < 3; ++k)
+    if (sp.vertices[k] >= 0 && sp.weights[k] > sp.weights[best]) best = k;
+  return sp.vertices[best];
+}
+
+// A 2D measurement of a model point: vertex (+ offset, or mirrored) seen in a view at a pixel.
+struct Obs {
+  int vertex = -1;
+  Vec3f offset = Vec3f::Zero();  // model point = M * X[vertex] + offset, M = I or mirror
+  bool mirrored = false;
+  int view = kFront;
+  Vec2f pixel = Vec2f::Zero();
+  float weight = 1.0f;  // multiplies the residual in model units
+  int landmark = -1;    // index into the feature matches, or -1 for contours
+};
+
+struct FeatureMatch {
+  std::string id;
+  int feature = -1;  // index into tmpl.features
+  int view = kFront;
+  Vec2f pixel;
+  float confidence = 1.0f;
+};
+
+// Pose and global shape parameters; see buildCamera.
+struct Params {
+  // 0 ax, 1 az (log axis scales, ay = -ax - az), front: 2 roll 3 yaw 4 logscale 5 tx 6 ty,
+  // profile: 7 pitch 8 logscale 9 tx 10 ty.
+  Eigen::Matrix<double, 11, 1> p = Eigen::Matrix<double, 11, 1>::Zero();
+  Vec3f axisScale() const {
+    return Vec3f(float(std::exp(p[0])), float(std::exp(-p[0] - p[1])), float(std::exp(p[1])));
+  }
+};
+
+struct ViewSetup {
+  Camera intrinsics;
+  Mat3f base = Mat3f::Identity();  // world -> camera for the nominal view
+  float depth = 10.0f;             // orthographic camera distance (any positive value)
+  bool present = false;
+};
+
+Camera buildCamera(const ViewSetup& vs, const Params& P, int view) {
+  const auto& p = P.p;
+  Camera cam = vs.intrinsics;
+  Mat3f head;
+  double logscale, tx, ty;
+  if (view == kFront) {
+    head = rotZ(p[2]) * rotY(p[3]);
+    logscale = p[4], tx = p[5], ty = p[6];
+  } else {
+    head = rotX(p[7]);
+    logscale = p[8], tx = p[9], ty = p[10];
+  }
+  cam.rotation = vs.base * head;
+  if (cam.projection == Projection::kOrthographic) {
+    cam.fx = cam.fy = float(std::exp(logscale));
+    cam.cx = float(tx);
+    cam.cy = float(ty);
+    cam.translation = Vec3f(0, 0, vs.depth);
+  } else {
+    cam.translation = Vec3f(float(tx), float(ty), float(std::exp(logscale)));
+  }
+  return cam;
+}
+
+// 2x3 Jacobian of the pixel projection at a world point.
+Eigen::Matrix<float, 2, 3> projectionJacobian(const Camera& cam, const Vec3f& world) {
+  Eigen::Matrix<float, 2, 3> j;
+  if (cam.projection == Projection::kOrthographic) {
+    j.row(0) = cam.fx * cam.rotation.row(0);
+    j.row(1) = cam.fy * cam.rotation.row(1);
+  } else {
+    const Vec3f c = cam.toCamera(world);
+    const float iz = 1.0f / c.z();
+    j.row(0) = cam.fx * iz * (cam.rotation.row(0) - c.x() * iz * cam.rotation.row(2));
+    j.row(1) = cam.fy * iz * (cam.rotation.row(1) - c.y() * iz * cam.rotation.row(2));
+  }
+  return j;
+}
+
+// Pixels per model unit near the head, for normalising residuals of the two views.
+float pixelsPerUnit(const Camera& cam) {
+  if (cam.projection == Projection::kOrthographic) return cam.fx;
+  return cam.fx / std::max(1e-6f, cam.translation.z());
+}
+
+// Model point of an observation under the global model (template scaled per axis).
+Vec3f globalPoint(const Obs& o, std::span<const Vec3f> tmpl_pos, const Vec3f& scale) {
+  const Vec3f x = scale.cwiseProduct(tmpl_pos[size_t(o.vertex)]);
+  return (o.mirrored ? Vec3f(kMirror * x) : x) + scale.cwiseProduct(o.offset);
+}
+
+struct GlobalProblem {
+  std::span<const Vec3f> tmpl_pos;
+  const ViewSetup* views = nullptr;  // [2]
+  std::vector<Obs> obs;
+  bool anisotropic = true;
+  float max_log_scale = 0.35f;
+
+  Eigen::VectorXd residuals(const Params& P) const {
+    Eigen::VectorXd r(2 * obs.size());
+    const Vec3f s = P.axisScale();
+    const Camera cams[2] = {buildCamera(views[0], P, kFront), buildCamera(views[1], P, kProfile)};
+    for (size_t i = 0; i < obs.size(); ++i) {
+      const Obs& o = obs[i];
+      const Vec2f d = cams[o.view].project(globalPoint(o, tmpl_pos, s)).head<2>() - o.pixel;
+      r[2 * i] = o.weight * d.x();
+      r[2 * i + 1] = o.weight * d.y();
+    }
+    return r;
+  }
+
+  // Levenberg-Marquardt with a central-difference Jacobian (11 parameters).
+  void solve(Params& P, int max_iterations) const {
+    std::vector<int> free;
+    if (anisotropic) free = {0, 1};
+    const bool has_front = views[0].present, has_profile = views[1].present;
+    if (has_front) free.insert(free.end(), {2, 3, 4, 5, 6});
+    if (has_profile) free.insert(free.end(), {7, 8, 9, 10});
+    Eigen::VectorXd r = residuals(P);
+    double cost = r.squaredNorm();
+    double lambda = 1e-3;
+    const int n = int(free.size());
+    for (int it = 0; it < max_iterations; ++it) {
+      Eigen::MatrixXd J(r.size(), n);
+      for (int c = 0; c < n; ++c) {
+        const int k = free[size_t(c)];
+        const double h = 1e-5 * std::max(1.0, std::abs(P.p[k]));
+        Params a = P, b = P;
+        a.p[k] += h;
+        b.p[k] -= h;
+        J.col(c) = (residuals(a) - residuals(b)) / (2 * h);
+      }
+      const Eigen::MatrixXd A = J.transpose() * J;
+      const Eigen::VectorXd g = J.transpose() * r;
+      bool improved = false;
+      for (int tries = 0; tries < 10 && !improved; ++tries) {
+        Eigen::MatrixXd Ad = A;
+        for (int c = 0; c < n; ++c) Ad(c, c) += lambda * A(c, c) + 1e-12;
+        const Eigen::VectorXd delta = Ad.ldlt().solve(-g);
+        Params q = P;
+        for (int c = 0; c < n; ++c) q.p[free[size_t(c)]] += delta[c];
+        q.p[0] = std::clamp(q.p[0], double(-max_log_scale), double(max_log_scale));
+        q.p[1] = std::clamp(q.p[1], double(-max_log_scale), double(max_log_scale));
+        const Eigen::VectorXd rq = residuals(q);
+        const double cq = rq.squaredNorm();
+        if (cq < cost) {
+          improved = true;
+          const double rel = (cost - cq) / std::max(cost, 1e-30);
+          P = q;
+          r = rq;
+          cost = cq;
+          lambda = std::max(1e-9, lambda / 3);
+          if (rel < 1e-10) return;
+        } else {
+          lambda *= 4;
+        }
+      }
+      if (!improved) return;
+    }
+  }
+};
+
+// Similarity (Umeyama) taking src to dst: dst ~ s R src + t.
+void similarity(const std::vector<Vec3f>& src, const std::vector<Vec3f>& dst, float* s, Mat3f* R,
+                Vec3f* t) {
+  const int n = int(src.size());
+  Eigen::Matrix3Xf a(3, n), b(3, n);
+  for (int i = 0; i < n; ++i) a.col(i) = src[size_t(i)], b.col(i) = dst[size_t(i)];
+  const Eigen::Matrix4f T = Eigen::umeyama(a, b, true);
+  *R = T.block<3, 3>(0, 0);
+  *s = std::cbrt(R->determinant());
+  *R /= *s;
+  *t = T.block<3, 1>(0, 3);
+}
+
+// Rigid groups (connected pieces of the rigid vertex set) and the surrounding vertices they
+// follow by a similarity.
+struct RigidGroup {
+  std::vector<int> vertices;
+  std::vector<int> anchors;
+};
+
+std::vector<RigidGroup> buildRigidGroups(const std::vector<char>& rigid, std::span<const Vec3f> pos,
+                                         std::span<const Vec3i> tris) {
+  const int nv = int(pos.size());
+  // Union-find over triangles whose corners are all rigid.
+  std::vector<int> parent(static_cast<size_t>(nv));
+  for (int v = 0; v < nv; ++v) parent[size_t(v)] = v;
+  auto find = [&](int v) {
+    while (parent[size_t(v)] != v) v = parent[size_t(v)] = parent[size_t(parent[size_t(v)])];
+    return v;
+  };
+  for (const Vec3i& t : tris) {
+    if (!rigid[size_t(t[0])] || !rigid[size_t(t[1])] || !rigid[size_t(t[2])]) continue;
+    const int a = find(t[0]);
+    for (int k = 1; k < 3; ++k) {
+      const int b = find(t[k]);
+      if (a != b) parent[size_t(std::max(a, b))] = std::min(a, b);
+    }
+  }
+  std::map<int, int> root_to_group;
+  std::vector<RigidGroup> groups;
+  for (int v = 0; v < nv; ++v) {
+    if (!rigid[size_t(v)]) continue;
+    const int r = find(v);
+    auto [it, inserted] = root_to_group.emplace(r, int(groups.size()));
+    if (inserted) groups.emplace_back();
+    groups[size_t(it->second)].vertices.push_back(v);
+  }
+  // Anchors: the 40 nearest non-rigid vertices to the group's centroid (ties by index).
+  constexpr int kAnchors = 40;
+  for (RigidGroup& g : groups) {
+    Vec3f c = Vec3f::Zero();
+    for (int v : g.vertices) c += pos[size_t(v)];
+    c /= float(g.vertices.size());
+    std::vector<std::pair<float, int>> d;
+    for (int v = 0; v < nv; ++v)
+      if (!rigid[size_t(v)]) d.emplace_back((pos[size_t(v)] - c).squaredNorm(), v);
+    const size_t k = std::min<size_t>(kAnchors, d.size());
+    std::partial_sort(d.begin(), d.begin() + long(k), d.end());
+    for (size_t i = 0; i < k; ++i) g.anchors.push_back(d[i].second);
+  }
+  return groups;
+}
+
+// Moves every rigid group by the similarity that takes its anchors from rest to current.
+void placeRigid(const std::vector<RigidGroup>& groups, std::span<const Vec3f> rest,
+                std::vector<Vec3f>& current) {
+  for (const RigidGroup& g : groups) {
+    if (g.anchors.size() < 4) continue;
+    std::vector<Vec3f> a, b;
+    for (int v : g.anchors) a.push_back(rest[size_t(v)]), b.push_back(current[size_t(v)]);
+    float s;
+    Mat3f R;
+    Vec3f t;
+    similarity(a, b, &s, &R, &t);
+    for (int v : g.vertices) current[size_t(v)] = s * (R * rest[size_t(v)]) + t;
+  }
+}
+
+// The chin and eye-line heights of the template, for the contour regions.
+struct FaceFrame {
+  bool valid = false;
+  int chin = -1;           // feature index
+  int eyes[2] = {-1, -1};  // feature indices
+  float chinY(std::span<const FeaturePoint> f, std::span<const Vec3f> pos) const {
+    return evalPoint(f[size_t(chin)].point, pos).y();
+  }
+  float eyeY(std::span<const FeaturePoint> f, std::span<const Vec3f> pos) const {
+    return 0.5f * (evalPoint(f[size_t(eyes[0])].point, pos).y() +
+                   evalPoint(f[size_t(eyes[1])].point, pos).y());
+  }
+};
+
+int findFeatureIndex(const FitTemplate& t, std::string_view id) {
+  for (size_t i = 0; i < t.features.size(); ++i)
+    if (t.features[i].id == id) return int(i);
+  return -1;
+}
+
+FaceFrame makeFaceFrame(const FitTemplate& t) {
+  FaceFrame f;
+  f.chin = findFeatureIndex(t, "ibug.8");
+  if (f.chin < 0) f.chin = findFeatureIndex(t, "fdp.2.1");
+  f.eyes[0] = findFeatureIndex(t, "ibug.36");
+  f.eyes[1] = findFeatureIndex(t, "ibug.45");
+  if (f.eyes[0] < 0 || f.eyes[1] < 0) {
+    f.eyes[0] = findFeatureIndex(t, "fdp.3.7");
+    f.eyes[1] = findFeatureIndex(t, "fdp.3.12");
+  }
+  f.valid = f.chin >= 0 && f.eyes[0] >= 0 && f.eyes[1] >= 0;
+  return f;
+}
+
+struct Context {
+  const FitTemplate& tmpl;
+  const FitOptions& opt;
+  std::span<const Vec3f> tmpl_pos;
+  std::span<const Vec3i> tris;
+  VertexFaces adjacency;
+  ContourTarget contour[2];
+  ViewSetup views[2];
+  FaceFrame frame;
+  std::vector<char> contour_ok;  // #V: may take a silhouette constraint at all
+  std::vector<FeatureMatch> matches;
+};
+
+// Silhouette correspondences of the mesh at `pos` seen by `cam` in view `view`.
+std::vector<Obs> contourObservations(const Context& ctx, std::span<const Vec3f> pos,
+                                     const Camera& cam, int view, float weight) {
+  std::vector<Obs> out;
+  if (ctx.contour[view].empty()) return out;
+  std::vector<char> eligible = ctx.contour_ok;
+  float face_h = 0;
+  if (ctx.frame.valid) {
+    const float cy = ctx.frame.chinY(ctx.tmpl.features, pos),
+                ey = ctx.frame.eyeY(ctx.tmpl.features, pos);
+    face_h = ey - cy;
+    const float min_y = view == kFront ? cy + ctx.opt.front_contour_min_height * face_h
+                                       : cy - ctx.opt.profile_contour_below_chin * face_h;
+    for (size_t v = 0; v < pos.size(); ++v)
+      if (pos[v].y() < min_y) eligible[v] = 0;
+  } else {
+    const Eigen::AlignedBox3f box = [&] {
+      Eigen::AlignedBox3f b;
+      for (const Vec3f& p : pos) b.extend(p);
+      return b;
+    }();
+    face_h = 0.4f * box.sizes().y();
+  }
+  const std::vector<int> verts = fitting_internal::outerContourVertices(
+      pos, ctx.tris, ctx.adjacency, cam, eligible, ctx.opt.max_raster_size);
+  const float max_px = ctx.opt.contour_max_distance * face_h * pixelsPerUnit(cam);
+  for (size_t i = 0; i < verts.size(); i += size_t(ctx.opt.contour_stride)) {
+    const int v = verts[i];
+    const Vec2f p = cam.project(pos[size_t(v)]).head<2>();
+    const Vec2f* q = ctx.contour[view].nearestTo(p);
+    if (q == nullptr || (*q - p).norm() > max_px) continue;
+    Obs o;
+    o.vertex = v;
+    o.view = view;
+    o.pixel = *q;
+    o.weight = weight;
+    out.push_back(o);
+  }
+  return out;
+}
+
+// Landmark observations with offsets taken on the mesh at `pos`.
+std::vector<Obs> landmarkObservations(const Context& ctx, std::span<const Vec3f> pos,
+                                      const Camera* cams) {
+  std::vector<Obs> out;
+  for (size_t i = 0; i < ctx.matches.size(); ++i) {
+    const FeatureMatch& m = ctx.matches[i];
+    const SurfacePoint& sp = ctx.tmpl.features[size_t(m.feature)].point;
+    Obs o;
+    o.vertex = dominantVertex(sp);
+    o.offset = evalPoint(sp, pos) - pos[size_t(o.vertex)];
+    o.view = m.view;
+    o.pixel = m.pixel;
+    o.weight = m.confidence / pixelsPerUnit(cams[m.view]);
+    o.landmark = int(i);
+    out.push_back(o);
+  }
+  return out;
+}
+
+}  // namespace
+
+FitTemplate makeFitTemplate(const TemplateHead& head) {
+  FitTemplate t;
+  t.mesh = head.mesh;
+  t.features = head.ibug;
+  t.features.insert(t.features.end(), head.fdp.begin(), head.fdp.end());
+  t.symmetry = head.symmetry;
+  for (const char* part : {"eye_l", "eye_r", "teeth_upper", "teeth_lower", "tongue"}) {
+    const std::vector<int> v = head.mesh.partVertices(part);
+    t.rigid.insert(t.rigid.end(), v.begin(), v.end());
+  }
+  for (const char* region : {"neck", "mouth_cavity"}) {
+    auto it = head.regions.find(region);
+    if (it != head.regions.end())
+      t.no_contour.insert(t.no_contour.end(), it->second.begin(), it->second.end());
+  }
+  for (int i = 0; i <= 16; ++i) t.outline_features.push_back(ibugId(i));
+  return t;
+}
+
+Status FitOptions::check() const {
+  auto bad = [](const std::string& what) {
+    return makeError(ErrorCode::kInvalidArgument, "FitOptions." + what);
+  };
+  if (!(max_log_scale >= 0 && max_log_scale <= 1)) return bad("max_log_scale must be in [0, 1]");
+  if (global_contour_rounds < 0 || global_contour_rounds > 10)
+    return bad("global_contour_rounds must be in 0..10");
+  if (!(global_contour_weight >= 0 && std::isfinite(global_contour_weight)))
+    return bad("global_contour_weight must be >= 0");
+  if (icp_rounds < 0 || icp_rounds > 20) return bad("icp_rounds must be in 0..20");
+  PH_RETURN_IF_ERROR(arap.check());
+  if (!(contour_max_distance > 0 && contour_max_distance <= 10))
+    return bad("contour_max_distance must be in (0, 10]");
+  if (contour_stride < 1) return bad("contour_stride must be >= 1");
+  if (!(feature_patch_radius >= 0 && feature_patch_radius <= 1))
+    return bad("feature_patch_radius must be in [0, 1]");
+  if (!(symmetry_weight >= 0 && symmetry_weight <= 1))
+    return bad("symmetry_weight must be in [0, 1]");
+  if (!(front_contour_min_height >= -1 && front_contour_min_height <= 1))
+    return bad("front_contour_min_height must be in [-1, 1]");
+  if (!(profile_contour_below_chin >= 0 && profile_contour_below_chin <= 1))
+    return bad("profile_contour_below_chin must be in [0, 1]");
+  if (max_raster_size < 64 || max_raster_size > 4096)
+    return bad("max_raster_size must be in 64..4096");
+  return Status::success();
+}
+
+Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
+                            const FitOptions& options) {
+  PH_RETURN_IF_ERROR(options.check());
+  const int nv = tmpl.mesh.numVertices();
+  if (nv == 0 || tmpl.mesh.numFaces() == 0)
+    return makeError(ErrorCode::kInvalidMesh, "fitHead: empty template");
+  if (!tmpl.symmetry.empty() && int(tmpl.symmetry.size()) != nv)
+    return makeError(ErrorCode::kInvalidArgument, "fitHead: symmetry map size differs from #V");
+  for (const FeaturePoint& f : tmpl.features)
+    for (int k = 0; k < 3; ++k)
+      if (f.point.vertices[k] >= nv)
+        return makeError(ErrorCode::kInvalidArgument, "fitHead: feature " + f.id + " out of range");
+  const FitView* fv[2] = {&inputs.front, &inputs.profile};
+  for (int v = 0; v < 2; ++v) {
+    const Raster<uint8_t>& m = fv[v]->mask;
+    if (!m.empty() && (m.width != fv[v]->camera.width || m.height != fv[v]->camera.height))
+      return makeError(ErrorCode::kInvalidArgument,
+                       "fitHead: mask size differs from the camera's image size");
+  }
+
+  Context ctx{tmpl, options, tmpl.mesh.positions(), tmpl.mesh.triangles(), {}, {}, {}, {}, {}, {}};
+  ctx.adjacency = fitting_internal::buildVertexFaces(nv, ctx.tris);
+  ctx.frame = makeFaceFrame(tmpl);
+  std::vector<char> rigid(static_cast<size_t>(nv), 0);
+  for (int v : tmpl.rigid)
+    if (v >= 0 && v < nv) rigid[size_t(v)] = 1;
+  ctx.contour_ok.assign(size_t(nv), 1);
+  for (int v = 0; v < nv; ++v) ctx.contour_ok[size_t(v)] = !rigid[size_t(v)];
+  for (int v : tmpl.no_contour)
+    if (v >= 0 && v < nv) ctx.contour_ok[size_t(v)] = 0;
+  for (const int b : tmpl.mesh.boundaryVertices()) ctx.contour_ok[size_t(b)] = 0;
+
+  // Landmark matches.
+  std::set<std::string> outline(tmpl.outline_features.begin(), tmpl.outline_features.end());
+  for (int view = 0; view < 2; ++view) {
+    for (const Landmark2D& l : fv[view]->landmarks) {
+      const int fi = findFeatureIndex(tmpl, l.id);
+      if (fi < 0 || !(l.confidence > 0) || !l.position.allFinite()) continue;
+      if (outline.count(l.id) && (view == kProfile || !options.use_outline_features)) continue;
+      ctx.matches.push_back({l.id, fi, view, l.position, std::min(1.0f, l.confidence)});
+    }
+  }
+  int count[2] = {0, 0};
+  for (const FeatureMatch& m : ctx.matches) ++count[m.view];
+  if (count[kFront] < 4)
+    return makeError(ErrorCode::kInvalidArgument,
+                     "fitHead: fewer than 4 front landmarks match template features");
+  const bool has_profile = count[kProfile] >= 3;
+  if (!has_profile) {
+    std::erase_if(ctx.matches, [](const FeatureMatch& m) { return m.view == kProfile; });
+  }
+  for (int view = 0; view < 2; ++view) {
+    if (view == kProfile && !has_profile) continue;
+    ctx.contour[view] = fitting_internal::buildContourTarget(fv[view]->mask);
+  }
+
+  // Nominal views and the initial pose from a 2D similarity of the template's features.
+  const Eigen::AlignedBox3f box = tmpl.mesh.bounds();
+  const float depth = 10.0f * std::max(1e-6f, box.sizes().maxCoeff()) + 1.0f;
+  ctx.views[kFront] = {fv[0]->camera, Mat3f::Identity(), depth, true};
+  ctx.views[kFront].base = Camera::orbitOrthographic(0, 0, Vec3f::Zero(), 1, 2, 2).rotation;
+  ctx.views[kProfile] = {fv[1]->camera, Mat3f::Identity(), depth, has_profile};
+  if (has_profile) {
+    // The nose points to the image left when the camera looks at the person's left side (+X).
+    float nose_u = 0, mean_u = 0;
+    int n = 0;
+    bool have_nose = false;
+    for (const FeatureMatch& m : ctx.matches) {
+      if (m.view != kProfile) continue;
+      mean_u += m.pixel.x(), ++n;
+      if (m.id == "ibug.30" || m.id == "fdp.9.3") nose_u = m.pixel.x(), have_nose = true;
+    }
+    mean_u /= float(std::max(1, n));
+    const float yaw = (!have_nose || nose_u < mean_u) ? 90.0f : -90.0f;
+    ctx.views[kProfile].base = Camera::orbitOrthographic(yaw, 0, Vec3f::Zero(), 1, 2, 2).rotation;
+  }
+  Params P;
+  for (int view = 0; view < 2; ++view) {
+    if (!ctx.views[view].present) continue;
+    Vec2f mq = Vec2f::Zero(), mu = Vec2f::Zero();
+    std::vector<std::pair<Vec2f, Vec2f>> pairs;
+    for (const FeatureMatch& m : ctx.matches) {
+      if (m.view != view) continue;
+      const Vec3f x =
+          ctx.views[view].base * evalPoint(tmpl.features[size_t(m.feature)].point, ctx.tmpl_pos);
+      pairs.emplace_back(x.head<2>(), m.pixel);
+      mq += x.head<2>(), mu += m.pixel;
+    }
+    mq /= float(pairs.size()), mu /= float(pairs.size());
+    double sq = 0, su = 0;
+    for (auto& [q, u] : pairs) sq += (q - mq).squaredNorm(), su += (u - mu).squaredNorm();
+    const double s = std::sqrt(su / std::max(sq, 1e-30));
+    const int o = view == kFront ? 4 : 8;
+    const Camera& in = ctx.views[view].intrinsics;
+    if (in.projection == Projection::kOrthographic) {
+      P.p[o] = std::log(s);
+      P.p[o + 1] = mu.x() - s * mq.x();
+      P.p[o + 2] = mu.y() - s * mq.y();
+    } else {
+      const double D = in.fx / s;
+      P.p[o] = std::log(D);
+      P.p[o + 1] = (mu.x() - in.cx) * D / in.fx - mq.x();
+      P.p[o + 2] = (mu.y() - in.cy) * D / in.fy - mq.y();
+    }
+  }
+
+  // Stage 1: global fit on landmarks, then with silhouettes.
+  GlobalProblem gp;
+  gp.tmpl_pos = ctx.tmpl_pos;
+  gp.views = ctx.views;
+  gp.anisotropic = options.anisotropic;
+  gp.max_log_scale = options.max_log_scale;
+  auto cameras = [&](const Params& p) {
+    return std::array<Camera, 2>{buildCamera(ctx.views[0], p, kFront),
+                                 buildCamera(ctx.views[1], p, kProfile)};
+  };
+  auto scaled = [&](const Params& p) {
+    const Vec3f s = p.axisScale();
+    std::vector<Vec3f> x(static_cast<size_t>(nv));
+    for (int v = 0; v < nv; ++v) x[size_t(v)] = s.cwiseProduct(ctx.tmpl_pos[size_t(v)]);
+    return x;
+  };
+  {
+    auto cams = cameras(P);
+    gp.obs = landmarkObservations(ctx, ctx.tmpl_pos, cams.data());
+    // Offsets are scaled with the template inside globalPoint.
+    gp.solve(P, 50);
+    for (int round = 0; round < options.global_contour_rounds; ++round) {
+      cams = cameras(P);
+      const std::vector<Vec3f> x = scaled(P);
+      std::vector<Obs> obs = landmarkObservations(ctx, ctx.tmpl_pos, cams.data());
+      const size_t n_land = obs.size();
+      std::vector<Obs> contour;
+      for (int view = 0; view < 2; ++view) {
+        if (!ctx.views[view].present) continue;
+        std::vector<Obs> c = contourObservations(ctx, x, cams[size_t(view)], view, 1.0f);
+        contour.insert(contour.end(), c.begin(), c.end());
+      }
+      if (contour.empty()) break;
+      const float w =
+          options.global_contour_weight * std::sqrt(float(n_land) / float(contour.size()));
+      for (Obs& o : contour) {
+        o.weight = w / pixelsPerUnit(cams[size_t(o.view)]);
+        obs.push_back(o);
+      }
+      gp.obs = std::move(obs);
+      gp.solve(P, 30);
+    }
+  }
+
+  FitResult result;
+  result.has_profile = has_profile;
+  result.axis_scale = P.axisScale();
+  result.front_roll_deg = float(deg(P.p[2]));
+  result.front_yaw_deg = float(deg(P.p[3]));
+  result.profile_pitch_deg = float(deg(P.p[7]));
+  const auto cams = cameras(P);
+  result.front_camera = cams[0];
+  result.profile_camera = cams[1];
+
+  std::vector<Vec3f> global = scaled(P);
+  const std::vector<RigidGroup> groups = buildRigidGroups(rigid, ctx.tmpl_pos, ctx.tris);
+  placeRigid(groups, ctx.tmpl_pos, global);
+  result.global_mesh = tmpl.mesh;
+  result.global_mesh.setPositions(global);
+
+  // Stage 2: ARAP non-rigid ICP from the globally fitted shape.
+  std::vector<Vec3f> x = global;
+  std::vector<Obs> last_contour;
+  if (options.icp_rounds > 0) {
+    // Parts of the deformable set without any feature handle cannot be solved; they follow rigidly
+    // like the rigid parts. Components via union-find over non-rigid triangles.
+    std::vector<int> parent(static_cast<size_t>(nv));
+    for (int v = 0; v < nv; ++v) parent[size_t(v)] = v;
+    auto find = [&](int v) {
+      while (parent[size_t(v)] != v) v = parent[size_t(v)] = parent[size_t(parent[size_t(v)])];
+      return v;
+    };
+    for (const Vec3i& t : ctx.tris) {
+      if (rigid[size_t(t[0])] || rigid[size_t(t[1])] || rigid[size_t(t[2])]) continue;
+      for (int k = 1; k < 3; ++k) {
+        const int a = find(t[0]), b = find(t[k]);
+        if (a != b) parent[size_t(std::max(a, b))] = std::min(a, b);
+      }
+    }
+    std::set<int> handled;
+    for (const FeatureMatch& m : ctx.matches)
+      handled.insert(find(dominantVertex(tmpl.features[size_t(m.feature)].point)));
+    std::vector<char> follow = rigid;
+    std::vector<int> roi;
+    for (int v = 0; v < nv; ++v) {
+      if (rigid[size_t(v)]) continue;
+      if (handled.count(find(v)))
+        roi.push_back(v);
+      else
+        follow[size_t(v)] = 1;
+    }
+    const std::vector<RigidGroup> followers = buildRigidGroups(follow, global, ctx.tris);
+    for (int v = 0; v < nv; ++v)
+      if (follow[size_t(v)]) ctx.contour_ok[size_t(v)] = 0;
+
+    Mesh rest = tmpl.mesh;
+    rest.setPositions(global);
+    auto deformer = ArapDeformer::create(rest, roi, options.arap);
+    if (!deformer) return deformer.error();
+
+    // Graded patches around each feature handle (on the global shape).
+    const float face_h = ctx.frame.valid ? ctx.frame.eyeY(tmpl.features, global) -
+                                               ctx.frame.chinY(tmpl.features, global)
+                                         : 0.4f * rest.bounds().sizes().y();
+    const float radius = options.feature_patch_radius * face_h;
+    const std::vector<std::vector<int>> rings = rest.vertexNeighbors();
+    std::map<int, std::vector<std::pair<int, float>>> patches;  // handle vertex -> (vertex, weight)
+    if (radius > 0) {
+      for (const FeatureMatch& m : ctx.matches) {
+        const int h = dominantVertex(tmpl.features[size_t(m.feature)].point);
+        if (patches.count(h)) continue;
+        std::vector<std::pair<int, float>>& patch = patches[h];
+        std::vector<int> stack = {h};
+        std::set<int> seen = {h};
+        while (!stack.empty()) {
+          const int v = stack.back();
+          stack.pop_back();
+          for (int u : rings[size_t(v)]) {
+            if (seen.count(u) || follow[size_t(u)]) continue;
+            seen.insert(u);
+            const float d = (global[size_t(u)] - global[size_t(h)]).norm();
+            if (d >= radius) continue;
+            const float q = 1 - (d / radius) * (d / radius);
+            const float w = q * q;
+            if (w >= 0.5f) patch.emplace_back(u, w);  // the outer half is left to ARAP
+            stack.push_back(u);
+          }
+        }
+        std::sort(patch.begin(), patch.end());
+      }
+    }
+
+    const float sym_w = tmpl.symmetry.empty() ? 0.0f : options.symmetry_weight;
+    for (int round = 0; round < options.icp_rounds; ++round) {
+      std::vector<Obs> obs = landmarkObservations(ctx, x, cams.data());
+      const size_t n_land = obs.size();
+      std::vector<Obs> contour;
+      for (int view = 0; view < 2; ++view) {
+        if (!ctx.views[view].present) continue;
+        std::vector<Obs> c = contourObservations(ctx, x, cams[size_t(view)], view, 0.0f);
+        for (Obs& o : c) o.weight = 1.0f / pixelsPerUnit(cams[size_t(view)]);
+        contour.insert(contour.end(), c.begin(), c.end());
+      }
+      last_contour = contour;
+      obs.insert(obs.end(), contour.begin(), contour.end());
+      if (sym_w > 0) {
+        for (size_t i = 0, n = obs.size(); i < n; ++i) {
+          Obs m = obs[i];
+          const int mv = tmpl.symmetry[size_t(m.vertex)];
+          if (mv < 0 || mv >= nv || follow[size_t(mv)]) continue;
+          m.vertex = mv;
+          m.mirrored = true;
+          m.weight *= sym_w;
+          obs.push_back(m);
+        }
+      }
+      (void)n_land;
+      // Per-vertex target: one Gauss-Newton step of the vertex's own observations, with a weak
+      // pull to its current place so unobserved directions stay.
+      std::map<int, std::pair<Mat3f, Vec3f>> normal;  // vertex -> (A, b)
+      for (const Obs& o : obs) {
+        const Vec3f x0 = x[size_t(o.vertex)];
+        const Mat3f M = o.mirrored ? kMirror : Mat3f::Identity();
+        const Vec3f p0 = M * x0 + o.offset;
+        const Camera& cam = cams[size_t(o.view)];
+        const Eigen::Matrix<float, 2, 3> J = projectionJacobian(cam, p0) * M;
+        const Vec2f r = o.pixel - cam.project(p0).head<2>();
+        auto& [A, b] = normal.try_emplace(o.vertex, Mat3f::Zero(), Vec3f::Zero()).first->second;
+        const float w2 = o.weight * o.weight;
+        A += w2 * J.transpose() * J;
+        b += w2 * J.transpose() * r;
+      }
+      std::map<int, Vec3f> targets;
+      for (auto& [v, ab] : normal) {
+        Mat3f A = ab.first;
+        const float reg = 1e-4f * A.trace() + 1e-20f;
+        A += reg * Mat3f::Identity();
+        targets[v] = x[size_t(v)] + A.ldlt().solve(ab.second);
+      }
+      // Graded patches: neighbours of a handle take w times its displacement (Shepard blend).
+      std::map<int, std::pair<Vec3f, float>> patch_acc;
+      for (const auto& [h, patch] : patches) {
+        auto it = targets.find(h);
+        if (it == targets.end()) continue;
+        const Vec3f d = it->second - x[size_t(h)];
+        for (const auto& [u, w] : patch) {
+          auto& [sum, ws] = patch_acc.try_emplace(u, Vec3f::Zero(), 0.0f).first->second;
+          sum += w * d;
+          ws += w;
+        }
+      }
+      for (const auto& [u, acc] : patch_acc) {
+        if (targets.count(u)) continue;
+        targets[u] = x[size_t(u)] + acc.first / std::max(1.0f, acc.second);
+      }
+      std::vector<int> controls;
+      std::vector<Vec3f> target_pos;
+      for (const auto& [v, t] : targets) controls.push_back(v), target_pos.push_back(t);
+      PH_RETURN_IF_ERROR(deformer->setControls(controls));
+      auto solved = deformer->solve(target_pos);
+      if (!solved) return solved.error();
+      x = std::move(*solved);
+      placeRigid(followers, global, x);
+    }
+    result.arap_factorizations = deformer->numFactorizations();
+  }
+  result.mesh = tmpl.mesh;
+  result.mesh.setPositions(x);
+
+  // QA residuals.
+  double sum_l[2] = {0, 0};
+  int n_l[2] = {0, 0};
+  for (const FeatureMatch& m : ctx.matches) {
+    const Vec3f p = evalPoint(tmpl.features[size_t(m.feature)].point, x);
+    const float d = (cams[size_t(m.view)].project(p).head<2>() - m.pixel).norm();
+    result.landmark_residuals.push_back({m.id, m.view, d});
+    sum_l[m.view] += double(d) * d, ++n_l[m.view];
+  }
+  double sum_c[2] = {0, 0};
+  for (const Obs& o : last_contour) {
+    const float d = (cams[size_t(o.view)].project(x[size_t(o.vertex)]).head<2>() - o.pixel).norm();
+    sum_c[o.view] += double(d) * d, ++result.contour_matches[o.view];
+  }
+  for (int v = 0; v < 2; ++v) {
+    result.landmark_rms_px[v] = n_l[v] ? float(std::sqrt(sum_l[v] / n_l[v])) : 0.0f;
+    result.contour_rms_px[v] =
+        result.contour_matches[v] ? float(std::sqrt(sum_c[v] / result.contour_matches[v])) : 0.0f;
+  }
+  return result;
+}
+
+}  // namespace ph

@@ -1,0 +1,110 @@
+#pragma once
+// Calibrates the generic template head to one person from a front and a profile photo
+// (Lai, Sun, Wang 2004, section 2, done without hand work):
+//  1. photo alignment and global fit: a camera per photo (orthographic, or pinhole with a known
+//     focal length) with the head pose (roll and yaw in the front, pitch in the profile) and one
+//     anisotropic scale of the template, fitted to the landmarks and the silhouettes together;
+//  2. non-rigid fit: ARAP deformation (CGAL) driven by the feature points and by correspondences
+//     between the mesh's contour vertices and the photo silhouettes, re-found every round
+//     (2D non-rigid ICP). Feature handles drag a graded patch of neighbours; rigid parts (eyes,
+//     teeth ...) follow by a similarity of their surroundings; left/right symmetry is a soft prior.
+// Everything is deterministic: the same inputs give bit-identical outputs.
+
+#include <string>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/error.h"
+#include "core/landmarks.h"
+#include "core/mesh.h"
+#include "core/types.h"
+#include "fitting/arap_deformer.h"
+#include "head/template_head.h"
+
+namespace ph {
+
+// One photo's measurements.
+struct FitView {
+  Landmarks2D landmarks;  // pixels; ids as in core/landmarks.h, matched to template feature ids
+  Raster<uint8_t> mask;   // head silhouette (>= 128 inside), photo size; empty: no silhouette term
+  // Intrinsics only: `projection`, and for kPinhole fx, fy, cx, cy (see
+  // Camera::focalPixelsFrom35mm). Pose, and the scale of an orthographic camera, are estimated.
+  Camera camera;
+};
+
+struct FitInputs {
+  FitView front;    // the person looks at the camera
+  FitView profile;  // either side; the side is detected from the nose direction. May be empty.
+};
+
+// What the fitter needs from a template (makeFitTemplate builds it from a TemplateHead; tests and
+// benchmarks can build it for any mesh).
+struct FitTemplate {
+  Mesh mesh;                           // model units, +Y up, face along +Z, midline at x = 0
+  std::vector<FeaturePoint> features;  // ids matched against landmark ids
+  std::vector<int> symmetry;           // #V mirror vertex, or empty (no symmetry prior)
+  std::vector<int> rigid;              // vertices moved only rigidly (eyeballs, teeth ...)
+  std::vector<int> no_contour;         // vertices never matched to a silhouette (neck ...)
+  // Landmark ids (e.g. "ibug.0".."ibug.16") that lie on the silhouette of the neutral head:
+  // constrained in the front view only, as photo detectors put them on the visible outline.
+  std::vector<std::string> outline_features;
+};
+
+// The template head's parts mapped to fitter roles: eyes and teeth rigid, neck without contour.
+FitTemplate makeFitTemplate(const TemplateHead& head);
+
+struct FitOptions {
+  // Global fit.
+  bool anisotropic = true;             // per-axis scale of the template (else uniform)
+  float max_log_scale = 0.35f;         // |log| of each axis scale is clamped to this (0.35: x1.42)
+  int global_contour_rounds = 2;       // ICP rounds with silhouettes in the global fit, 0..10
+  float global_contour_weight = 0.5f;  // contour vs landmark weight in the global fit, >= 0
+  // Non-rigid fit.
+  int icp_rounds = 3;                  // contour re-finding rounds (0: global fit only), 0..20
+  ArapOptions arap;                    // iterations per round
+  float contour_max_distance = 0.08f;  // correspondences farther than this * face height are
+                                       // dropped (face height: eye line to chin), > 0
+  int contour_stride = 1;              // use every k-th contour vertex, >= 1
+  // Graded falloff: each feature handle drags its neighbours within this radius
+  // (* face height) with weight (1 - (d/r)^2)^2; 0 gives single-vertex handles.
+  float feature_patch_radius = 0.12f;
+  float symmetry_weight = 0.3f;      // weight of the mirrored observations, 0 (off) .. 1
+  bool use_outline_features = true;  // constrain FitTemplate::outline_features in the front
+  // Region of the silhouettes: front contours are used above this fraction of the chin-to-eye
+  // height (the jaw below the jaw angle is inside the neck's silhouette), profile contours above
+  // the chin minus `profile_contour_below_chin` face heights.
+  float front_contour_min_height = 0.3f;     // -1 .. 1
+  float profile_contour_below_chin = 0.05f;  // 0 .. 1
+  int max_raster_size = 512;  // longer side of the internal silhouette raster, 64..4096
+
+  Status check() const;
+};
+
+// One constraint's misfit after the fit, for QA.
+struct ConstraintResidual {
+  std::string id;    // landmark id, or "contour"
+  int view = 0;      // 0 front, 1 profile
+  float pixels = 0;  // image distance between the projected model point and the measurement
+};
+
+struct FitResult {
+  Mesh mesh;              // the fitted head: template topology, parts and UVs
+  Mesh global_mesh;       // after the global fit only (stage 1), same topology
+  Camera front_camera;    // estimated, model frame of `mesh`
+  Camera profile_camera;  // estimated; only meaningful when the profile had landmarks
+  bool has_profile = false;
+  Vec3f axis_scale = Vec3f::Ones();  // global per-axis scale of the template
+  float front_roll_deg = 0, front_yaw_deg = 0, profile_pitch_deg = 0;  // removed head pose
+  std::vector<ConstraintResidual> landmark_residuals;  // every matched landmark, after the fit
+  float landmark_rms_px[2] = {0, 0};                   // per view
+  float contour_rms_px[2] = {0, 0};  // per view, over the last round's correspondences
+  int contour_matches[2] = {0, 0};
+  int arap_factorizations = 0;
+};
+
+// Errors: INVALID_ARGUMENT (bad options, fewer than 4 matched front landmarks, mask size not the
+// camera size), INVALID_MESH, FIT_FAILED (solver failure).
+Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
+                            const FitOptions& options = {});
+
+}  // namespace ph

@@ -1,0 +1,145 @@
+#include "fitting/silhouette.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+namespace ph::fitting_internal {
+
+const Vec2f* ContourTarget::nearestTo(const Vec2f& pixel) const {
+  if (points.empty()) return nullptr;
+  const int x = int(std::floor(pixel.x())), y = int(std::floor(pixel.y()));
+  if (x < 0 || y < 0 || x >= width || y >= height) return nullptr;
+  const int32_t i = nearest[size_t(y) * size_t(width) + size_t(x)];
+  return i < 0 ? nullptr : &points[size_t(i)];
+}
+
+ContourTarget buildContourTarget(const Raster<uint8_t>& mask) {
+  ContourTarget out;
+  if (mask.empty()) return out;
+  const int w = mask.width, h = mask.height;
+  out.width = w;
+  out.height = h;
+  auto inside = [&](int x, int y) { return mask.contains(x, y) && mask.at(x, y) >= 128; };
+  // Zero pixels of `src` are the boundary pixels the distance transform labels.
+  cv::Mat src(h, w, CV_8U, cv::Scalar(1));
+  std::vector<Vec2f> pixel_points;
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) {
+      if (!inside(x, y)) continue;
+      // Outward direction: towards the outside 4-neighbours; the edge lies half a pixel that way.
+      Vec2f out_dir(0, 0);
+      if (!inside(x - 1, y)) out_dir.x() -= 1;
+      if (!inside(x + 1, y)) out_dir.x() += 1;
+      if (!inside(x, y - 1)) out_dir.y() -= 1;
+      if (!inside(x, y + 1)) out_dir.y() += 1;
+      const bool boundary =
+          !inside(x - 1, y) || !inside(x + 1, y) || !inside(x, y - 1) || !inside(x, y + 1);
+      if (!boundary) continue;
+      src.at<uint8_t>(y, x) = 0;
+      Vec2f p(x + 0.5f, y + 0.5f);
+      if (out_dir.squaredNorm() > 0) p += 0.5f * out_dir.normalized();
+      pixel_points.push_back(p);
+    }
+  }
+  if (pixel_points.empty()) return out;
+  cv::Mat dist, labels;
+  cv::distanceTransform(src, dist, labels, cv::DIST_L2, cv::DIST_MASK_5, cv::DIST_LABEL_PIXEL);
+  // Labels of the zero pixels, in scan order, map to our points (same scan order).
+  int max_label = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) max_label = std::max(max_label, labels.at<int>(y, x));
+  std::vector<int32_t> label_to_point(size_t(max_label) + 1, -1);
+  int k = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      if (src.at<uint8_t>(y, x) == 0) label_to_point[size_t(labels.at<int>(y, x))] = k++;
+  out.points = std::move(pixel_points);
+  out.nearest.resize(size_t(w) * size_t(h));
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      out.nearest[size_t(y) * size_t(w) + size_t(x)] = label_to_point[size_t(labels.at<int>(y, x))];
+  return out;
+}
+
+VertexFaces buildVertexFaces(int num_vertices, std::span<const Vec3i> triangles) {
+  VertexFaces vf;
+  vf.offsets.assign(size_t(num_vertices) + 1, 0);
+  for (const Vec3i& t : triangles)
+    for (int k = 0; k < 3; ++k) ++vf.offsets[size_t(t[k]) + 1];
+  for (int v = 0; v < num_vertices; ++v) vf.offsets[size_t(v) + 1] += vf.offsets[size_t(v)];
+  vf.faces.resize(size_t(vf.offsets.back()));
+  std::vector<int> fill(vf.offsets.begin(), vf.offsets.end() - 1);
+  for (int f = 0; f < int(triangles.size()); ++f)
+    for (int k = 0; k < 3; ++k) vf.faces[size_t(fill[size_t(triangles[size_t(f)][k])]++)] = f;
+  return vf;
+}
+
+std::vector<int> outerContourVertices(std::span<const Vec3f> positions,
+                                      std::span<const Vec3i> triangles,
+                                      const VertexFaces& adjacency, const Camera& camera,
+                                      const std::vector<char>& eligible, int max_raster) {
+  const int nv = int(positions.size());
+  std::vector<Vec2f> pix(static_cast<size_t>(nv));
+  for (int v = 0; v < nv; ++v) pix[size_t(v)] = camera.project(positions[size_t(v)]).head<2>();
+  // Facing of every face: +1 towards the camera.
+  const bool ortho = camera.projection == Projection::kOrthographic;
+  const Vec3f view_dir = camera.viewDirection();
+  const Vec3f eye = camera.position();
+  std::vector<int8_t> facing(triangles.size());
+  for (size_t f = 0; f < triangles.size(); ++f) {
+    const Vec3i& t = triangles[f];
+    const Vec3f& a = positions[size_t(t[0])];
+    const Vec3f n = (positions[size_t(t[1])] - a).cross(positions[size_t(t[2])] - a);
+    const Vec3f d = ortho ? view_dir : Vec3f(a - eye);
+    facing[f] = n.dot(d) < 0 ? 1 : -1;
+  }
+  // Rasterise the whole mesh's silhouette at a reduced resolution.
+  const int scale =
+      std::max(1, int(std::ceil(double(std::max(camera.width, camera.height)) / max_raster)));
+  const int rw = std::max(1, (camera.width + scale - 1) / scale);
+  const int rh = std::max(1, (camera.height + scale - 1) / scale);
+  std::vector<uint8_t> cover(size_t(rw) * size_t(rh), 0);
+  const float inv = 1.0f / float(scale);
+  for (const Vec3i& t : triangles) {
+    const Vec2f a = pix[size_t(t[0])] * inv, b = pix[size_t(t[1])] * inv,
+                c = pix[size_t(t[2])] * inv;
+    const float area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+    if (area == 0.0f) continue;
+    const int x0 = std::max(0, int(std::floor(std::min({a.x(), b.x(), c.x()}))));
+    const int x1 = std::min(rw - 1, int(std::ceil(std::max({a.x(), b.x(), c.x()}))));
+    const int y0 = std::max(0, int(std::floor(std::min({a.y(), b.y(), c.y()}))));
+    const int y1 = std::min(rh - 1, int(std::ceil(std::max({a.y(), b.y(), c.y()}))));
+    const float s = area > 0 ? 1.0f : -1.0f;
+    for (int y = y0; y <= y1; ++y) {
+      for (int x = x0; x <= x1; ++x) {
+        const Vec2f p(x + 0.5f, y + 0.5f);
+        const float w0 = s * ((b - p).x() * (c - p).y() - (b - p).y() * (c - p).x());
+        const float w1 = s * ((c - p).x() * (a - p).y() - (c - p).y() * (a - p).x());
+        const float w2 = s * ((a - p).x() * (b - p).y() - (a - p).y() * (b - p).x());
+        if (w0 >= 0 && w1 >= 0 && w2 >= 0) cover[size_t(y) * size_t(rw) + size_t(x)] = 1;
+      }
+    }
+  }
+  auto covered = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < rw && y < rh && cover[size_t(y) * size_t(rw) + size_t(x)] != 0;
+  };
+  std::vector<int> out;
+  for (int v = 0; v < nv; ++v) {
+    if (!eligible[size_t(v)]) continue;
+    bool front = false, back = false;
+    for (int i = adjacency.offsets[size_t(v)]; i < adjacency.offsets[size_t(v) + 1]; ++i)
+      (facing[size_t(adjacency.faces[size_t(i)])] > 0 ? front : back) = true;
+    if (!(front && back)) continue;
+    const int cx = int(std::floor(pix[size_t(v)].x() * inv)),
+              cy = int(std::floor(pix[size_t(v)].y() * inv));
+    bool near_background = false;
+    for (int dy = -2; dy <= 2 && !near_background; ++dy)
+      for (int dx = -2; dx <= 2 && !near_background; ++dx)
+        if (!covered(cx + dx, cy + dy)) near_background = true;
+    if (near_background) out.push_back(v);
+  }
+  return out;
+}
+
+}  // namespace ph::fitting_internal

@@ -1,0 +1,40 @@
+#pragma once
+// Internal to photohead_fitting: silhouette contours of photos and of the mesh being fitted.
+
+#include <span>
+#include <vector>
+
+#include "core/camera.h"
+#include "core/types.h"
+
+namespace ph::fitting_internal {
+
+// Boundary pixels of a mask, with a nearest-boundary-point lookup for every pixel.
+struct ContourTarget {
+  int width = 0;
+  int height = 0;
+  std::vector<Vec2f> points;     // boundary points, pixels, on the inside/outside edge
+  std::vector<int32_t> nearest;  // width*height: index into points of the nearest boundary point
+  bool empty() const { return points.empty(); }
+  // Nearest boundary point to a pixel position; nullptr outside the image or without contour.
+  const Vec2f* nearestTo(const Vec2f& pixel) const;
+};
+ContourTarget buildContourTarget(const Raster<uint8_t>& mask);
+
+// Vertex-to-face adjacency, built once per topology.
+struct VertexFaces {
+  std::vector<int> offsets;  // #V+1
+  std::vector<int> faces;
+};
+VertexFaces buildVertexFaces(int num_vertices, std::span<const Vec3i> triangles);
+
+// Vertices on the outer silhouette of the mesh seen by `camera`: rim vertices (front- and
+// back-facing faces meet) whose projection is within two raster cells of the background of the
+// mesh's own rasterised silhouette. `eligible` (#V) filters the candidates.
+// Camera width/height give the image; the raster is downscaled to at most `max_raster` cells.
+std::vector<int> outerContourVertices(std::span<const Vec3f> positions,
+                                      std::span<const Vec3i> triangles,
+                                      const VertexFaces& adjacency, const Camera& camera,
+                                      const std::vector<char>& eligible, int max_raster);
+
+}  // namespace ph::fitting_internal
