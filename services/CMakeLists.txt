@@ -1,1 +1,5 @@
-# photohead_services: see docs/ARCHITECTURE.md
+# photohead_services: the pipeline (build one head) and the batch runner.
+photohead_add_library(photohead_services
+  SOURCES batch.cpp
+  PUBLIC photohead_core
+  PRIVATE nlohmann_json::nlohmann_json)
