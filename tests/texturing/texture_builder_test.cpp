@@ -1,0 +1,200 @@
+#include "texturing/texture_builder.h"
+
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "render/renderer.h"
+#include "synthetic_head.h"
+
+namespace ph {
+namespace {
+
+using testing::SyntheticHead;
+
+struct Photos {
+  Image front, profile;
+  Camera front_cam, profile_cam;
+};
+
+// Unlit renders of the truth; the profile optionally with a colour cast (another light).
+Photos renderPhotos(const SyntheticHead& s, Vec3f profile_gain = Vec3f(1, 1, 1)) {
+  Photos p;
+  p.front_cam = Camera::orbitOrthographic(0, 0, Vec3f::Zero(), 1000.0f, 256, 256);
+  p.profile_cam = Camera::orbitOrthographic(90, 0, Vec3f::Zero(), 1000.0f, 256, 256);
+  RenderOptions ro;
+  ro.light.ambient = 1.0f;
+  ro.light.diffuse = 0.0f;
+  ro.default_material.texture = &s.truth;
+  ro.supersample = 2;
+  p.front = renderMesh(s.head.mesh, p.front_cam, ro)->color;
+  p.profile = renderMesh(s.head.mesh, p.profile_cam, ro)->color;
+  for (size_t i = 0; i < p.profile.pixels.size(); ++i)
+    p.profile.pixels[i] =
+        uint8_t(std::clamp(p.profile.pixels[i] * profile_gain[i % 3], 0.0f, 255.0f));
+  return p;
+}
+
+Vec3f texel(const Image& img, size_t i) {
+  return Vec3f(img.pixels[3 * i], img.pixels[3 * i + 1], img.pixels[3 * i + 2]) / 255.0f;
+}
+
+// The truth colour of every atlas texel, from its 3D point.
+Vec3f truthAt(const TextureBuilder& b, const SyntheticHead& s, size_t i) {
+  const int f = b.texels().face.data[i];
+  const Vec3f w = b.texels().barycentric.data[i];
+  const auto t = s.head.mesh.triangles()[f];
+  const auto p = s.head.mesh.positions();
+  if (s.ear_param[t[0]].x() >= 0) {
+    const Vec2f e = w[0] * s.ear_param[t[0]] + w[1] * s.ear_param[t[1]] + w[2] * s.ear_param[t[2]];
+    return testing::earColor(e.x(), e.y());
+  }
+  return testing::skinColor(w[0] * p[t[0]] + w[1] * p[t[1]] + w[2] * p[t[2]]);
+}
+
+TextureBuilderOptions smallOptions() {
+  TextureBuilderOptions o;
+  o.atlas.size = 1024;
+  return o;
+}
+
+TEST(TextureBuilder, ReconstructsKnownTextureWhereSeen) {
+  const SyntheticHead s = testing::makeSyntheticHead();
+  const Photos p = renderPhotos(s);
+  auto b = TextureBuilder::create(s.head, smallOptions());
+  ASSERT_TRUE(b.ok()) << b.error().toString();
+  auto r = b->build(s.head.mesh, {&p.front, p.front_cam}, {&p.profile, p.profile_cam});
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  EXPECT_GT(r->stats.coverage_front, 0.15);
+  EXPECT_GT(r->stats.coverage_side, 0.15);
+  // Both sides of the head get profile texels: the far side through the mirror.
+  int side_left = 0, side_right = 0;
+  double err_front = 0, err_side = 0;
+  int n_front = 0, n_side = 0;
+  const auto pos = s.head.mesh.positions();
+  for (size_t i = 0; i < r->source.data.size(); ++i) {
+    const auto src = TexelSource(r->source.data[i]);
+    if (!b->texels().inside.data[i]) continue;
+    const double e = (texel(r->texture, i) - truthAt(*b, s, i)).cwiseAbs().mean();
+    if (src == TexelSource::kFront) err_front += e, ++n_front;
+    if (src == TexelSource::kSide) {
+      err_side += e, ++n_side;
+      const int f = b->texels().face.data[i];
+      (pos[s.head.mesh.triangles()[f][0]].x() > 0 ? side_left : side_right)++;
+    }
+  }
+  std::cout << "coverage front " << r->stats.coverage_front << " side " << r->stats.coverage_side
+            << " filled " << r->stats.coverage_filled << " err front " << err_front / n_front
+            << " side " << err_side / n_side << " ms " << r->stats.ms_total << " vis "
+            << r->stats.ms_visibility << " proj " << r->stats.ms_projection << " seam "
+            << r->stats.ms_seam << " fill " << r->stats.ms_fill << " cpu " << r->stats.cpu_ms_total
+            << " cpu to proj " << r->stats.cpu_ms_projection << "\n";
+  EXPECT_GT(side_left, 1000);
+  EXPECT_GT(side_right, 1000);
+  // Mean absolute error per channel: photo resolution (1 mm pixels) limits it, not the method.
+  EXPECT_LT(err_front / n_front, 0.03);
+  EXPECT_LT(err_side / n_side, 0.03);
+}
+
+TEST(TextureBuilder, PoissonSeamRemovesLightingStep) {
+  const SyntheticHead s = testing::makeSyntheticHead();
+  const Photos p = renderPhotos(s, Vec3f(1.12f, 0.96f, 0.85f));
+  TextureBuilderOptions on = smallOptions(), off = smallOptions();
+  off.seam_blend = false;
+  auto b_on = TextureBuilder::create(s.head, on);
+  auto b_off = TextureBuilder::create(s.head, off);
+  ASSERT_TRUE(b_on.ok() && b_off.ok());
+  auto r_on = b_on->build(s.head.mesh, {&p.front, p.front_cam}, {&p.profile, p.profile_cam});
+  auto r_off = b_off->build(s.head.mesh, {&p.front, p.front_cam}, {&p.profile, p.profile_cam});
+  ASSERT_TRUE(r_on.ok() && r_off.ok());
+  std::cout << "seam dE before " << r_on->stats.seam_delta_e_before << " after "
+            << r_on->stats.seam_delta_e_after << " pairs " << r_on->stats.seam_pairs << "\n";
+  EXPECT_GT(r_on->stats.seam_pairs, 100);
+  EXPECT_GT(r_off->stats.seam_delta_e_after, 4.0);  // the cast is visible without blending
+  EXPECT_NEAR(r_on->stats.seam_delta_e_before, r_off->stats.seam_delta_e_after, 1e-6);
+  EXPECT_LT(r_on->stats.seam_delta_e_after, 2.0);
+  EXPECT_LT(r_on->stats.seam_delta_e_after, 0.5 * r_on->stats.seam_delta_e_before);
+  // Levelled profile texels are closer to the truth than the raw ones.
+  double e_on = 0, e_off = 0;
+  int count = 0;
+  for (size_t i = 0; i < r_on->source.data.size(); ++i) {
+    if (TexelSource(r_on->source.data[i]) != TexelSource::kSide || !b_on->texels().inside.data[i])
+      continue;
+    const Vec3f truth = truthAt(*b_on, s, i);
+    e_on += (texel(r_on->texture, i) - truth).cwiseAbs().mean();
+    e_off += (texel(r_off->texture, i) - truth).cwiseAbs().mean();
+    ++count;
+  }
+  ASSERT_GT(count, 1000);
+  EXPECT_LT(e_on / count, 0.6 * e_off / count);
+}
+
+// Pearson correlation of two equally long series (per channel, averaged).
+double correlation(const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
+  double total = 0;
+  for (int k = 0; k < 3; ++k) {
+    double ma = 0, mb = 0;
+    for (size_t i = 0; i < a.size(); ++i) ma += a[i][k], mb += b[i][k];
+    ma /= a.size(), mb /= b.size();
+    double sab = 0, saa = 0, sbb = 0;
+    for (size_t i = 0; i < a.size(); ++i) {
+      sab += (a[i][k] - ma) * (b[i][k] - mb);
+      saa += (a[i][k] - ma) * (a[i][k] - ma);
+      sbb += (b[i][k] - mb) * (b[i][k] - mb);
+    }
+    total += saa > 0 && sbb > 0 ? sab / std::sqrt(saa * sbb) : 0.0;
+  }
+  return total / 3;
+}
+
+TEST(TextureBuilder, FalseEarIsInpaintedNotCopied) {
+  const SyntheticHead s = testing::makeSyntheticHead();
+  const Photos p = renderPhotos(s);
+  TextureBuilderOptions on = smallOptions(), off = smallOptions();
+  off.false_ear_fill = false;
+  auto b_on = TextureBuilder::create(s.head, on);
+  auto b_off = TextureBuilder::create(s.head, off);
+  ASSERT_TRUE(b_on.ok() && b_off.ok());
+  auto r_on = b_on->build(s.head.mesh, {&p.front, p.front_cam}, {&p.profile, p.profile_cam});
+  auto r_off = b_off->build(s.head.mesh, {&p.front, p.front_cam}, {&p.profile, p.profile_cam});
+  ASSERT_TRUE(r_on.ok() && r_off.ok());
+  EXPECT_GT(r_on->stats.false_ear_texels, 2000);
+  // Behind-the-ear texels: what the naive projection puts there is the ear's pattern.
+  std::vector<Vec3f> ours, naive, truth;
+  for (size_t i = 0; i < r_on->source.data.size(); ++i) {
+    if (TexelSource(r_on->source.data[i]) != TexelSource::kFalseEar) continue;
+    ours.push_back(texel(r_on->texture, i));
+    naive.push_back(texel(r_off->texture, i));
+    truth.push_back(truthAt(*b_on, s, i));
+  }
+  ASSERT_GT(ours.size(), 2000u);
+  double err_ours = 0, err_naive = 0;
+  for (size_t i = 0; i < ours.size(); ++i) {
+    err_ours += (ours[i] - truth[i]).cwiseAbs().mean();
+    err_naive += (naive[i] - truth[i]).cwiseAbs().mean();
+  }
+  std::cout << "false ear texels " << ours.size() << " corr " << correlation(ours, naive)
+            << " err ours " << err_ours / ours.size() << " naive " << err_naive / ours.size()
+            << "\n";
+  EXPECT_LT(std::abs(correlation(ours, naive)), 0.3);  // no trace of the checkerboard
+  EXPECT_LT(err_ours / ours.size(), 0.1);              // close to the hidden skin
+  EXPECT_GT(err_naive / ours.size(), 0.2);             // while the naive copy is far off
+}
+
+TEST(TextureBuilder, RejectsBadInputs) {
+  const SyntheticHead s = testing::makeSyntheticHead(12, 16, 64);
+  TextureBuilderOptions o = smallOptions();
+  o.min_view_cos = 0.0f;
+  EXPECT_EQ(TextureBuilder::create(s.head, o).code(), ErrorCode::kInvalidArgument);
+  auto b = TextureBuilder::create(s.head, smallOptions());
+  ASSERT_TRUE(b.ok());
+  Image img(64, 64, 3);
+  const Camera cam = Camera::orbitOrthographic(0, 0, Vec3f::Zero(), 300.0f, 32, 32);
+  EXPECT_EQ(b->build(s.head.mesh, {&img, cam}, {&img, cam}).code(), ErrorCode::kInvalidArgument);
+  auto other = Mesh::create({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}});
+  const Camera ok_cam = Camera::orbitOrthographic(0, 0, Vec3f::Zero(), 300.0f, 64, 64);
+  EXPECT_EQ(b->build(*other, {&img, ok_cam}, {&img, ok_cam}).code(), ErrorCode::kInvalidMesh);
+}
+
+}  // namespace
+}  // namespace ph

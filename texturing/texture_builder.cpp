@@ -1,0 +1,717 @@
+#include "texturing/texture_builder.h"
+
+#include <time.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <set>
+
+#include "render/renderer.h"
+#include "texturing/color.h"
+#include "texturing/poisson.h"
+
+namespace ph {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+// CPU time of the calling thread: the honest single-thread cost on a shared machine.
+double threadCpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+enum class PartKind : uint8_t { kSkin, kEye, kMouth, kTeeth, kTongue };
+
+PartKind kindOf(const std::string& part) {
+  if (part.rfind("eye", 0) == 0) return PartKind::kEye;
+  if (part.rfind("teeth", 0) == 0) return PartKind::kTeeth;
+  if (part == "tongue") return PartKind::kTongue;
+  if (part.rfind("mouth", 0) == 0) return PartKind::kMouth;
+  return PartKind::kSkin;
+}
+
+// Bilinear sample of an 8-bit RGB image at continuous pixel coordinates (pixel centres at +0.5),
+// in gamma-encoded 0..1.
+Vec3f sampleBilinear(const Image& img, float px, float py) {
+  const float fx = px - 0.5f, fy = py - 0.5f;
+  const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
+  const float tx = fx - x0, ty = fy - y0;
+  const int xa = std::clamp(x0, 0, img.width - 1), xb = std::clamp(x0 + 1, 0, img.width - 1);
+  const int ya = std::clamp(y0, 0, img.height - 1), yb = std::clamp(y0 + 1, 0, img.height - 1);
+  const uint8_t* p00 = img.pixel(xa, ya);
+  const uint8_t* p10 = img.pixel(xb, ya);
+  const uint8_t* p01 = img.pixel(xa, yb);
+  const uint8_t* p11 = img.pixel(xb, yb);
+  const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
+  const int step = img.channels >= 3 ? 1 : 0;
+  Vec3f c;
+  for (int k = 0; k < 3; ++k) {
+    const int i = k * step;
+    c[k] = (w00 * p00[i] + w10 * p10[i] + w01 * p01[i] + w11 * p11[i]) * (1.0f / 255.0f);
+  }
+  return c;
+}
+
+Vec3f sampleUv(const Image& img, const Vec2f& uv) {
+  const float u = uv.x() - std::floor(uv.x()), v = uv.y() - std::floor(uv.y());
+  return sampleBilinear(img, u * img.width, (1.0f - v) * img.height);
+}
+
+uint8_t toByte(float v) { return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
+
+// What one photo contributes: per-vertex camera-space positions and view cosines, plus the
+// depth and triangle-id buffers of the fitted mesh seen from that camera.
+struct View {
+  const TexturePhoto* photo = nullptr;
+  std::vector<Vec3f> cam;     // #V camera-space positions
+  std::vector<float> cosine;  // #V cos(normal, direction to the camera)
+  RenderResult render;
+  bool pinhole = false;
+  float inv_f = 1.0f;  // world units per pixel at depth 1 (pinhole) or overall (ortho)
+};
+
+struct Sample {
+  bool valid = false;
+  bool behind_ear = false;  // hidden, and the occluder at that pixel is an ear face
+  Vec3f color = Vec3f::Zero();
+};
+
+}  // namespace
+
+Status TextureBuilderOptions::check() const {
+  PH_RETURN_IF_ERROR(atlas.check());
+  if (!(min_view_cos > 0.0f && min_view_cos < 1.0f))
+    return makeError(ErrorCode::kInvalidArgument, "min_view_cos must be in (0, 1)");
+  if (!(depth_tolerance >= 0.0f && depth_tolerance < 0.1f))
+    return makeError(ErrorCode::kInvalidArgument, "depth_tolerance must be in [0, 0.1)");
+  if (!(split_angle_deg > 5.0f && split_angle_deg < 85.0f))
+    return makeError(ErrorCode::kInvalidArgument, "split_angle_deg must be in (5, 85)");
+  if (solve_cell_px < 0 || solve_cell_px > atlas.size / 16)
+    return makeError(ErrorCode::kInvalidArgument, "solve_cell_px must be in 0..size/16");
+  return {};
+}
+
+struct TextureBuilder::Impl {
+  TextureBuilderOptions options;
+  const TemplateHead* head = nullptr;  // for the eye texture
+  Atlas atlas;
+  TexelMap texels;
+  int nv = 0, nf = 0;
+  std::vector<Vec3i> tris;
+  std::vector<Vec2f> template_uvs;   // #F*3 source UVs (eye texture lookup)
+  std::vector<PartKind> face_kind;   // #F
+  std::vector<uint8_t> side_region;  // #F
+  std::vector<uint8_t> ear_face;     // #F
+  std::vector<float> face_x;         // #F template centroid x (which side of the midline)
+  std::vector<int> symmetry;         // #V
+  std::vector<float> mouth_depth;    // #V 0 at the lips .. 1 deepest, for the procedural mouth
+  // Coarse grid: cells of cell x cell texels; label = island, links across UV seams.
+  int cell = 1, cw = 0, ch = 0;
+  GridGraph graph;
+  std::vector<int32_t> texel_cell;  // size*size, -1 for texels off the mesh
+};
+
+TextureBuilder::TextureBuilder() : impl_(std::make_unique<Impl>()) {}
+TextureBuilder::TextureBuilder(TextureBuilder&&) noexcept = default;
+TextureBuilder& TextureBuilder::operator=(TextureBuilder&&) noexcept = default;
+TextureBuilder::~TextureBuilder() = default;
+const Atlas& TextureBuilder::atlas() const { return impl_->atlas; }
+const TexelMap& TextureBuilder::texels() const { return impl_->texels; }
+const std::vector<uint8_t>& TextureBuilder::sideRegion() const { return impl_->side_region; }
+const std::vector<uint8_t>& TextureBuilder::earFaces() const { return impl_->ear_face; }
+
+Expected<TextureBuilder> TextureBuilder::create(const TemplateHead& head,
+                                                const TextureBuilderOptions& options) {
+  PH_RETURN_IF_ERROR(options.check());
+  const Mesh& mesh = head.mesh;
+  auto atlas = buildAtlas(mesh, options.atlas);
+  if (!atlas) return atlas.error();
+  TextureBuilder b;
+  Impl& m = *b.impl_;
+  m.options = options;
+  m.head = &head;
+  m.atlas = std::move(*atlas);
+  m.nv = mesh.numVertices();
+  m.nf = mesh.numFaces();
+  m.tris.assign(mesh.triangles().begin(), mesh.triangles().end());
+  m.template_uvs.assign(mesh.cornerUvs().begin(), mesh.cornerUvs().end());
+  const int n = options.atlas.size;
+  m.texels = rasterizeUv(m.atlas.corner_uvs, n, n, options.atlas.gutter() / 2);
+  const auto pos = mesh.positions();
+
+  m.face_kind.resize(m.nf);
+  for (int f = 0; f < m.nf; ++f) m.face_kind[f] = kindOf(mesh.partNames()[mesh.faceParts()[f]]);
+
+  // Symmetry: the template's map, or nearest mirrored vertex when it has none.
+  if (int(head.symmetry.size()) == m.nv) {
+    m.symmetry = head.symmetry;
+  } else {
+    m.symmetry.resize(m.nv);
+    for (int v = 0; v < m.nv; ++v) {
+      const Vec3f q(-pos[v].x(), pos[v].y(), pos[v].z());
+      float best = INFINITY;
+      for (int u = 0; u < m.nv; ++u) {
+        const float d = (pos[u] - q).squaredNorm();
+        if (d < best) best = d, m.symmetry[v] = u;
+      }
+    }
+  }
+
+  auto regionMask = [&](std::initializer_list<const char*> names) {
+    std::vector<uint8_t> mask(m.nv, 0);
+    for (const char* name : names) {
+      auto it = head.regions.find(name);
+      if (it == head.regions.end()) continue;
+      for (int v : it->second) mask[v] = 1;
+    }
+    return mask;
+  };
+  const auto ear_v = regionMask({"ear_l", "ear_r"});
+  const auto front_v =
+      regionMask({"nose", "lips_upper", "lips_lower", "eyelid_upper_l", "eyelid_lower_l",
+                  "eyelid_upper_r", "eyelid_lower_r", "brow_l", "brow_r", "eye_l", "eye_r"});
+
+  // Partition from normals smoothed over the surface, so the seam runs along the cheeks
+  // instead of following every wrinkle.
+  std::vector<Vec3f> normals = mesh.vertexNormals();
+  const auto rings = mesh.vertexNeighbors();
+  for (int it = 0; it < 12; ++it) {
+    std::vector<Vec3f> next(normals.size());
+    for (int v = 0; v < m.nv; ++v) {
+      Vec3f s = normals[v];
+      for (int u : rings[v]) s += normals[u];
+      next[v] = s.normalized();
+    }
+    normals.swap(next);
+  }
+  const float split = options.split_angle_deg * float(M_PI) / 180.0f;
+  std::vector<uint8_t> side_v(m.nv, 1);
+  for (int v = 0; v < m.nv; ++v) {
+    const Vec3f& nn = normals[v];
+    const float horizontal = std::hypot(nn.x(), nn.z());
+    const bool front = horizontal > 0.3f && std::abs(std::atan2(nn.x(), nn.z())) < split;
+    side_v[v] = ear_v[v] ? 1 : (front_v[v] || front) ? 0 : 1;
+  }
+  m.side_region.assign(m.nf, 0);
+  m.ear_face.assign(m.nf, 0);
+  m.face_x.assign(m.nf, 0.0f);
+  for (int f = 0; f < m.nf; ++f) {
+    const Vec3i& t = m.tris[f];
+    m.side_region[f] = side_v[t[0]] + side_v[t[1]] + side_v[t[2]] >= 2;
+    m.ear_face[f] = ear_v[t[0]] + ear_v[t[1]] + ear_v[t[2]] >= 2;
+    m.face_x[f] = (pos[t[0]].x() + pos[t[1]].x() + pos[t[2]].x()) / 3.0f;
+  }
+  // Face adjacency, for smoothing the partition and for the seam links below.
+  std::map<std::pair<int, int>, std::vector<int>> edge_faces;
+  for (int f = 0; f < m.nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = m.tris[f][k], c = m.tris[f][(k + 1) % 3];
+      edge_faces[{std::min(a, c), std::max(a, c)}].push_back(f);
+    }
+  for (int pass = 0; pass < 3; ++pass) {
+    std::vector<int> votes(m.nf, 0), count(m.nf, 0);
+    for (const auto& [e, fs] : edge_faces)
+      for (int f : fs)
+        for (int g : fs)
+          if (f != g) ++count[f], votes[f] += m.side_region[g];
+    for (int f = 0; f < m.nf; ++f)
+      if (m.face_kind[f] == PartKind::kSkin && count[f] >= 2 && !m.ear_face[f]) {
+        if (m.side_region[f] && votes[f] * 3 <= count[f])
+          m.side_region[f] = 0;
+        else if (!m.side_region[f] && votes[f] * 3 >= 2 * count[f])
+          m.side_region[f] = 1;
+      }
+  }
+
+  // Procedural mouth: depth behind the most frontal mouth vertex.
+  m.mouth_depth.assign(m.nv, 0.0f);
+  {
+    float zmax = -INFINITY, zmin = INFINITY;
+    for (int f = 0; f < m.nf; ++f)
+      if (m.face_kind[f] != PartKind::kSkin && m.face_kind[f] != PartKind::kEye)
+        for (int k = 0; k < 3; ++k) {
+          zmax = std::max(zmax, pos[m.tris[f][k]].z());
+          zmin = std::min(zmin, pos[m.tris[f][k]].z());
+        }
+    if (zmax > zmin)
+      for (int v = 0; v < m.nv; ++v)
+        m.mouth_depth[v] = std::clamp((zmax - pos[v].z()) / (zmax - zmin), 0.0f, 1.0f);
+  }
+
+  // Coarse grid. A cell belongs to the island most of its texels belong to.
+  m.cell = options.cellPx();
+  m.cw = (n + m.cell - 1) / m.cell;
+  m.ch = m.cw;
+  m.graph.width = m.cw;
+  m.graph.height = m.ch;
+  m.graph.label.assign(size_t(m.cw) * m.ch, -1);
+  m.texel_cell.assign(size_t(n) * n, -1);
+  {
+    std::vector<std::map<int, int>> votes(size_t(m.cw) * m.ch);
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const int f = m.texels.face.at(x, y);
+        if (f < 0) continue;
+        const int c = (y / m.cell) * m.cw + x / m.cell;
+        ++votes[c][m.atlas.face_island[f]];
+        m.texel_cell[size_t(y) * n + x] = c;
+      }
+    for (size_t c = 0; c < votes.size(); ++c) {
+      int best = 0;
+      for (const auto& [island, count] : votes[c])
+        if (count > best) best = count, m.graph.label[c] = island;
+    }
+  }
+  // UV seams: points along every edge whose two faces map it to different places in the atlas
+  // link the cells they fall in, so the solves treat both sides as neighbours.
+  std::set<std::pair<int32_t, int32_t>> links;
+  auto cornerUv = [&](int f, int v) -> Vec2f {
+    for (int k = 0; k < 3; ++k)
+      if (m.tris[f][k] == v) return m.atlas.corner_uvs[3 * f + k];
+    return Vec2f::Zero();
+  };
+  auto cellOf = [&](const Vec2f& uv) {
+    const Vec2f t = uvToTexel(uv, n, n);
+    const int x = std::clamp(int(t.x()), 0, n - 1) / m.cell,
+              y = std::clamp(int(t.y()), 0, n - 1) / m.cell;
+    return y * m.cw + x;
+  };
+  for (const auto& [e, fs] : edge_faces)
+    for (size_t i = 0; i < fs.size(); ++i)
+      for (size_t j = i + 1; j < fs.size(); ++j) {
+        const Vec2f a0 = cornerUv(fs[i], e.first), a1 = cornerUv(fs[i], e.second);
+        const Vec2f b0 = cornerUv(fs[j], e.first), b1 = cornerUv(fs[j], e.second);
+        if ((a0 - b0).norm() + (a1 - b1).norm() < 1e-6f) continue;
+        const float len = std::max((a1 - a0).norm(), (b1 - b0).norm()) * n / m.cell;
+        const int steps = std::max(1, int(std::ceil(len * 2)));
+        for (int s = 0; s <= steps; ++s) {
+          const float t = float(s) / steps;
+          const int ca = cellOf(a0 + t * (a1 - a0)), cb = cellOf(b0 + t * (b1 - b0));
+          if (ca != cb && m.graph.label[ca] >= 0 && m.graph.label[cb] >= 0)
+            links.insert({std::min(ca, cb), std::max(ca, cb)});
+        }
+      }
+  m.graph.links.assign(links.begin(), links.end());
+  m.graph.buildLinkIndex();
+  return b;
+}
+
+namespace {
+
+View prepareView(const Mesh& mesh, const std::vector<Vec3f>& normals, const TexturePhoto& photo,
+                 Status* status) {
+  View v;
+  v.photo = &photo;
+  const Camera& cam = photo.camera;
+  v.pinhole = cam.projection == Projection::kPinhole;
+  v.inv_f = 1.0f / std::min(cam.fx, cam.fy);
+  const auto pos = mesh.positions();
+  v.cam.resize(pos.size());
+  v.cosine.resize(pos.size());
+  const Vec3f eye = cam.position(), forward = cam.viewDirection();
+  for (size_t i = 0; i < pos.size(); ++i) {
+    v.cam[i] = cam.toCamera(pos[i]);
+    const Vec3f to_cam = v.pinhole ? Vec3f((eye - pos[i]).normalized()) : Vec3f(-forward);
+    v.cosine[i] = normals[i].dot(to_cam);
+  }
+  RenderOptions ro;
+  ro.shade = false;
+  auto r = renderMesh(mesh, cam, ro);
+  if (!r) {
+    *status = r.error();
+    return v;
+  }
+  v.render = std::move(*r);
+  return v;
+}
+
+// Projects a surface point given by three vertices and weights into a view.
+Sample sampleView(const View& v, const int* verts, const Vec3f& w, float tolerance,
+                  const std::vector<uint8_t>& ear_face, float min_cos) {
+  Sample s;
+  const float cosine =
+      w[0] * v.cosine[verts[0]] + w[1] * v.cosine[verts[1]] + w[2] * v.cosine[verts[2]];
+  if (cosine < min_cos) return s;
+  const Vec3f c = w[0] * v.cam[verts[0]] + w[1] * v.cam[verts[1]] + w[2] * v.cam[verts[2]];
+  const Camera& cam = v.photo->camera;
+  float px, py;
+  if (v.pinhole) {
+    if (c.z() <= 1e-6f) return s;
+    px = cam.fx * c.x() / c.z() + cam.cx;
+    py = cam.fy * c.y() / c.z() + cam.cy;
+  } else {
+    px = cam.fx * c.x() + cam.cx;
+    py = cam.fy * c.y() + cam.cy;
+  }
+  const int ix = int(std::floor(px)), iy = int(std::floor(py));
+  if (ix < 0 || iy < 0 || ix >= cam.width || iy >= cam.height) return s;
+  // Depth slack grows with obliquity: one pixel of footprint on a tilted surface spans
+  // pixel * tan(angle) in depth.
+  const float pixel = v.inv_f * (v.pinhole ? c.z() : 1.0f);
+  const float tan_angle = std::sqrt(std::max(0.0f, 1.0f - cosine * cosine)) / cosine;
+  const float slack = tolerance + 1.5f * pixel * tan_angle;
+  const float depth = v.render.depth.at(ix, iy);
+  if (c.z() > depth + slack) {
+    const int occluder = v.render.triangle_id.at(ix, iy);
+    s.behind_ear = occluder >= 0 && ear_face[occluder];
+    return s;
+  }
+  if (v.photo->mask && v.photo->mask->at(ix, iy) == 0) return s;
+  s.valid = true;
+  s.color = sampleBilinear(*v.photo->image, px, py);
+  return s;
+}
+
+Status checkPhoto(const TexturePhoto& p, const char* name) {
+  if (!p.image || p.image->empty() || p.image->channels < 3)
+    return makeError(ErrorCode::kInvalidArgument,
+                     std::string(name) + " photo must be an RGB image");
+  if (p.camera.width != p.image->width || p.camera.height != p.image->height)
+    return makeError(ErrorCode::kInvalidArgument,
+                     std::string(name) + " camera size differs from its image size");
+  if (p.mask && (p.mask->width != p.image->width || p.mask->height != p.image->height))
+    return makeError(ErrorCode::kInvalidArgument,
+                     std::string(name) + " mask size differs from its image");
+  return {};
+}
+
+// Luminance of gamma-encoded RGB, good enough for a shading fit.
+float luma(const Vec3f& c) { return 0.2126f * c.x() + 0.7152f * c.y() + 0.0722f * c.z(); }
+
+}  // namespace
+
+Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TexturePhoto& front,
+                                              const TexturePhoto& profile) const {
+  const Impl& m = *impl_;
+  const auto t_start = Clock::now();
+  const double cpu_start = threadCpuMs();
+  if (fitted.numVertices() != m.nv || fitted.numFaces() != m.nf)
+    return makeError(ErrorCode::kInvalidMesh,
+                     "texture: the mesh does not have the template's topology");
+  PH_RETURN_IF_ERROR(checkPhoto(front, "front"));
+  PH_RETURN_IF_ERROR(checkPhoto(profile, "profile"));
+  const int n = m.options.atlas.size;
+  const size_t nt = size_t(n) * n;
+  TextureResult result;
+  TextureStats& st = result.stats;
+  st.atlas_fill = m.atlas.fill;
+  result.corner_uvs = m.atlas.corner_uvs;
+  result.texture = Image(n, n, 3, 0);
+  result.source = Raster<uint8_t>(n, n, uint8_t(TexelSource::kNone));
+
+  // Visibility: depth and triangle ids of the fitted mesh in both cameras.
+  auto t = Clock::now();
+  const std::vector<Vec3f> normals = fitted.vertexNormals();
+  Status status;
+  const View vf = prepareView(fitted, normals, front, &status);
+  PH_RETURN_IF_ERROR(status);
+  const View vs = prepareView(fitted, normals, profile, &status);
+  PH_RETURN_IF_ERROR(status);
+  st.ms_visibility = msSince(t);
+
+  // Which side of the head the profile shows (+1: the person's left, +X).
+  const Vec3f centre = fitted.bounds().center();
+  const float profile_side =
+      (profile.camera.projection == Projection::kPinhole ? (profile.camera.position() - centre).x()
+                                                         : -profile.camera.viewDirection().x()) >= 0
+          ? 1.0f
+          : -1.0f;
+
+  // Projection and composition straight into the 8-bit texture: at 2048^2 a float working copy
+  // would cost more in page faults than the whole projection.
+  t = Clock::now();
+  uint8_t* tex = result.texture.pixels.data();
+  auto load = [&](size_t i) -> Vec3f {
+    return Vec3f(tex[3 * i], tex[3 * i + 1], tex[3 * i + 2]) * (1.0f / 255.0f);
+  };
+  auto store = [&](size_t i, const Vec3f& c) {
+    for (int k = 0; k < 3; ++k) tex[3 * i + k] = toByte(c[k]);
+  };
+  // Seam data per coarse cell: sum of front - profile over front texels both photos see.
+  const int cw = m.cw, cells = cw * m.ch;
+  std::vector<float> corr(size_t(cells) * 3, 0.0f);
+  std::vector<float> corr_count(cells, 0.0f);
+  const float tol = m.options.depth_tolerance;
+  const float min_cos = m.options.min_view_cos;
+  // De-lighting accumulators: normal equations of luma ~ [1 n] . coeffs per photo.
+  Eigen::Matrix4d ata[2] = {Eigen::Matrix4d::Zero(), Eigen::Matrix4d::Zero()};
+  Eigen::Vector4d atb[2] = {Eigen::Vector4d::Zero(), Eigen::Vector4d::Zero()};
+
+  int counted = 0;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const int f = m.texels.face.at(x, y);
+      if (f < 0) continue;
+      const size_t i = size_t(y) * n + x;
+      ++counted;
+      const Vec3f& w = m.texels.barycentric.at(x, y);
+      const Vec3i& tri = m.tris[f];
+      const PartKind kind = m.face_kind[f];
+      if (kind != PartKind::kSkin) {
+        Vec3f c;
+        if (kind == PartKind::kEye && !m.head->eye_texture.empty()) {
+          const Vec2f* uv = &m.template_uvs[3 * f];
+          c = sampleUv(m.head->eye_texture, w[0] * uv[0] + w[1] * uv[1] + w[2] * uv[2]);
+        } else if (kind == PartKind::kTeeth) {
+          c = Vec3f(0.88f, 0.85f, 0.76f);
+        } else if (kind == PartKind::kTongue) {
+          c = Vec3f(0.72f, 0.36f, 0.38f);
+        } else if (kind == PartKind::kEye) {
+          c = Vec3f(0.9f, 0.9f, 0.88f);
+        } else {  // mouth cavity: lip-coloured at the opening, dark at the back
+          const float d = w[0] * m.mouth_depth[tri[0]] + w[1] * m.mouth_depth[tri[1]] +
+                          w[2] * m.mouth_depth[tri[2]];
+          const float s = std::clamp(d * 2.5f, 0.0f, 1.0f);
+          c = (1 - s) * Vec3f(0.55f, 0.27f, 0.27f) + s * Vec3f(0.14f, 0.04f, 0.05f);
+        }
+        store(i, c);
+        result.source.data[i] = uint8_t(TexelSource::kStock);
+        continue;
+      }
+      const Sample sf = sampleView(vf, tri.data(), w, tol, m.ear_face, min_cos);
+      // The profile sees one side; the other side borrows its mirror image.
+      const bool mirrored = m.face_x[f] * profile_side < 0.0f;
+      int sv[3] = {tri[0], tri[1], tri[2]};
+      if (mirrored)
+        for (int k = 0; k < 3; ++k) sv[k] = m.symmetry[sv[k]];
+      const Sample ss = sampleView(vs, sv, w, tol, m.ear_face, min_cos);
+      if (m.options.delight) {
+        const Vec3f nf = w[0] * normals[tri[0]] + w[1] * normals[tri[1]] + w[2] * normals[tri[2]];
+        if (sf.valid && !m.side_region[f]) {
+          Eigen::Vector4d a(1, nf.x(), nf.y(), nf.z());
+          ata[0] += a * a.transpose();
+          atb[0] += a * luma(sf.color);
+        }
+        if (ss.valid && m.side_region[f]) {
+          // Normal as the profile camera saw it (mirrored side: the mirror normal).
+          Vec3f nn = w[0] * normals[sv[0]] + w[1] * normals[sv[1]] + w[2] * normals[sv[2]];
+          Eigen::Vector4d a(1, nn.x(), nn.y(), nn.z());
+          ata[1] += a * a.transpose();
+          atb[1] += a * luma(ss.color);
+        }
+      }
+      TexelSource src = TexelSource::kFilled;
+      Vec3f c = Vec3f::Zero();
+      const bool side = m.side_region[f];
+      if (!side && sf.valid) {
+        src = TexelSource::kFront, c = sf.color;
+        if (ss.valid) {
+          const int cc = m.texel_cell[i];
+          for (int k = 0; k < 3; ++k) corr[3 * cc + k] += sf.color[k] - ss.color[k];
+          corr_count[cc] += 1.0f;
+        }
+      } else if (side && ss.valid) {
+        src = TexelSource::kSide, c = ss.color;
+      } else if (sf.valid) {
+        src = TexelSource::kFront, c = sf.color;
+      } else if (ss.valid) {
+        src = TexelSource::kSide, c = ss.color;
+      } else if (ss.behind_ear && m.options.false_ear_fill) {
+        src = TexelSource::kFalseEar;
+      } else if (ss.behind_ear) {
+        // Naive side projection, kept only to show what the false ear looks like.
+        src = TexelSource::kSide;
+        const int* vv = sv;
+        const Vec3f cc = w[0] * vs.cam[vv[0]] + w[1] * vs.cam[vv[1]] + w[2] * vs.cam[vv[2]];
+        const Camera& cam = profile.camera;
+        const float px = vs.pinhole ? cam.fx * cc.x() / cc.z() + cam.cx : cam.fx * cc.x() + cam.cx;
+        const float py = vs.pinhole ? cam.fy * cc.y() / cc.z() + cam.cy : cam.fy * cc.y() + cam.cy;
+        c = sampleBilinear(*profile.image, px, py);
+      }
+      result.source.data[i] = uint8_t(src);
+      if (src == TexelSource::kFront || src == TexelSource::kSide) store(i, c);
+    }
+  st.ms_projection = msSince(t);
+  st.cpu_ms_projection = threadCpuMs() - cpu_start;
+
+  // Optional de-lighting: divide each photo's fitted low-order shading out of its texels.
+  if (m.options.delight) {
+    float gain_mean[2] = {1, 1};
+    Eigen::Vector4d coef[2];
+    for (int p = 0; p < 2; ++p) {
+      coef[p] = Eigen::Vector4d(1, 0, 0, 0);
+      if (ata[p](0, 0) > 100) coef[p] = ata[p].ldlt().solve(atb[p]);
+      const double a = coef[p][0];
+      const float strength = a > 1e-6 ? float(coef[p].tail<3>().norm() / a) : 0.0f;
+      (p == 0 ? st.delight_front_strength : st.delight_profile_strength) = strength;
+      gain_mean[p] = float(a);
+    }
+    for (size_t i = 0; i < nt; ++i) {
+      const uint8_t s = result.source.data[i];
+      if (s != uint8_t(TexelSource::kFront) && s != uint8_t(TexelSource::kSide)) continue;
+      const int p = s == uint8_t(TexelSource::kFront) ? 0 : 1;
+      const int f = m.texels.face.data[i];
+      const Vec3f& w = m.texels.barycentric.data[i];
+      int vv[3] = {m.tris[f][0], m.tris[f][1], m.tris[f][2]};
+      if (p == 1 && m.face_x[f] * profile_side < 0.0f)
+        for (int k = 0; k < 3; ++k) vv[k] = m.symmetry[vv[k]];
+      const Vec3f nn = w[0] * normals[vv[0]] + w[1] * normals[vv[1]] + w[2] * normals[vv[2]];
+      const double shading = coef[p][0] + coef[p].tail<3>().dot(nn.cast<double>());
+      const float gain = std::clamp(float(gain_mean[p] / std::max(shading, 1e-3)), 0.5f, 2.0f);
+      store(i, load(i) * gain);
+    }
+  }
+
+  // Texel pairs straddling the front/side boundary inside one island.
+  std::vector<std::pair<int32_t, int32_t>> seam_pairs;
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const size_t i = size_t(y) * n + x;
+      const uint8_t a = result.source.data[i];
+      if (a != uint8_t(TexelSource::kFront) && a != uint8_t(TexelSource::kSide)) continue;
+      if (!m.texels.inside.data[i]) continue;
+      for (const size_t j : {i + 1, i + size_t(n)}) {
+        if ((j == i + 1 && x + 1 >= n) || j >= nt || !m.texels.inside.data[j]) continue;
+        const uint8_t b = result.source.data[j];
+        if (!((a == uint8_t(TexelSource::kFront) && b == uint8_t(TexelSource::kSide)) ||
+              (a == uint8_t(TexelSource::kSide) && b == uint8_t(TexelSource::kFront))))
+          continue;
+        if (m.atlas.face_island[m.texels.face.data[i]] !=
+            m.atlas.face_island[m.texels.face.data[j]])
+          continue;
+        seam_pairs.push_back({int32_t(i), int32_t(j)});
+      }
+    }
+  auto seamDeltaE = [&]() {
+    double sum = 0.0;
+    for (const auto& [i, j] : seam_pairs) {
+      sum += ciede2000(srgb8ToLab(tex + 3 * size_t(i)), srgb8ToLab(tex + 3 * size_t(j)));
+    }
+    return seam_pairs.empty() ? 0.0 : sum / double(seam_pairs.size());
+  };
+  st.seam_pairs = int(seam_pairs.size());
+  st.seam_delta_e_before = seamDeltaE();
+
+  // Coarse-grid helpers: cell averages, and bilinear read-back restricted to the texel's island.
+  auto upsample = [&](const std::vector<float>& cell_value, const std::vector<uint8_t>& has, int x,
+                      int y, int island, Vec3f* out) {
+    const float gx = (x + 0.5f) / m.cell - 0.5f, gy = (y + 0.5f) / m.cell - 0.5f;
+    const int x0 = int(std::floor(gx)), y0 = int(std::floor(gy));
+    const float tx = gx - x0, ty = gy - y0;
+    Vec3f sum = Vec3f::Zero();
+    float wsum = 0.0f;
+    for (int dy = 0; dy < 2; ++dy)
+      for (int dx = 0; dx < 2; ++dx) {
+        const int cx = x0 + dx, cy = y0 + dy;
+        if (cx < 0 || cy < 0 || cx >= cw || cy >= m.ch) continue;
+        const int c = cy * cw + cx;
+        if (!has[c] || m.graph.label[c] != island) continue;
+        const float wt = (dx ? tx : 1 - tx) * (dy ? ty : 1 - ty) + 1e-4f;
+        sum += wt * Vec3f(cell_value[3 * c], cell_value[3 * c + 1], cell_value[3 * c + 2]);
+        wsum += wt;
+      }
+    if (wsum <= 0.0f) {  // no same-island cell among the four: take this texel's own cell
+      const int c = (y / m.cell) * cw + x / m.cell;
+      if (!has[c]) return false;
+      *out = Vec3f(cell_value[3 * c], cell_value[3 * c + 1], cell_value[3 * c + 2]);
+      return true;
+    }
+    *out = sum / wsum;
+    return true;
+  };
+
+  // Seam: the correction field c (added to profile texels) is harmonic on the texture domain,
+  // equal to front - profile where both photos see the front region. Everywhere the photos
+  // agree it is 0; at the seam it removes the colour step, and it fades smoothly inside the
+  // side region (Neumann at chart borders, continuous across UV seams through the links).
+  t = Clock::now();
+  if (m.options.seam_blend) {
+    const std::vector<float>& count = corr_count;
+    std::vector<uint8_t> fixed(cells, 0), has(cells, 0);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    double mean_n = 0;
+    for (int c = 0; c < cells; ++c) {
+      if (m.graph.label[c] < 0) continue;
+      has[c] = 1;
+      if (count[c] >= 1.0f) {
+        fixed[c] = 1;
+        for (int k = 0; k < 3; ++k) corr[3 * c + k] /= count[c];
+        mean += Eigen::Vector3d(corr[3 * c], corr[3 * c + 1], corr[3 * c + 2]) * count[c];
+        mean_n += count[c];
+      }
+    }
+    if (mean_n > 0) mean /= mean_n;
+    // Components the front never reaches get the average offset.
+    for (int c = 0; c < cells; ++c)
+      if (has[c] && !fixed[c])
+        for (int k = 0; k < 3; ++k) corr[3 * c + k] = float(mean[k]);
+    auto solved = solvePoisson(m.graph, fixed, 3, corr);
+    if (!solved) return solved.error();
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const size_t i = size_t(y) * n + x;
+        if (result.source.data[i] != uint8_t(TexelSource::kSide)) continue;
+        Vec3f c;
+        if (!upsample(corr, has, x, y, m.atlas.face_island[m.texels.face.data[i]], &c)) continue;
+        store(i, load(i) + c);
+      }
+  }
+  st.seam_delta_e_after = seamDeltaE();
+  st.ms_seam = msSince(t);
+
+  // Fill: a membrane (Laplace) interpolation on the coarse grid from every cell with enough
+  // photo texels; texels no photo saw, and those behind the ear, read it back.
+  t = Clock::now();
+  {
+    std::vector<float> value(size_t(cells) * 3, 0.0f), count(cells, 0.0f), total(cells, 0.0f);
+    for (size_t i = 0; i < nt; ++i) {
+      const int c = m.texel_cell[i];
+      if (c < 0) continue;
+      total[c] += 1.0f;
+      const uint8_t s = result.source.data[i];
+      if (s != uint8_t(TexelSource::kFront) && s != uint8_t(TexelSource::kSide) &&
+          s != uint8_t(TexelSource::kStock))
+        continue;
+      for (int k = 0; k < 3; ++k) value[3 * c + k] += tex[3 * i + k] * (1.0f / 255.0f);
+      count[c] += 1.0f;
+    }
+    std::vector<uint8_t> fixed(cells, 0), has(cells, 0);
+    for (int c = 0; c < cells; ++c) {
+      if (m.graph.label[c] < 0) continue;
+      if (count[c] > 0.0f && count[c] >= 0.25f * total[c]) {
+        fixed[c] = 1;
+        for (int k = 0; k < 3; ++k) value[3 * c + k] /= count[c];
+      }
+    }
+    auto solved = solvePoisson(m.graph, fixed, 3, value);
+    if (!solved) return solved.error();
+    for (int c = 0; c < cells; ++c) has[c] = m.graph.label[c] >= 0;
+    for (int y = 0; y < n; ++y)
+      for (int x = 0; x < n; ++x) {
+        const size_t i = size_t(y) * n + x;
+        const uint8_t s = result.source.data[i];
+        if (s != uint8_t(TexelSource::kFilled) && s != uint8_t(TexelSource::kFalseEar)) continue;
+        Vec3f c;
+        if (!upsample(value, has, x, y, m.atlas.face_island[m.texels.face.data[i]], &c)) continue;
+        store(i, c);
+      }
+  }
+  st.ms_fill = msSince(t);
+
+  int counts[6] = {0, 0, 0, 0, 0, 0};
+  for (size_t i = 0; i < nt; ++i) {
+    const uint8_t s = result.source.data[i];
+    ++counts[s];
+  }
+  const double on_mesh = std::max(1, counted);
+  st.coverage_front = counts[1] / on_mesh;
+  st.coverage_side = counts[2] / on_mesh;
+  st.coverage_filled = counts[3] / on_mesh;
+  st.coverage_false_ear = counts[4] / on_mesh;
+  st.coverage_stock = counts[5] / on_mesh;
+  st.false_ear_texels = counts[4];
+  if (counts[1] + counts[2] == 0)
+    return makeError(ErrorCode::kTextureFailed,
+                     "texture: neither photo sees any of the head's skin");
+  st.ms_total = msSince(t_start);
+  st.cpu_ms_total = threadCpuMs() - cpu_start;
+  return result;
+}
+
+}  // namespace ph
