@@ -1,0 +1,3 @@
+photohead_add_test(gltf_test
+  SOURCES gltf_test.cpp
+  LIBS photohead_gltf)
