@@ -17,8 +17,8 @@ namespace ph {
 
 // A point on the template surface: a vertex, or a barycentric point inside a triangle.
 struct SurfacePoint {
-  Vec3i vertices = Vec3i(-1, -1, -1);    // vertices[1..2] == -1 for a plain vertex
-  Vec3f weights = Vec3f(1, 0, 0);         // barycentric weights, summing to 1
+  Vec3i vertices = Vec3i(-1, -1, -1);      // vertices[1..2] == -1 for a plain vertex
+  Vec3f weights = Vec3f(1, 0, 0);          // barycentric weights, summing to 1
   Vec3f position(const Mesh& mesh) const;  // evaluated on any mesh with the template's topology
 };
 
@@ -35,7 +35,8 @@ struct TemplateHead {
   std::vector<FeaturePoint> ibug;  // 68 entries in iBUG order; jaw points lie on the
                                    // frontal silhouette of the neutral head
   std::vector<int> symmetry;       // #V: the mirror vertex of each vertex (itself on the midline)
-  std::vector<int> front_outline;  // vertices of the frontal face outline (jaw, cheeks, temples, skull)
+  std::vector<int>
+      front_outline;  // vertices of the frontal face outline (jaw, cheeks, temples, skull)
   std::vector<int> profile_outline;  // vertices of the midline profile (forehead to neck)
   // Named vertex sets: "lips_upper", "lips_lower", "eyelid_upper_l", "eyelid_lower_l",
   // "eyelid_upper_r", "eyelid_lower_r", "eye_l", "eye_r", "brow_l", "brow_r", "nose",
@@ -43,8 +44,12 @@ struct TemplateHead {
   std::map<std::string, std::vector<int>> regions;
   Image skin_texture;  // the source model's skin texture (for synthetic renders)
   Image eye_texture;   // the source model's eye texture (iris and sclera)
+  // Eyeball rotation centres and radius (sphere fit of the eye parts), for gaze and eyelids.
+  Vec3f eyeball_center_l = Vec3f::Zero();
+  Vec3f eyeball_center_r = Vec3f::Zero();
+  float eyeball_radius = 0.0f;
 
-  const FeaturePoint* findFeature(std::string_view id) const;  // searches fdp then ibug
+  const FeaturePoint* findFeature(std::string_view id) const;   // searches fdp then ibug
   const std::vector<int>& region(std::string_view name) const;  // asserts it exists
   Landmarks3D fdpPositions(const Mesh& deformed) const;         // FDP points on a deformed copy
 };
