@@ -1,59 +1,26 @@
-// Equivalence of photohead's FaceLandmark68Net with @vladmandic/face-api run in Node.
+// Equivalence of photohead's FaceLandmark68Net with @vladmandic/face-api run in Node, on the
+// same 112x112 crops: random noise (exercises every weight) and faces from face-api's demo
+// photos, cropped around BlazeFace's boxes.
 #include "landmarks/landmark68_net.h"
 
 #include <gtest/gtest.h>
 
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <nlohmann/json.hpp>
 #include <random>
 
-#include "core/assets.h"
 #include "core/image.h"
+#include "landmarks/face_detector.h"
+#include "landmarks/internal/cv_image.h"
+#include "landmarks/internal/facemark_face_api.h"
+#include "tests/landmarks/reference_runner.h"
 
 namespace ph {
 namespace {
 
-namespace fs = std::filesystem;
-
-// Runs the reference script on the crops; empty json when node or the npm packages are absent.
-nlohmann::json runReference(const std::vector<std::vector<uint8_t>>& crops, std::string* why) {
-  const fs::path npm = fs::path(PHOTOHEAD_NPM_DIR) / "node_modules";
-  if (!fs::exists(npm / "@tensorflow/tfjs") || !fs::exists(npm / "@vladmandic/face-api")) {
-    *why = "npm packages @tensorflow/tfjs / @vladmandic/face-api missing (run deploy/setup.sh)";
-    return {};
-  }
-  if (std::system("node --version > /dev/null 2>&1") != 0) {
-    *why = "node not installed";
-    return {};
-  }
-  const fs::path dir = fs::temp_directory_path() / ("ph_lmk_ref_" + std::to_string(::getpid()));
-  fs::create_directories(dir);
-  std::string cmd = "node " + std::string(PHOTOHEAD_SOURCE_DIR) +
-                    "/tests/landmarks/reference/face_api_landmarks.mjs " + npm.string() + " " +
-                    (assetDir() / "models/face-api").string();
-  for (size_t i = 0; i < crops.size(); ++i) {
-    const fs::path f = dir / ("crop" + std::to_string(i) + ".rgb");
-    std::ofstream(f, std::ios::binary)
-        .write(reinterpret_cast<const char*>(crops[i].data()), crops[i].size());
-    cmd += " " + f.string();
-  }
-  cmd += " 2>/dev/null";
-  std::string out;
-  if (FILE* p = popen(cmd.c_str(), "r")) {
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
-    pclose(p);
-  }
-  fs::remove_all(dir);
-  const auto brace = out.rfind("\n{");
-  auto j = nlohmann::json::parse(brace == std::string::npos ? out : out.substr(brace + 1), nullptr,
-                                 false);
-  if (j.is_discarded()) *why = "reference script failed: " + out.substr(0, 200);
-  return j;
+double meanError(const Landmark68Net::Points& pts, const std::vector<float>& ref) {
+  double err = 0;
+  for (int k = 0; k < 68; ++k) err += (pts[k] - Vec2f(ref[2 * k], ref[2 * k + 1])).norm();
+  return err / 68;
 }
 
 TEST(Landmark68Net, MatchesFaceApiInNodeOnRandomCrops) {
@@ -64,19 +31,48 @@ TEST(Landmark68Net, MatchesFaceApiInNodeOnRandomCrops) {
   for (auto& c : crops)
     for (auto& b : c) b = uint8_t(rng() & 0xff);
   std::string why;
-  auto ref = runReference(crops, &why);
-  if (ref.is_null()) GTEST_SKIP() << why;
-  ASSERT_TRUE(ref.is_object()) << why;
-  for (size_t i = 0; i < crops.size(); ++i) {
-    const auto pts = net->predict(crops[i].data());
-    double err = 0;
-    for (int k = 0; k < 68; ++k)
-      err += (pts[k] -
-              Vec2f(ref["crops"][i][2 * k].get<float>(), ref["crops"][i][2 * k + 1].get<float>()))
-                 .norm();
-    std::printf("crop %zu: mean |C++ - face-api| = %.5f px\n", i, err / 68);
-    EXPECT_LT(err / 68, 0.05) << "crop " << i;
+  auto ref = testing::runFaceApiReference(PHOTOHEAD_SOURCE_DIR, PHOTOHEAD_NPM_DIR, crops, &why);
+  if (ref.empty()) GTEST_SKIP() << why;
+  for (size_t i = 0; i < crops.size(); ++i) EXPECT_LT(meanError(net->predict(crops[i].data()), ref[i]), 0.05) << i;
+  // Different inputs give different answers (the comparison is not between constants).
+  EXPECT_GT(meanError(net->predict(crops[0].data()), ref[1]), 0.05);
+}
+
+TEST(Landmark68Net, MatchesFaceApiInNodeOnDemoPhotoFaces) {
+  const std::filesystem::path demo = std::filesystem::path(PHOTOHEAD_NPM_DIR) / "node_modules/@vladmandic/face-api/demo";
+  if (!std::filesystem::exists(demo / "sample1.jpg")) GTEST_SKIP() << "face-api demo photos missing";
+  auto net = Landmark68Net::load();
+  ASSERT_TRUE(net.ok()) << net.error().toString();
+  auto det = FaceDetector::load();
+  ASSERT_TRUE(det.ok()) << det.error().toString();
+  std::vector<std::vector<uint8_t>> crops;
+  for (int i = 1; i <= 6; ++i) {
+    auto img = readImage(demo / ("sample" + std::to_string(i) + ".jpg"));
+    ASSERT_TRUE(img.ok()) << img.error().toString();
+    const auto faces = det->detect(*img);
+    ASSERT_FALSE(faces.empty()) << "sample" << i;
+    const cv::Mat rgb = internal::toRgbMat(*img);
+    for (size_t f = 0; f < std::min<size_t>(2, faces.size()); ++f) {
+      const float side = std::max(faces[f].size().x(), faces[f].size().y());
+      cv::Mat crop = internal::cropSquare(rgb, cv::Point2f(faces[f].center().x(), faces[f].center().y()), side, 112);
+      crops.emplace_back(crop.data, crop.data + crop.total() * 3);
+    }
   }
+  std::string why;
+  auto ref = testing::runFaceApiReference(PHOTOHEAD_SOURCE_DIR, PHOTOHEAD_NPM_DIR, crops, &why);
+  if (ref.empty()) GTEST_SKIP() << why;
+  double total = 0;
+  for (size_t i = 0; i < crops.size(); ++i) {
+    const double e = meanError(net->predict(crops[i].data()), ref[i]);
+    EXPECT_LT(e, 0.5) << "crop " << i;
+    total += e;
+  }
+  std::printf("demo faces: %zu crops, mean |C++ - face-api| = %.5f px at 112 px\n", crops.size(), total / crops.size());
+}
+
+TEST(Landmark68Net, MissingManifestIsAssetMissing) {
+  auto net = Landmark68Net::loadFrom("/nonexistent/manifest.json");
+  EXPECT_EQ(net.code(), ErrorCode::kAssetMissing);
 }
 
 }  // namespace

@@ -1,0 +1,294 @@
+#include "landmarks/internal/front_geometry.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace ph {
+namespace {
+
+float clamp01(float x) { return std::clamp(x, 0.0f, 1.0f); }
+cv::Point2f cvp(const Vec2f& v) { return cv::Point2f(v.x(), v.y()); }
+
+// A generic adult mean face (mm) in a camera-like frame: x towards the subject's left (image
+// right), y down, z away from the camera; origin between the inner eye corners. Anthropometric
+// round numbers (eye width 30, outer-corner distance 90, nasion-to-chin 120); only the rigid
+// points, not the jaw outline, which slides over the face as the head turns.
+struct MeanFacePoint {
+  int ibug;
+  float x, y, z;
+};
+constexpr MeanFacePoint kMeanFace[] = {
+    {17, -55, -22, 15}, {21, -12, -25, -4}, {22, 12, -25, -4}, {26, 55, -22, 15},  // brows
+    {27, 0, -8, -6},    {30, 0, 42, -25},   {31, -13, 48, -5}, {33, 0, 52, -12},
+    {35, 13, 48, -5},                                                            // nose
+    {36, -45, 0, 15},   {39, -15, 0, 2},    {42, 15, 0, 2},    {45, 45, 0, 15},  // eye corners
+    {48, -25, 72, 2},   {51, 0, 66, -10},   {54, 25, 72, 2},   {57, 0, 82, -8},  // mouth
+    {8, 0, 120, 0},                                                              // chin
+};
+
+}  // namespace
+
+HeadPose estimateHeadPose(const std::vector<Vec2f>& pts, int width, int height) {
+  assert(pts.size() == 68);
+  std::vector<cv::Point3f> model;
+  std::vector<cv::Point2f> image;
+  for (const auto& m : kMeanFace) {
+    model.emplace_back(m.x, m.y, m.z);
+    image.push_back(cvp(pts[size_t(m.ibug)]));
+  }
+  const double f = std::max(width, height);
+  const cv::Matx33d k(f, 0, 0.5 * width, 0, f, 0.5 * height, 0, 0, 1);
+  // Start in front of the camera at the distance the eye spacing implies, facing it.
+  const double iod = std::max(1.0, cv::norm(image[9] - image[12]));
+  cv::Vec3d rvec(0, 0, 0);
+  cv::Point2f mid = 0.5f * (image[9] + image[12]);
+  cv::Vec3d tvec((mid.x - 0.5 * width) * 90.0 / iod, (mid.y - 0.5 * height) * 90.0 / iod,
+                 f * 90.0 / iod);
+  cv::solvePnP(model, image, k, cv::noArray(), rvec, tvec, true, cv::SOLVEPNP_ITERATIVE);
+  cv::Matx33d r;
+  cv::Rodrigues(rvec, r);
+  // The face's forward direction (towards the camera) and its rightward axis, in camera space.
+  const cv::Vec3d fwd(-r(0, 2), -r(1, 2), -r(2, 2));
+  const cv::Vec3d right(r(0, 0), r(1, 0), r(2, 0));
+  HeadPose pose;
+  constexpr double kDeg = 180.0 / M_PI;
+  pose.yaw_deg = float(std::atan2(fwd[0], -fwd[2]) * kDeg);
+  pose.pitch_deg = float(std::atan2(-fwd[1], std::hypot(fwd[0], fwd[2])) * kDeg);
+  pose.roll_deg = float(std::atan2(right[1], right[0]) * kDeg);
+  return pose;
+}
+
+namespace internal {
+
+void refineJaw(const cv::Mat& rgb, std::vector<Vec2f>& pts, std::vector<float>& conf) {
+  const float iod = (pts[36] - pts[45]).norm();
+  if (iod < 8) return;
+  Vec2f centre = Vec2f::Zero();
+  for (int i = 27; i < 68; ++i) centre += pts[i];
+  centre /= 41.0f;
+  // Work on a smoothed gray copy of the jaw's neighbourhood only.
+  cv::Rect2f bb = cv::boundingRect(
+      std::vector<cv::Point2f>{cvp(pts[0]), cvp(pts[16]), cvp(pts[8]), cvp(pts[27])});
+  const float pad = 0.3f * iod;
+  cv::Rect roi = cv::Rect(cv::Point(int(bb.x - pad), int(bb.y - pad)),
+                          cv::Point(int(bb.br().x + pad), int(bb.br().y + pad))) &
+                 cv::Rect(0, 0, rgb.cols, rgb.rows);
+  if (roi.area() <= 0) return;
+  cv::Mat gray;
+  cv::cvtColor(rgb(roi), gray, cv::COLOR_RGB2GRAY);
+  gray.convertTo(gray, CV_32F, 1.0 / 255.0);
+  cv::GaussianBlur(gray, gray, cv::Size(), std::max(0.8, 0.015 * iod));
+  auto sample = [&](Vec2f p) {
+    const float x = p.x() - roi.x - 0.5f, y = p.y() - roi.y - 0.5f;
+    const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
+    if (x0 < 0 || y0 < 0 || x0 + 1 >= gray.cols || y0 + 1 >= gray.rows) return -1.0f;
+    const float fx = x - x0, fy = y - y0;
+    return (1 - fy) * ((1 - fx) * gray.at<float>(y0, x0) + fx * gray.at<float>(y0, x0 + 1)) +
+           fy * ((1 - fx) * gray.at<float>(y0 + 1, x0) + fx * gray.at<float>(y0 + 1, x0 + 1));
+  };
+  const float range = 0.10f * iod, step = std::max(0.5f, 0.01f * iod);
+  std::vector<float> offset(17, 0.0f), strength(17, 0.0f);
+  for (int i = 0; i <= 16; ++i) {
+    const Vec2f t = pts[std::min(i + 1, 16)] - pts[std::max(i - 1, 0)];
+    Vec2f n(t.y(), -t.x());
+    n.normalize();
+    if (n.dot(pts[i] - centre) < 0) n = -n;  // outward
+    float best = 0, best_d = 0;
+    for (float d = -range; d <= range; d += step) {
+      const float a = sample(pts[i] + (d - step) * n), b = sample(pts[i] + (d + step) * n);
+      if (a < 0 || b < 0) continue;
+      // Edge strength, mildly favouring small moves so texture far away does not win.
+      const float g = std::abs(b - a) * (1.0f - 0.3f * std::abs(d) / range);
+      if (g > best) {
+        best = g;
+        best_d = d;
+      }
+    }
+    offset[i] = best_d;
+    strength[i] = best;
+  }
+  // The outline is smooth: average each move with its neighbours, and skip weak edges.
+  std::vector<Vec2f> moved = pts;
+  for (int i = 0; i <= 16; ++i) {
+    const float o =
+        0.5f * offset[i] + 0.25f * offset[std::max(i - 1, 0)] + 0.25f * offset[std::min(i + 1, 16)];
+    if (strength[i] < 0.02f) continue;
+    const Vec2f t = pts[std::min(i + 1, 16)] - pts[std::max(i - 1, 0)];
+    Vec2f n(t.y(), -t.x());
+    n.normalize();
+    if (n.dot(pts[i] - centre) < 0) n = -n;
+    moved[i] = pts[i] + o * n;
+    conf[i] = std::max(conf[i], clamp01(strength[i] / 0.1f));
+  }
+  for (int i = 0; i <= 16; ++i) pts[i] = moved[i];
+}
+
+Vec2f findPupil(const cv::Mat& gray, const std::vector<Vec2f>& eye, float* confidence) {
+  Vec2f centre = Vec2f::Zero();
+  for (const Vec2f& p : eye) centre += p;
+  centre /= float(eye.size());
+  *confidence = 0.3f;
+  const float width = (eye[0] - eye[3]).norm();
+  if (width < 4) return centre;
+  // Resample the eye so it is 48 px wide, whatever the photo's resolution.
+  const float s = 48.0f / width;
+  std::vector<cv::Point2f> poly;
+  cv::Rect2f bb = cv::boundingRect(std::vector<cv::Point2f>{cvp(eye[0]), cvp(eye[1]), cvp(eye[2]),
+                                                            cvp(eye[3]), cvp(eye[4]), cvp(eye[5])});
+  const float pad = 0.1f * width;
+  const cv::Point2f org(bb.x - pad, bb.y - pad);
+  const cv::Size size(int(std::ceil((bb.width + 2 * pad) * s)),
+                      int(std::ceil((bb.height + 2 * pad) * s)));
+  if (size.width < 4 || size.height < 4) return centre;
+  cv::Matx23f m(1 / s, 0, org.x + 0.5f / s - 0.5f, 0, 1 / s, org.y + 0.5f / s - 0.5f);
+  cv::Mat patch;
+  cv::warpAffine(gray, patch, m, size, cv::INTER_LINEAR | cv::WARP_INVERSE_MAP,
+                 cv::BORDER_REPLICATE);
+  cv::GaussianBlur(patch, patch, cv::Size(), 1.5);
+  cv::Mat mask = cv::Mat::zeros(size, CV_8U);
+  std::vector<cv::Point> ipoly;
+  for (const Vec2f& p : eye)
+    ipoly.emplace_back(int(std::lround((p.x() - org.x) * s)),
+                       int(std::lround((p.y() - org.y) * s)));
+  cv::fillConvexPoly(mask, ipoly, cv::Scalar(255));
+  std::vector<uint8_t> values;
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x)
+      if (mask.at<uint8_t>(y, x)) values.push_back(patch.at<uint8_t>(y, x));
+  if (values.size() < 20) return centre;
+  std::sort(values.begin(), values.end());
+  // The iris is the darkest ~quarter of the visible eye; weight pixels by how far below that
+  // level they are.
+  const float thr = values[values.size() / 4];
+  const float median = values[values.size() / 2];
+  double sw = 0, sx = 0, sy = 0;
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x) {
+      if (!mask.at<uint8_t>(y, x)) continue;
+      const float w = std::max(0.0f, thr - float(patch.at<uint8_t>(y, x)) + 1.0f);
+      sw += w;
+      sx += w * (x + 0.5);
+      sy += w * (y + 0.5);
+    }
+  if (sw <= 0) return centre;
+  const Vec2f p(org.x + float(sx / sw) / s, org.y + float(sy / sw) / s);
+  // Contrast between iris and the rest of the eye decides how much to trust the blob.
+  *confidence = clamp01((median - values[values.size() / 10]) / 40.0f);
+  return p;
+}
+
+Landmarks2D fdpFromIbug(const cv::Mat& rgb, const std::vector<Vec2f>& pts,
+                        const std::vector<float>& conf, bool find_pupils) {
+  Landmarks2D out;
+  auto direct = [&](int g, int i, int ib) {
+    out.push_back(Landmark2D{fdpId(g, i), pts[ib], conf[ib]});
+  };
+  auto mid = [&](int g, int i, int a, int b) {
+    out.push_back(Landmark2D{fdpId(g, i), 0.5f * (pts[a] + pts[b]), std::min(conf[a], conf[b])});
+  };
+  // "Left"/"right" are the subject's: the subject's left is the image's right (ibug 9..16,
+  // 22..26, 42..47, 54).
+  direct(2, 1, 8);   // bottom of the chin
+  direct(2, 2, 62);  // inner upper lip, middle
+  direct(2, 3, 66);  // inner lower lip, middle
+  direct(2, 4, 64);  // inner lip, left corner
+  direct(2, 5, 60);  // inner lip, right corner
+  direct(2, 6, 63);  // inner upper lip, between middle and left corner
+  direct(2, 7, 61);
+  direct(2, 8, 65);  // inner lower lip, between middle and left corner
+  direct(2, 9, 67);
+  direct(2, 11, 10);  // chin, left corner
+  direct(2, 12, 6);   // chin, right corner
+  direct(2, 13, 13);  // jaw bone, left corner
+  direct(2, 14, 3);   // jaw bone, right corner
+  mid(3, 1, 43, 44);  // upper eyelid middle, left
+  mid(3, 2, 37, 38);
+  mid(3, 3, 46, 47);  // lower eyelid middle, left
+  mid(3, 4, 40, 41);
+  direct(3, 7, 45);   // left eye, outer corner
+  direct(3, 8, 39);   // right eye, inner corner
+  direct(3, 11, 42);  // left eye, inner corner
+  direct(3, 12, 36);  // right eye, outer corner
+  direct(4, 1, 22);   // left brow, inner corner
+  direct(4, 2, 21);
+  direct(4, 3, 24);  // left brow, highest point
+  direct(4, 4, 19);
+  direct(4, 5, 26);  // left brow, outer corner
+  direct(4, 6, 17);
+  direct(8, 1, 51);  // outer upper lip, middle
+  direct(8, 2, 57);  // outer lower lip, middle
+  direct(8, 3, 54);  // outer lip, left corner
+  direct(8, 4, 48);
+  mid(8, 5, 52, 53);  // outer upper lip, between middle and left corner
+  mid(8, 6, 49, 50);
+  mid(8, 7, 55, 56);  // outer lower lip, between middle and left corner
+  mid(8, 8, 58, 59);
+  direct(8, 9, 50);   // upper lip peak, right
+  direct(8, 10, 52);  // upper lip peak, left
+  direct(9, 1, 35);   // left nostril border
+  direct(9, 2, 31);
+  direct(9, 3, 30);  // nose tip
+  cv::Mat gray;
+  if (find_pupils) cv::cvtColor(rgb, gray, cv::COLOR_RGB2GRAY);
+  const int eyes[2][2] = {{5, 42}, {6, 36}};  // fdp 3.5 = left pupil (ibug 42..47)
+  for (const auto& e : eyes) {
+    std::vector<Vec2f> eye(pts.begin() + e[1], pts.begin() + e[1] + 6);
+    float c = 0.3f;
+    Vec2f p = Vec2f::Zero();
+    if (find_pupils) {
+      p = findPupil(gray, eye, &c);
+    } else {
+      for (const Vec2f& q : eye) p += q / 6.0f;
+    }
+    float eye_conf = 1.0f;
+    for (int k = 0; k < 6; ++k) eye_conf = std::min(eye_conf, conf[size_t(e[1] + k)]);
+    out.push_back(Landmark2D{fdpId(3, e[0]), p, std::min(c, eye_conf)});
+  }
+  return out;
+}
+
+FaceQuality faceQuality(const cv::Mat& rgb, const std::vector<Vec2f>& pts, const HeadPose& pose,
+                        int min_face_px) {
+  FaceQuality q;
+  q.face_width_px = (pts[0] - pts[16]).norm();
+  std::vector<cv::Point2f> hull_in;
+  for (const Vec2f& p : pts) hull_in.push_back(cvp(p));
+  std::vector<cv::Point2f> hull;
+  cv::convexHull(hull_in, hull);
+  cv::Rect roi = cv::boundingRect(hull) & cv::Rect(0, 0, rgb.cols, rgb.rows);
+  if (roi.width > 4 && roi.height > 4) {
+    // Normalise to a 256 px wide face so sharpness does not depend on resolution.
+    const double s = 256.0 / roi.width;
+    cv::Mat face, gray, lap;
+    cv::resize(rgb(roi), face, cv::Size(), s, s, s < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    cv::cvtColor(face, gray, cv::COLOR_RGB2GRAY);
+    cv::Mat mask = cv::Mat::zeros(gray.size(), CV_8U);
+    std::vector<cv::Point> poly;
+    for (const auto& h : hull) poly.emplace_back(int((h.x - roi.x) * s), int((h.y - roi.y) * s));
+    cv::fillConvexPoly(mask, poly, cv::Scalar(255));
+    cv::Laplacian(gray, lap, CV_32F);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(lap, mean, sd, mask);
+    q.sharpness = float(sd[0] * sd[0]);
+    q.mean_luma = float(cv::mean(gray, mask)[0] / 255.0);
+    cv::Mat clipped = ((gray <= 4) | (gray >= 251)) & mask;
+    q.clipped_fraction =
+        float(cv::countNonZero(clipped)) / float(std::max(1, cv::countNonZero(mask)));
+  }
+  // Heuristic scales: a 256 px wide face is plenty for the texture; a Laplacian variance of
+  // ~100 on a 256 px face is a sharp photo; mid-grey skin with no clipping is ideal exposure.
+  q.size_score = clamp01((q.face_width_px - float(min_face_px)) / (256.0f - float(min_face_px)));
+  q.blur_score = clamp01(q.sharpness / 100.0f);
+  q.exposure_score = clamp01(1.0f - std::max(0.0f, std::abs(q.mean_luma - 0.5f) - 0.15f) / 0.3f) *
+                     clamp01(1.0f - 4.0f * q.clipped_fraction);
+  const float worst =
+      std::max({std::abs(pose.yaw_deg), std::abs(pose.pitch_deg), std::abs(pose.roll_deg)});
+  q.pose_score = clamp01(1.0f - std::max(0.0f, worst - 5.0f) / 40.0f);
+  q.overall = std::min({q.size_score, q.blur_score, q.exposure_score, q.pose_score});
+  return q;
+}
+
+}  // namespace internal
+}  // namespace ph

@@ -1,0 +1,235 @@
+#include "landmarks/front_landmarks.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/face.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "landmarks/internal/cv_image.h"
+#include "landmarks/internal/facemark_face_api.h"
+#include "landmarks/internal/front_geometry.h"
+
+namespace ph {
+
+Status FrontLandmarksOptions::check() const {
+  PH_RETURN_IF_ERROR(detector.check());
+  auto bad = [](const std::string& what) { return makeError(ErrorCode::kInvalidArgument, what); };
+  if (!(comparable_face_area > 0 && comparable_face_area <= 1))
+    return bad("comparable_face_area must be in (0, 1]");
+  if (min_face_px < 16) return bad("min_face_px must be >= 16");
+  if (!(max_yaw_deg > 0 && max_yaw_deg <= 90)) return bad("max_yaw_deg must be in (0, 90]");
+  if (!(crop_scale >= 0.5f && crop_scale <= 3.0f)) return bad("crop_scale must be in [0.5, 3]");
+  if (!(recrop_scale >= 0.5f && recrop_scale <= 3.0f))
+    return bad("recrop_scale must be in [0.5, 3]");
+  if (jitter_crops < 0 || jitter_crops > 16) return bad("jitter_crops must be in [0, 16]");
+  if (!(jitter_amount >= 0 && jitter_amount <= 0.2f))
+    return bad("jitter_amount must be in [0, 0.2]");
+  return {};
+}
+
+int ibugMirror(int i) {
+  assert(i >= 0 && i < 68);
+  if (i <= 16) return 16 - i;  // jaw
+  if (i <= 26) return 43 - i;  // brows 17..26
+  if (i <= 30) return i;       // nose bridge
+  if (i <= 35) return 66 - i;  // nostrils 31..35
+  if (i <= 47) {               // eyes: 36..41 <-> 45,44,43,42,47,46
+    static const int kEyes[12] = {45, 44, 43, 42, 47, 46, 39, 38, 37, 36, 41, 40};
+    return kEyes[i - 36];
+  }
+  if (i <= 54) return 102 - i;  // outer upper lip 48..54
+  if (i <= 59) return 114 - i;  // outer lower lip 55..59
+  if (i <= 64) return 124 - i;  // inner upper lip 60..64
+  return 132 - i;               // inner lower lip 65..67
+}
+
+namespace {
+
+using Pts = std::vector<cv::Point2f>;  // 68, iBUG order
+
+struct Prediction {
+  Pts mean;
+  std::vector<float> spread;  // 68: RMS distance of the ensemble members to the mean
+};
+
+// The face region the landmark model works on: a copy of the photo around the face, scaled so
+// the detector box is about kWorkFacePx wide. Mirroring and jitter then cost little even on a
+// 12-megapixel photo.
+constexpr float kWorkFacePx = 160.0f;
+
+struct WorkImage {
+  cv::Mat rgb, rgb_mirrored;
+  cv::Point2f origin;  // image position of work pixel (0, 0)'s corner
+  float scale = 1.0f;  // work pixels per image pixel
+  cv::Point2f toImage(cv::Point2f p) const { return origin + p * (1.0f / scale); }
+  cv::Point2f toWork(cv::Point2f p) const { return (p - origin) * scale; }
+};
+
+WorkImage makeWorkImage(const cv::Mat& rgb, const FaceDetection& face) {
+  WorkImage w;
+  const float side = std::max(face.size().x(), face.size().y());
+  w.scale = std::min(2.0f, kWorkFacePx / std::max(side, 1.0f));
+  const float margin = 1.2f * side;  // enough for recrop and jitter around the face
+  cv::Rect roi(
+      cv::Point(int(std::floor(face.min.x() - margin)), int(std::floor(face.min.y() - margin))),
+      cv::Point(int(std::ceil(face.max.x() + margin)), int(std::ceil(face.max.y() + margin))));
+  roi &= cv::Rect(0, 0, rgb.cols, rgb.rows);
+  w.origin = cv::Point2f(float(roi.x), float(roi.y));
+  const cv::Size size(std::max(1, int(std::lround(roi.width * w.scale))),
+                      std::max(1, int(std::lround(roi.height * w.scale))));
+  cv::resize(rgb(roi), w.rgb, size, 0, 0, w.scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  w.scale = float(size.width) / float(roi.width);
+  cv::flip(w.rgb, w.rgb_mirrored, 1);
+  return w;
+}
+
+}  // namespace
+
+struct FrontLandmarker::Impl {
+  FrontLandmarksOptions options;
+  std::optional<FaceDetector> detector;
+  cv::Ptr<internal::FacemarkFaceApi> facemark;
+
+  Pts fitOnce(const WorkImage& w, bool mirrored, cv::Point2f c, float side) const {
+    if (!mirrored) return facemark->fitSquare(w.rgb, c, side);
+    const float width = float(w.rgb.cols);
+    Pts m = facemark->fitSquare(w.rgb_mirrored, cv::Point2f(width - c.x, c.y), side);
+    Pts out(m.size());
+    for (size_t i = 0; i < m.size(); ++i)
+      out[size_t(ibugMirror(int(i)))] = cv::Point2f(width - m[i].x, m[i].y);
+    return out;
+  }
+
+  // Ensemble over the refinements enabled in the options, all on one crop placement.
+  Prediction predict(const WorkImage& w, cv::Point2f c, float side) const {
+    std::vector<Pts> members;
+    auto add = [&](cv::Point2f cc, float s) {
+      members.push_back(fitOnce(w, false, cc, s));
+      if (options.mirror_average) members.push_back(fitOnce(w, true, cc, s));
+    };
+    add(c, side);
+    const float d = options.jitter_amount;
+    for (int j = 0; j < options.jitter_crops; ++j) {
+      // A fixed pattern (not random) keeps results reproducible: rotate round the compass and
+      // alternate the scale.
+      const float ang = float(j) * 2.39996323f;  // golden angle
+      const cv::Point2f off(std::cos(ang) * d * side, std::sin(ang) * d * side);
+      add(c + off, side * (1.0f + ((j % 2) ? d : -d)));
+    }
+    Prediction p;
+    p.mean.assign(68, cv::Point2f(0, 0));
+    p.spread.assign(68, 0.0f);
+    for (const Pts& m : members)
+      for (int i = 0; i < 68; ++i) p.mean[i] += m[i] * (1.0f / float(members.size()));
+    for (const Pts& m : members)
+      for (int i = 0; i < 68; ++i) {
+        const cv::Point2f e = m[i] - p.mean[i];
+        p.spread[i] += e.dot(e) / float(members.size());
+      }
+    for (float& s : p.spread) s = std::sqrt(s);
+    return p;
+  }
+};
+
+Expected<FrontLandmarker> FrontLandmarker::load(const FrontLandmarksOptions& options) {
+  PH_RETURN_IF_ERROR(options.check());
+  auto impl = std::make_shared<Impl>();
+  impl->options = options;
+  auto det = FaceDetector::load(options.detector);
+  if (!det) return det.error();
+  impl->detector = std::move(*det);
+  auto net = Landmark68Net::load();
+  if (!net) return net.error();
+  impl->facemark = cv::makePtr<internal::FacemarkFaceApi>(std::move(*net));
+  FrontLandmarker l;
+  l.impl_ = std::move(impl);
+  return l;
+}
+
+const FrontLandmarksOptions& FrontLandmarker::options() const { return impl_->options; }
+
+Expected<FrontLandmarks> FrontLandmarker::run(const Image& image) {
+  const FrontLandmarksOptions& opt = impl_->options;
+  if (image.empty()) return makeError(ErrorCode::kInvalidArgument, "empty image");
+  FrontLandmarks out;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
+  out.all_faces = impl_->detector->detect(image);
+  const auto t1 = Clock::now();
+  out.detect_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  out.faces_found = int(out.all_faces.size());
+  if (out.all_faces.empty()) {
+    if (!impl_->detector->detectProfileFaces(image).empty())
+      return makeError(
+          ErrorCode::kWrongView,
+          "no frontal face, but a face in profile: give a front photo for the front view");
+    return makeError(ErrorCode::kNoFace, "no face found in the front photo");
+  }
+  // The largest face is the subject; a second face of comparable size makes that ambiguous.
+  std::vector<int> order(out.all_faces.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = int(i);
+  std::sort(order.begin(), order.end(),
+            [&](int a, int b) { return out.all_faces[a].area() > out.all_faces[b].area(); });
+  out.face_index = order[0];
+  if (order.size() > 1 && !opt.pick_largest_face &&
+      out.all_faces[order[1]].area() >= opt.comparable_face_area * out.all_faces[order[0]].area())
+    return makeError(
+        ErrorCode::kMultipleFaces,
+        std::to_string(out.faces_found) +
+            " faces of comparable size; crop the photo to one person or pick the largest face");
+  out.face = out.all_faces[out.face_index];
+  const float box_w = out.face.size().x();
+  if (box_w < float(opt.min_face_px))
+    return makeError(ErrorCode::kFaceTooSmall, "face is " + std::to_string(int(box_w)) +
+                                                   " px wide, below the " +
+                                                   std::to_string(opt.min_face_px) + " px minimum");
+
+  const cv::Mat rgb = internal::toRgbMat(image);
+  const WorkImage w = makeWorkImage(rgb, out.face);
+  const cv::Point2f c0 = w.toWork(cv::Point2f(out.face.center().x(), out.face.center().y()));
+  const float s0 = opt.crop_scale * std::max(out.face.size().x(), out.face.size().y()) * w.scale;
+  Prediction pred = impl_->predict(w, c0, s0);
+  if (opt.recrop) {
+    const cv::Rect2f bb = cv::boundingRect(pred.mean);
+    const cv::Point2f c1(bb.x + 0.5f * bb.width, bb.y + 0.5f * bb.height);
+    pred = impl_->predict(w, c1, opt.recrop_scale * std::max(bb.width, bb.height));
+  }
+
+  std::vector<Vec2f> pts(68);
+  for (int i = 0; i < 68; ++i) {
+    const cv::Point2f p = w.toImage(pred.mean[i]);
+    pts[i] = Vec2f(p.x, p.y);
+  }
+  const float iod = (pts[36] - pts[45]).norm();  // outer eye corners
+  std::vector<float> conf(68);
+  for (int i = 0; i < 68; ++i) {
+    // Agreement of the ensemble: a spread of 5% of the eye distance halves the confidence.
+    const float spread = pred.spread[i] / w.scale;
+    conf[i] = (opt.mirror_average || opt.jitter_crops > 0)
+                  ? std::exp(-0.6931f * spread / (0.05f * iod))
+                  : 0.5f;
+  }
+  if (opt.refine_jaw) internal::refineJaw(rgb, pts, conf);
+
+  out.pose = estimateHeadPose(pts, image.width, image.height);
+  if (std::abs(out.pose.yaw_deg) > opt.max_yaw_deg)
+    return makeError(ErrorCode::kWrongView, "head turned " +
+                                                std::to_string(int(std::lround(out.pose.yaw_deg))) +
+                                                " degrees: give a front photo for the front view");
+  for (int i = 0; i < 68; ++i) out.ibug.push_back(Landmark2D{ibugId(i), pts[i], conf[i]});
+  out.fdp = internal::fdpFromIbug(rgb, pts, conf, opt.find_pupils);
+  out.quality = internal::faceQuality(rgb, pts, out.pose, opt.min_face_px);
+  out.landmarks_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
+  return out;
+}
+
+Expected<FrontLandmarks> detectFrontLandmarks(const Image& image,
+                                              const FrontLandmarksOptions& options) {
+  auto l = FrontLandmarker::load(options);
+  if (!l) return l.error();
+  return l->run(image);
+}
+
+}  // namespace ph

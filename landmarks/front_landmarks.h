@@ -1,0 +1,99 @@
+#pragma once
+// Front photo -> face box -> 68 iBUG landmarks -> MPEG-4 FDP feature points, with per-point
+// confidence, head pose and a face quality score.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/image.h"
+#include "core/landmarks.h"
+#include "landmarks/face_detector.h"
+
+namespace ph {
+
+// Head rotation from the 68 points and a generic 3D mean face, in degrees. yaw > 0: the subject
+// turns towards their left (the nose moves to the image's right); pitch > 0: chin up;
+// roll > 0: the head tilts clockwise in the image.
+struct HeadPose {
+  float yaw_deg = 0.0f;
+  float pitch_deg = 0.0f;
+  float roll_deg = 0.0f;
+};
+
+// Each score is in [0, 1], 1 = ideal; overall is their minimum.
+struct FaceQuality {
+  float face_width_px = 0.0f;  // outer jaw width (ibug 0..16), image pixels
+  float sharpness = 0.0f;      // variance of the Laplacian on the face, normalised to a 256 px face
+  float mean_luma = 0.0f;      // mean face luma in [0, 1]
+  float clipped_fraction = 0.0f;  // face pixels at 0..4 or 251..255
+  float size_score = 0.0f;
+  float blur_score = 0.0f;
+  float exposure_score = 0.0f;
+  float pose_score = 0.0f;
+  float overall = 0.0f;
+};
+
+struct FrontLandmarksOptions {
+  FaceDetectorOptions detector;  // see face_detector.h
+  // Two faces count as "comparable" when the smaller box has at least this fraction of the
+  // larger box's area; then MULTIPLE_FACES, unless pick_largest_face. In (0, 1].
+  float comparable_face_area = 0.4f;
+  bool pick_largest_face = false;
+  // Faces narrower than this (detector box width, image pixels) give FACE_TOO_SMALL. The
+  // landmark net sees 112 px crops; below ~64 px the jaw and eye points get unreliable.
+  int min_face_px = 64;
+  // |yaw| above this (degrees) gives WRONG_VIEW: the photo is not a front view.
+  float max_yaw_deg = 30.0f;
+
+  // Refinements (see bench/landmarks.sh for what each buys).
+  float crop_scale = 1.0f;      // first crop side / detector box side
+  bool recrop = true;           // second pass on a crop placed from the first estimate
+  float recrop_scale = 1.05f;   // re-crop side / landmark bounding-box side
+  bool mirror_average = true;   // average with the mirrored crop (left/right points swapped)
+  int jitter_crops = 0;         // extra crops shifted/scaled by +-jitter_amount, averaged
+  float jitter_amount = 0.03f;  // fraction of the crop side
+  bool refine_jaw = false;      // snap jaw points 0..16 to the strongest nearby face edge
+  bool find_pupils = true;      // FDP 3.5/3.6 by a dark-blob search, else the eye centre
+
+  Status check() const;
+};
+
+struct FrontLandmarks {
+  FaceDetection face;                    // the face used
+  int faces_found = 0;                   // all faces the detector reported
+  int face_index = 0;                    // index of `face` in all_faces
+  std::vector<FaceDetection> all_faces;  // most confident first
+  Landmarks2D ibug;                      // 68 entries "ibug.0".."ibug.67", in order, image pixels
+  Landmarks2D fdp;                       // "fdp.G.I" points derived from the 68 and the image
+  HeadPose pose;
+  FaceQuality quality;
+  double detect_ms = 0.0;     // wall time of face detection
+  double landmarks_ms = 0.0;  // wall time of everything after detection
+};
+
+// Errors: INVALID_ARGUMENT, ASSET_MISSING/ASSET_CORRUPT (models), NO_FACE, MULTIPLE_FACES,
+// FACE_TOO_SMALL, WRONG_VIEW.
+class FrontLandmarker {
+ public:
+  static Expected<FrontLandmarker> load(const FrontLandmarksOptions& options = {});
+  Expected<FrontLandmarks> run(const Image& image);
+  const FrontLandmarksOptions& options() const;
+
+ private:
+  struct Impl;
+  std::shared_ptr<Impl> impl_;
+};
+
+// One-shot convenience: loads the models and runs once.
+Expected<FrontLandmarks> detectFrontLandmarks(const Image& image,
+                                              const FrontLandmarksOptions& options = {});
+
+// The iBUG index that the mirror image of point i lands on (e.g. 36 <-> 45).
+int ibugMirror(int index);
+// 68 points (image pixels, iBUG order) -> head pose, using a generic mean face and a pinhole
+// camera with focal length = max(width, height) of the image.
+HeadPose estimateHeadPose(const std::vector<Vec2f>& ibug68, int image_width, int image_height);
+
+}  // namespace ph

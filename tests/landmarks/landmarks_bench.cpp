@@ -1,0 +1,222 @@
+// Measurement program behind bench/landmarks.sh (not a test). Modes:
+//   landmarks_bench timing IMAGE [REPEAT]      decode / detect / landmarks ms on one thread
+//   landmarks_bench draw IMAGE OUT.png          the pipeline's result drawn on the photo
+//   landmarks_bench crops OUTDIR IMAGE...       face-box crops (112x112 raw RGB) + C++ predictions
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+
+#include "core/image.h"
+#include "landmarks/front_landmarks.h"
+#include "landmarks/internal/cv_image.h"
+#include "landmarks/internal/facemark_face_api.h"
+#ifdef PHOTOHEAD_HAVE_SYNTH
+#include "head/template_head.h"
+#include "synth/synth.h"
+#endif
+
+namespace ph {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
+
+int timing(const std::string& path, int repeat) {
+  cv::setNumThreads(1);
+  auto t = Clock::now();
+  auto img = readImage(path);
+  const double decode_ms = msSince(t);
+  if (!img) return std::fprintf(stderr, "%s\n", img.error().toString().c_str()), 1;
+  FrontLandmarksOptions opt;
+  opt.pick_largest_face = true;
+  auto lm = FrontLandmarker::load(opt);
+  if (!lm) return std::fprintf(stderr, "%s\n", lm.error().toString().c_str()), 1;
+  double det = 1e30, land = 1e30;  // best of `repeat`: the machine is shared
+  for (int i = 0; i < repeat; ++i) {
+    auto r = lm->run(*img);
+    if (!r) return std::fprintf(stderr, "%s\n", r.error().toString().c_str()), 1;
+    det = std::min(det, r->detect_ms);
+    land = std::min(land, r->landmarks_ms);
+  }
+  std::printf(
+      "{\"width\": %d, \"height\": %d, \"decode_ms\": %.1f, \"detect_ms\": %.1f, \"landmarks_ms\": "
+      "%.1f}\n",
+      img->width, img->height, decode_ms, det, land);
+  return 0;
+}
+
+int draw(const std::string& path, const std::string& out) {
+  auto img = readImage(path);
+  if (!img) return std::fprintf(stderr, "%s\n", img.error().toString().c_str()), 1;
+  FrontLandmarksOptions opt;
+  opt.pick_largest_face = true;
+  opt.max_yaw_deg = 90;
+  auto r = detectFrontLandmarks(*img, opt);
+  if (!r) return std::fprintf(stderr, "%s\n", r.error().toString().c_str()), 1;
+  cv::Mat bgr;
+  cv::cvtColor(internal::toRgbMat(*img), bgr, cv::COLOR_RGB2BGR);
+  const float s = std::max(r->face.size().x(), r->face.size().y());
+  const int rad = std::max(1, int(s / 150));
+  cv::rectangle(bgr, cv::Point2f(r->face.min.x(), r->face.min.y()),
+                cv::Point2f(r->face.max.x(), r->face.max.y()), cv::Scalar(0, 255, 0), rad);
+  for (const auto& l : r->ibug)
+    cv::circle(bgr, cv::Point2f(l.position.x(), l.position.y()), rad, cv::Scalar(0, 0, 255), -1);
+  for (const auto& l : r->fdp)
+    if (l.id == "fdp.3.5" || l.id == "fdp.3.6")
+      cv::circle(bgr, cv::Point2f(l.position.x(), l.position.y()), rad, cv::Scalar(255, 255, 0),
+                 -1);
+  cv::Rect roi =
+      cv::Rect(cv::Point(int(r->face.min.x() - s * 0.4f), int(r->face.min.y() - s * 0.4f)),
+               cv::Point(int(r->face.max.x() + s * 0.4f), int(r->face.max.y() + s * 0.4f))) &
+      cv::Rect(0, 0, bgr.cols, bgr.rows);
+  cv::imwrite(out, bgr(roi));
+  std::printf(
+      "pose yaw %.1f pitch %.1f roll %.1f, quality %.2f (size %.2f blur %.2f [%.0f] exposure %.2f "
+      "pose %.2f)\n",
+      r->pose.yaw_deg, r->pose.pitch_deg, r->pose.roll_deg, r->quality.overall,
+      r->quality.size_score, r->quality.blur_score, r->quality.sharpness, r->quality.exposure_score,
+      r->quality.pose_score);
+  return 0;
+}
+
+#ifdef PHOTOHEAD_HAVE_SYNTH
+// NME (mean point error / outer-eye-corner distance) of pipeline configurations on synthetic
+// renders with known landmarks: ICT-FaceKit identities (flat skin) and deformed template heads
+// (textured).
+struct Config {
+  const char* name;
+  FrontLandmarksOptions opt;
+};
+
+int synthetic(int count, const std::string& shared_dir) {
+  cv::setNumThreads(1);
+  std::vector<synth::SynthPhoto> photos;
+  std::vector<std::string> kinds;
+  auto ict = synth::loadIctModel(std::filesystem::path(shared_dir) / "datasets/ict-facekit", 30);
+  auto tmpl = loadTemplateHead();
+  for (int i = 0; i < count; ++i) {
+    synth::PhotoOptions po;
+    po.seed = uint64_t(100 + i);
+    po.yaw_deg = float((i % 5) - 2) * 5.0f;  // -10 .. 10 degrees
+    po.pitch_deg = float((i % 3) - 1) * 5.0f;
+    po.projection = Projection::kPinhole;
+    po.width = 600;
+    po.height = 800;
+    po.background = (i % 2) ? synth::Background::kCluttered : synth::Background::kPlain;
+    if (ict && (i % 2 == 0 || !tmpl)) {
+      synth::IctOptions io;
+      io.seed = uint64_t(1000 + i);
+      auto head = synth::makeIctHead(*ict, io);
+      if (!head) continue;
+      auto photo = synth::renderPhoto(*head, po);
+      if (photo) photos.push_back(std::move(*photo)), kinds.push_back("ict");
+    } else if (tmpl) {
+      synth::DeformOptions d;
+      d.seed = uint64_t(2000 + i);
+      auto head = synth::makeTemplateHead(*tmpl, d);
+      if (!head) continue;
+      auto photo = synth::renderPhoto(*head, po);
+      if (photo) photos.push_back(std::move(*photo)), kinds.push_back("template");
+    }
+  }
+  if (photos.empty()) {
+    std::fprintf(stderr, "no synthetic photos (ict: %s, template: %s)\n", ict ? "ok" : ict.error().toString().c_str(),
+                 tmpl ? "ok" : tmpl.error().toString().c_str());
+    return 1;
+  }
+  std::vector<Config> configs;
+  auto base = [] {
+    FrontLandmarksOptions o;
+    o.pick_largest_face = true;
+    o.max_yaw_deg = 90;
+    o.recrop = false;
+    o.mirror_average = false;
+    o.jitter_crops = 0;
+    o.refine_jaw = false;
+    return o;
+  };
+  configs.push_back({"raw", base()});
+  configs.push_back({"recrop", base()});
+  configs.back().opt.recrop = true;
+  configs.push_back({"mirror", base()});
+  configs.back().opt.mirror_average = true;
+  configs.push_back({"recrop_mirror", base()});
+  configs.back().opt.recrop = true;
+  configs.back().opt.mirror_average = true;
+  configs.push_back({"recrop_mirror_jitter4", configs.back().opt});
+  configs.back().opt.jitter_crops = 4;
+  configs.push_back({"recrop_mirror_jaw", configs[3].opt});
+  configs.back().opt.refine_jaw = true;
+  configs.push_back({"default", FrontLandmarksOptions{}});
+  configs.back().opt.pick_largest_face = true;
+  configs.back().opt.max_yaw_deg = 90;
+
+  nlohmann::json out;
+  out["photos"] = photos.size();
+  for (const Config& c : configs) {
+    auto lm = FrontLandmarker::load(c.opt);
+    if (!lm) return std::fprintf(stderr, "%s\n", lm.error().toString().c_str()), 1;
+    double all = 0, jaw = 0, eyes = 0, mouth = 0, ms = 0, yaw_err = 0;
+    int n = 0, failed = 0;
+    for (size_t p = 0; p < photos.size(); ++p) {
+      auto r = lm->run(photos[p].image);
+      if (!r) {
+        ++failed;
+        continue;
+      }
+      const auto* a = findLandmark(photos[p].landmarks, "ibug.36");
+      const auto* b = findLandmark(photos[p].landmarks, "ibug.45");
+      if (!a || !b) continue;
+      const float iod = (a->position - b->position).norm();
+      double sa = 0, sj = 0, se = 0, sm = 0;
+      int ca = 0, cj = 0, ce = 0, cm = 0;
+      for (int i = 0; i < 68; ++i) {
+        const auto* g = findLandmark(photos[p].landmarks, ibugId(i));
+        if (!g) continue;
+        const double e = (r->ibug[i].position - g->position).norm() / iod;
+        sa += e, ++ca;
+        if (i <= 16) sj += e, ++cj;
+        if (i >= 36 && i <= 47) se += e, ++ce;
+        if (i >= 48) sm += e, ++cm;
+      }
+      all += sa / std::max(1, ca);
+      jaw += sj / std::max(1, cj);
+      eyes += se / std::max(1, ce);
+      mouth += sm / std::max(1, cm);
+      ms += r->landmarks_ms;
+      // The renderer's yaw > 0 shows the person's left: the face turns to the image's left.
+      yaw_err += std::abs(r->pose.yaw_deg + photos[p].yaw_deg);
+      ++n;
+    }
+    if (n == 0) return std::fprintf(stderr, "config %s: every photo failed\n", c.name), 1;
+    out["configs"][c.name] = {{"nme", all / n},          {"nme_jaw", jaw / n},
+                              {"nme_eyes", eyes / n},    {"nme_mouth", mouth / n},
+                              {"landmarks_ms", ms / n},  {"failed", failed},
+                              {"yaw_abs_err_deg", yaw_err / n}};
+  }
+  std::printf("%s\n", out.dump().c_str());
+  return 0;
+}
+#endif
+
+}  // namespace
+}  // namespace ph
+
+int main(int argc, char** argv) {
+  const std::string mode = argc > 1 ? argv[1] : "";
+  if (mode == "timing" && argc >= 3) return ph::timing(argv[2], argc > 3 ? std::atoi(argv[3]) : 3);
+  if (mode == "draw" && argc == 4) return ph::draw(argv[2], argv[3]);
+#ifdef PHOTOHEAD_HAVE_SYNTH
+  if (mode == "synthetic" && argc == 4) return ph::synthetic(std::atoi(argv[2]), argv[3]);
+#endif
+  std::fprintf(stderr, "usage: landmarks_bench timing IMAGE [REPEAT] | draw IMAGE OUT.png\n");
+  return 2;
+}
