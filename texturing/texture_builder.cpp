@@ -63,6 +63,9 @@ Vec3f sampleUv(const Image& img, const Vec2f& uv) {
   return sampleBilinear(img, u * img.width, (1.0f - v) * img.height);
 }
 
+// Offset inside the logarithm so black pixels have a finite log-colour.
+constexpr float kLogEps = 0.02f;
+
 uint8_t toByte(float v) { return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
 
 // What one photo contributes: per-vertex camera-space positions and view cosines, plus the
@@ -73,7 +76,8 @@ struct View {
   std::vector<float> cosine;  // #V cos(normal, direction to the camera)
   RenderResult render;
   bool pinhole = false;
-  float inv_f = 1.0f;  // world units per pixel at depth 1 (pinhole) or overall (ortho)
+  float inv_f = 1.0f;      // world units per visibility pixel at depth 1 (pinhole) or overall
+  float vis_scale = 1.0f;  // visibility raster pixels per photo pixel
 };
 
 struct Sample {
@@ -92,6 +96,8 @@ Status TextureBuilderOptions::check() const {
     return makeError(ErrorCode::kInvalidArgument, "depth_tolerance must be in [0, 0.1)");
   if (!(split_angle_deg > 5.0f && split_angle_deg < 85.0f))
     return makeError(ErrorCode::kInvalidArgument, "split_angle_deg must be in (5, 85)");
+  if (visibility_px < 64 || visibility_px > 8192)
+    return makeError(ErrorCode::kInvalidArgument, "visibility_px must be in 64..8192");
   if (solve_cell_px < 0 || solve_cell_px > atlas.size / 16)
     return makeError(ErrorCode::kInvalidArgument, "solve_cell_px must be in 0..size/16");
   return {};
@@ -305,12 +311,19 @@ Expected<TextureBuilder> TextureBuilder::create(const TemplateHead& head,
 namespace {
 
 View prepareView(const Mesh& mesh, const std::vector<Vec3f>& normals, const TexturePhoto& photo,
-                 Status* status) {
+                 int visibility_px, Status* status) {
   View v;
   v.photo = &photo;
   const Camera& cam = photo.camera;
   v.pinhole = cam.projection == Projection::kPinhole;
-  v.inv_f = 1.0f / std::min(cam.fx, cam.fy);
+  // Depth is smooth except at occlusion edges: a coarser raster than the photo is enough and
+  // keeps multi-megapixel photos cheap.
+  v.vis_scale = std::min(1.0f, float(visibility_px) / float(std::max(cam.width, cam.height)));
+  Camera vis = cam;
+  vis.fx *= v.vis_scale, vis.fy *= v.vis_scale, vis.cx *= v.vis_scale, vis.cy *= v.vis_scale;
+  vis.width = std::max(1, int(std::lround(cam.width * v.vis_scale)));
+  vis.height = std::max(1, int(std::lround(cam.height * v.vis_scale)));
+  v.inv_f = 1.0f / std::min(vis.fx, vis.fy);
   const auto pos = mesh.positions();
   v.cam.resize(pos.size());
   v.cosine.resize(pos.size());
@@ -322,7 +335,7 @@ View prepareView(const Mesh& mesh, const std::vector<Vec3f>& normals, const Text
   }
   RenderOptions ro;
   ro.shade = false;
-  auto r = renderMesh(mesh, cam, ro);
+  auto r = renderMesh(mesh, vis, ro);
   if (!r) {
     *status = r.error();
     return v;
@@ -351,14 +364,16 @@ Sample sampleView(const View& v, const int* verts, const Vec3f& w, float toleran
   }
   const int ix = int(std::floor(px)), iy = int(std::floor(py));
   if (ix < 0 || iy < 0 || ix >= cam.width || iy >= cam.height) return s;
+  const int vx = std::min(int(px * v.vis_scale), v.render.depth.width - 1);
+  const int vy = std::min(int(py * v.vis_scale), v.render.depth.height - 1);
   // Depth slack grows with obliquity: one pixel of footprint on a tilted surface spans
   // pixel * tan(angle) in depth.
   const float pixel = v.inv_f * (v.pinhole ? c.z() : 1.0f);
   const float tan_angle = std::sqrt(std::max(0.0f, 1.0f - cosine * cosine)) / cosine;
   const float slack = tolerance + 1.5f * pixel * tan_angle;
-  const float depth = v.render.depth.at(ix, iy);
+  const float depth = v.render.depth.at(vx, vy);
   if (c.z() > depth + slack) {
-    const int occluder = v.render.triangle_id.at(ix, iy);
+    const int occluder = v.render.triangle_id.at(vx, vy);
     s.behind_ear = occluder >= 0 && ear_face[occluder];
     return s;
   }
@@ -406,14 +421,14 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
   result.source = Raster<uint8_t>(n, n, uint8_t(TexelSource::kNone));
 
   // Visibility: depth and triangle ids of the fitted mesh in both cameras.
-  auto t = Clock::now();
+  double cpu_t = threadCpuMs();
   const std::vector<Vec3f> normals = fitted.vertexNormals();
   Status status;
-  const View vf = prepareView(fitted, normals, front, &status);
+  const View vf = prepareView(fitted, normals, front, m.options.visibility_px, &status);
   PH_RETURN_IF_ERROR(status);
-  const View vs = prepareView(fitted, normals, profile, &status);
+  const View vs = prepareView(fitted, normals, profile, m.options.visibility_px, &status);
   PH_RETURN_IF_ERROR(status);
-  st.ms_visibility = msSince(t);
+  st.ms_visibility = threadCpuMs() - cpu_t;
 
   // Which side of the head the profile shows (+1: the person's left, +X).
   const Vec3f centre = fitted.bounds().center();
@@ -425,7 +440,7 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
 
   // Projection and composition straight into the 8-bit texture: at 2048^2 a float working copy
   // would cost more in page faults than the whole projection.
-  t = Clock::now();
+  cpu_t = threadCpuMs();
   uint8_t* tex = result.texture.pixels.data();
   auto load = [&](size_t i) -> Vec3f {
     return Vec3f(tex[3 * i], tex[3 * i + 1], tex[3 * i + 2]) * (1.0f / 255.0f);
@@ -474,13 +489,22 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
         result.source.data[i] = uint8_t(TexelSource::kStock);
         continue;
       }
-      const Sample sf = sampleView(vf, tri.data(), w, tol, m.ear_face, min_cos);
       // The profile sees one side; the other side borrows its mirror image.
       const bool mirrored = m.face_x[f] * profile_side < 0.0f;
       int sv[3] = {tri[0], tri[1], tri[2]};
       if (mirrored)
         for (int k = 0; k < 3; ++k) sv[k] = m.symmetry[sv[k]];
-      const Sample ss = sampleView(vs, sv, w, tol, m.ear_face, min_cos);
+      const bool side = m.side_region[f];
+      // Each texel samples its own region's photo; the other photo only when that fails, and
+      // on every 4th front texel for the seam's front - profile statistics.
+      Sample sf, ss;
+      if (side) {
+        ss = sampleView(vs, sv, w, tol, m.ear_face, min_cos);
+        if (!ss.valid) sf = sampleView(vf, tri.data(), w, tol, m.ear_face, min_cos);
+      } else {
+        sf = sampleView(vf, tri.data(), w, tol, m.ear_face, min_cos);
+        if (!sf.valid || ((x | y) & 1) == 0) ss = sampleView(vs, sv, w, tol, m.ear_face, min_cos);
+      }
       if (m.options.delight) {
         const Vec3f nf = w[0] * normals[tri[0]] + w[1] * normals[tri[1]] + w[2] * normals[tri[2]];
         if (sf.valid && !m.side_region[f]) {
@@ -498,12 +522,12 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
       }
       TexelSource src = TexelSource::kFilled;
       Vec3f c = Vec3f::Zero();
-      const bool side = m.side_region[f];
       if (!side && sf.valid) {
         src = TexelSource::kFront, c = sf.color;
         if (ss.valid) {
           const int cc = m.texel_cell[i];
-          for (int k = 0; k < 3; ++k) corr[3 * cc + k] += sf.color[k] - ss.color[k];
+          for (int k = 0; k < 3; ++k)
+            corr[3 * cc + k] += std::log(sf.color[k] + kLogEps) - std::log(ss.color[k] + kLogEps);
           corr_count[cc] += 1.0f;
         }
       } else if (side && ss.valid) {
@@ -527,8 +551,7 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
       result.source.data[i] = uint8_t(src);
       if (src == TexelSource::kFront || src == TexelSource::kSide) store(i, c);
     }
-  st.ms_projection = msSince(t);
-  st.cpu_ms_projection = threadCpuMs() - cpu_start;
+  st.ms_projection = threadCpuMs() - cpu_t;
 
   // Optional de-lighting: divide each photo's fitted low-order shading out of its texels.
   if (m.options.delight) {
@@ -616,11 +639,14 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
     return true;
   };
 
-  // Seam: the correction field c (added to profile texels) is harmonic on the texture domain,
-  // equal to front - profile where both photos see the front region. Everywhere the photos
-  // agree it is 0; at the seam it removes the colour step, and it fades smoothly inside the
-  // side region (Neumann at chart borders, continuous across UV seams through the links).
-  t = Clock::now();
+  // Seam: the correction field c is harmonic on the texture domain and equals
+  // log(front) - log(profile) where both photos see the front region. Profile texels are
+  // multiplied by exp(c): light differences are gains, so hair and skin get the same relative
+  // correction. Where the photos agree c = 0; at the seam it removes the colour step, and it
+  // is smooth inside the side region (Neumann at chart borders, continuous across UV seams
+  // through the links). Solving for log-colour with the front fixed is the gradient-domain
+  // blend whose guidance field is the profile's own gradient.
+  cpu_t = threadCpuMs();
   if (m.options.seam_blend) {
     const std::vector<float>& count = corr_count;
     std::vector<uint8_t> fixed(cells, 0), has(cells, 0);
@@ -649,15 +675,17 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
         if (result.source.data[i] != uint8_t(TexelSource::kSide)) continue;
         Vec3f c;
         if (!upsample(corr, has, x, y, m.atlas.face_island[m.texels.face.data[i]], &c)) continue;
-        store(i, load(i) + c);
+        const Vec3f gain = c.array().exp();
+        store(i,
+              (load(i) + Vec3f::Constant(kLogEps)).cwiseProduct(gain) - Vec3f::Constant(kLogEps));
       }
   }
   st.seam_delta_e_after = seamDeltaE();
-  st.ms_seam = msSince(t);
+  st.ms_seam = threadCpuMs() - cpu_t;
 
   // Fill: a membrane (Laplace) interpolation on the coarse grid from every cell with enough
   // photo texels; texels no photo saw, and those behind the ear, read it back.
-  t = Clock::now();
+  cpu_t = threadCpuMs();
   {
     std::vector<float> value(size_t(cells) * 3, 0.0f), count(cells, 0.0f), total(cells, 0.0f);
     for (size_t i = 0; i < nt; ++i) {
@@ -692,7 +720,7 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
         store(i, c);
       }
   }
-  st.ms_fill = msSince(t);
+  st.ms_fill = threadCpuMs() - cpu_t;
 
   int counts[6] = {0, 0, 0, 0, 0, 0};
   for (size_t i = 0; i < nt; ++i) {

@@ -29,6 +29,7 @@ struct TextureBuilderOptions {
   // from the front view belongs to the side region. Nose, lips, eyelids, brows: always front;
   // ears: always side.
   float split_angle_deg = 42.0f;
+  int visibility_px = 640;     // longer side of the depth rasters used for visibility, >= 64
   int solve_cell_px = 0;       // texels per cell of the coarse seam/fill grid; 0 = size / 128
   bool seam_blend = true;      // Poisson levelling of the side region to the front at the seam
   bool false_ear_fill = true;  // inpaint surface hidden behind the ears in the profile
@@ -67,10 +68,9 @@ struct TextureStats {
   double atlas_fill = 0.0;           // fraction of the square covered by triangles
   float delight_front_strength = 0;  // |b| / a of the fitted shading (0 when off)
   float delight_profile_strength = 0;
-  // Wall-clock per stage; cpu_ms_* are this thread's CPU time (unaffected by other processes).
-  double ms_visibility = 0, ms_projection = 0, ms_seam = 0, ms_fill = 0, ms_total = 0;
-  double cpu_ms_projection = 0;  // CPU time from the start through projection (incl. visibility)
-  double cpu_ms_total = 0;
+  // Stage times are this thread's CPU time (stable on a shared machine); ms_total is wall time.
+  double ms_visibility = 0, ms_projection = 0, ms_seam = 0, ms_fill = 0;
+  double ms_total = 0, cpu_ms_total = 0;
 };
 
 struct TextureResult {

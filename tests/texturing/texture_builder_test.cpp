@@ -88,7 +88,7 @@ TEST(TextureBuilder, ReconstructsKnownTextureWhereSeen) {
             << " side " << err_side / n_side << " ms " << r->stats.ms_total << " vis "
             << r->stats.ms_visibility << " proj " << r->stats.ms_projection << " seam "
             << r->stats.ms_seam << " fill " << r->stats.ms_fill << " cpu " << r->stats.cpu_ms_total
-            << " cpu to proj " << r->stats.cpu_ms_projection << "\n";
+            << "\n";
   EXPECT_GT(side_left, 1000);
   EXPECT_GT(side_right, 1000);
   // Mean absolute error per channel: photo resolution (1 mm pixels) limits it, not the method.
