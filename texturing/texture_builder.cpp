@@ -183,25 +183,20 @@ Expected<TextureBuilder> TextureBuilder::create(const TemplateHead& head,
       regionMask({"nose", "lips_upper", "lips_lower", "eyelid_upper_l", "eyelid_lower_l",
                   "eyelid_upper_r", "eyelid_lower_r", "brow_l", "brow_r", "eye_l", "eye_r"});
 
-  // Partition from normals smoothed over the surface, so the seam runs along the cheeks
-  // instead of following every wrinkle.
-  std::vector<Vec3f> normals = mesh.vertexNormals();
-  const auto rings = mesh.vertexNeighbors();
-  for (int it = 0; it < 12; ++it) {
-    std::vector<Vec3f> next(normals.size());
-    for (int v = 0; v < m.nv; ++v) {
-      Vec3f s = normals[v];
-      for (int u : rings[v]) s += normals[u];
-      next[v] = s.normalized();
-    }
-    normals.swap(next);
-  }
+  // Partition by the azimuth of the surface point about the head's vertical axis (through
+  // the centre of the skin's bounding box), not by normals: the seam then runs as a smooth
+  // line down the cheeks, like the paper's boundary, instead of following nostrils, eyelids
+  // and the mouth opening whose normals turn every way.
+  Eigen::AlignedBox3f skin_box;
+  for (int f = 0; f < m.nf; ++f)
+    if (m.face_kind[f] == PartKind::kSkin)
+      for (int k = 0; k < 3; ++k) skin_box.extend(pos[m.tris[f][k]]);
+  const Vec3f axis = skin_box.center();
   const float split = options.split_angle_deg * float(M_PI) / 180.0f;
   std::vector<uint8_t> side_v(m.nv, 1);
   for (int v = 0; v < m.nv; ++v) {
-    const Vec3f& nn = normals[v];
-    const float horizontal = std::hypot(nn.x(), nn.z());
-    const bool front = horizontal > 0.3f && std::abs(std::atan2(nn.x(), nn.z())) < split;
+    const float azimuth = std::atan2(pos[v].x() - axis.x(), pos[v].z() - axis.z());
+    const bool front = std::abs(azimuth) < split;
     side_v[v] = ear_v[v] ? 1 : (front_v[v] || front) ? 0 : 1;
   }
   m.side_region.assign(m.nf, 0);
@@ -669,13 +664,14 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
         for (int k = 0; k < 3; ++k) corr[3 * c + k] = float(mean[k]);
     auto solved = solvePoisson(m.graph, fixed, 3, corr);
     if (!solved) return solved.error();
+    // Gains per cell; interpolating them instead of c saves an exp per texel (c is smooth).
+    for (float& v : corr) v = std::exp(v);
     for (int y = 0; y < n; ++y)
       for (int x = 0; x < n; ++x) {
         const size_t i = size_t(y) * n + x;
         if (result.source.data[i] != uint8_t(TexelSource::kSide)) continue;
-        Vec3f c;
-        if (!upsample(corr, has, x, y, m.atlas.face_island[m.texels.face.data[i]], &c)) continue;
-        const Vec3f gain = c.array().exp();
+        Vec3f gain;
+        if (!upsample(corr, has, x, y, m.atlas.face_island[m.texels.face.data[i]], &gain)) continue;
         store(i,
               (load(i) + Vec3f::Constant(kLogEps)).cwiseProduct(gain) - Vec3f::Constant(kLogEps));
       }

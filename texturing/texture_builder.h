@@ -25,10 +25,10 @@ struct TextureBuilderOptions {
   AtlasOptions atlas;         // size 2048 by default; 1024 and 4096 allowed
   float min_view_cos = 0.2f;  // photos seeing a surface more obliquely than this don't texture it
   float depth_tolerance = 0.003f;  // model units (metres): slack of the depth test, before slope
-  // Partition: skin whose smoothed normal turns more than this (about the vertical axis) away
-  // from the front view belongs to the side region. Nose, lips, eyelids, brows: always front;
+  // Partition: skin whose azimuth about the head's vertical axis (seen from above, 0 = straight
+  // ahead) exceeds this belongs to the side region. Nose, lips, eyelids, brows: always front;
   // ears: always side.
-  float split_angle_deg = 42.0f;
+  float split_angle_deg = 40.0f;
   int visibility_px = 640;     // longer side of the depth rasters used for visibility, >= 64
   int solve_cell_px = 0;       // texels per cell of the coarse seam/fill grid; 0 = size / 128
   bool seam_blend = true;      // Poisson levelling of the side region to the front at the seam

@@ -388,6 +388,18 @@ int main(int argc, char** argv) {
                                        crop(ear_before, c0, c0 / 2, view / 2, view / 2)),
                             crop(ear_after, c0, c0 / 2, view / 2, view / 2));
     (void)writeImage(trio, std::filesystem::path(docs) / "false_ear_truth_before_after.png");
+    // The rebuilt atlas and where each texel came from (front red, profile green, inpainted
+    // blue, false ear yellow, stock grey), at a quarter of the size.
+    const int q = std::max(1, size / 512);
+    Image atlas_small = crop(result->texture, 0, 0, size, size, q);
+    Image sources(atlas_small.width, atlas_small.height, 3, 0);
+    const uint8_t palette[6][3] = {{0, 0, 0},     {220, 60, 60},  {60, 200, 60},
+                                   {60, 90, 230}, {240, 220, 40}, {150, 150, 150}};
+    for (int y = 0; y < sources.height; ++y)
+      for (int x = 0; x < sources.width; ++x)
+        std::memcpy(sources.pixel(x, y), palette[result->source.at(x * q, y * q)], 3);
+    (void)writeImage(sideBySide(atlas_small, sources),
+                     std::filesystem::path(docs) / "atlas_and_sources.png");
     std::printf("docs images written to %s\n", docs.c_str());
   }
 
