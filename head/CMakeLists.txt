@@ -51,3 +51,8 @@ else()
     VERBATIM)
 endif()
 add_dependencies(photohead_head photohead_template_asset)
+
+# Renders of the template with its feature points (docs/template_front.png, _side.png).
+add_executable(photohead_render_template render_template.cpp)
+target_link_libraries(photohead_render_template PRIVATE photohead_flags photohead_head
+  photohead_render photohead_opencv)

@@ -543,9 +543,10 @@ int main(int argc, char** argv) {
       lower_lip_front = v;
   fdp["fdp.8.2"] = SP{lower_lip_front};
   // Mentolabial sulcus: deepest midline point below the lower lip; pogonion (2.10): most
-  // forward below it; menton (2.1): the bottom of the chin as seen from the front, i.e. the
-  // lowest front-visible midline point (where the chin's occluding contour crosses the midline,
-  // which is also iBUG 8).
+  // forward below it; menton (2.1): the chin's extreme along the down-forward diagonal, i.e.
+  // where the profile turns from the chin's front to its underside (also iBUG 8). (The
+  // submental surface keeps facing slightly forward, so "lowest visible point" would slide
+  // down the neck.)
   int sulcus = -1;
   for (int v : chin_prof)
     if (Y(v) < Y(lower_lip_front) && Y(v) > Y(lower_lip_front) - 0.025f && Z(v) > 0.05f &&
@@ -557,7 +558,7 @@ int main(int argc, char** argv) {
     if (pogonion < 0 || Z(v) > Z(pogonion)) pogonion = v;
   }
   for (int v : chin_prof)
-    if (Y(v) < Y(pogonion) && vis(v) && (menton < 0 || Y(v) < Y(menton))) menton = v;
+    if (Y(v) < Y(pogonion) && (menton < 0 || Z(v) - Y(v) > Z(menton) - Y(menton))) menton = v;
   fdp["fdp.2.10"] = SP{pogonion};
   fdp["fdp.2.1"] = SP{menton};
 
@@ -588,24 +589,31 @@ int main(int argc, char** argv) {
   setPair("fdp.9.7", "fdp.9.6", SP{frontPoint(nose_w, Y(nasion) - 0.004f)});
   setPair("fdp.9.13", "fdp.9.14", SP{frontPoint(nose_w + 0.002f, g.pos(fdp["fdp.9.12"]).y())});
 
-  // Nostril wings: along a horizontal line at the ala, the alar-facial groove is the first
-  // local depth minimum beyond the wing; alare (9.1) is the most forward-lateral point before it.
+  // Nose wings: in the front depth map the wing's lateral border is a depth step against the
+  // cheek. Alare (9.1) is the border at the height of the tip; the bottom edge of the nose
+  // (9.5) is the border on the lowest row that still has a step of 2 mm per mm.
   {
-    const float y_ala = Y(subnasale) + 0.35f * (Y(tip) - Y(subnasale));
-    std::vector<std::pair<float, float>> prof;  // x, z of the front surface
-    for (float x = 0.004f; x < 0.04f; x += 0.0005f) prof.emplace_back(x, fd.at(x, y_ala));
-    size_t groove = 0;
-    for (size_t i = 4; i + 1 < prof.size(); ++i)
-      if (prof[i].second < prof[i - 1].second && prof[i].second <= prof[i + 1].second) {
-        groove = i;
-        break;
+    auto wingEdge = [&](float y, float& step) {
+      float best = 0, bx = 0;
+      for (float x = 0.008f; x < 0.03f; x += 0.0005f) {
+        const float d = fd.at(x, y) - fd.at(x + 0.001f, y);
+        if (d > best) best = d, bx = x;
       }
-    if (groove == 0) die("no alar groove");
-    // Alare: the outermost point of the wing, a little medial of the groove.
-    const float x_alare = prof[groove].first - 0.0015f;
-    setPair("fdp.9.1", "fdp.9.2", SP{frontPoint(x_alare, y_ala)});
-    // 9.5/9.4: the bottom edge of the wing where it meets the lip (subalare).
-    setPair("fdp.9.5", "fdp.9.4", SP{frontPoint(0.75f * x_alare, Y(subnasale) + 0.0015f)});
+      step = best / 0.001f;
+      return bx;
+    };
+    float step = 0;
+    const float y_alare = Y(tip) - 0.002f;
+    const float x_alare = wingEdge(y_alare, step);
+    if (step < 2) die("no nose-wing border at the tip height");
+    setPair("fdp.9.1", "fdp.9.2", SP{frontPoint(x_alare - 0.0005f, y_alare)});
+    float y_base = y_alare, x_base = x_alare;
+    for (float y = y_alare; y > Y(subnasale); y -= 0.0005f) {
+      const float x = wingEdge(y, step);
+      if (step < 2) break;
+      y_base = y, x_base = x;
+    }
+    setPair("fdp.9.5", "fdp.9.4", SP{frontPoint(x_base - 0.0005f, y_base)});
   }
 
   // Upper outer lip contour (vermilion border): the ring of the upper lip at the geodesic
@@ -750,15 +758,21 @@ int main(int argc, char** argv) {
   fdp["fdp.3.5"] = SP{};  // placeholder; written as a triangle hit below
   fdp["fdp.3.6"] = SP{};
 
-  // --- brows: the supraorbital ridge, most forward point per column above the eye ---
+  // --- brows (the mesh has no hair): an arch over the eye, anchored to the eye corners and
+  // the pupil: the inner end 1.6 cm above the pupil's height just medial of the inner corner,
+  // the peak 2.1 cm above at 65% of the span, the outer end 1.5 cm above beyond the outer corner.
+  const float brow_x0 = X(eye_in) - 0.003f, brow_x1 = X(eye_out) + 0.007f;
+  auto browY = [&](float x) {
+    const float t = std::clamp((x - brow_x0) / (brow_x1 - brow_x0), 0.f, 1.f);
+    const float h = t < 0.65f ? 0.016f + 0.005f * std::sin(float(M_PI) * 0.5f * t / 0.65f)
+                              : 0.021f - 0.006f * (t - 0.65f) / 0.35f;
+    return eye_c.y() + h;
+  };
   std::vector<int> brow_line;
-  const float brow_x0 = X(eye_in) - 0.002f, brow_x1 = X(eye_out) + 0.006f;
-  for (float x = brow_x0; x <= brow_x1 + 1e-6f; x += 0.002f) {
-    float best_z = -1e9f;
-    float best_y = 0;
-    for (float y = Y(lid_up) + 0.008f; y < Y(lid_up) + 0.03f; y += 0.0005f)
-      if (fd.at(x, y) > best_z) best_z = fd.at(x, y), best_y = y;
-    brow_line.push_back(frontPoint(x, best_y + 0.002f));
+  for (int k = 0; k < 11; ++k) {
+    const float x = brow_x0 + float(k) / 10.f * (brow_x1 - brow_x0);
+    const int v = frontPoint(x, browY(x));
+    if (brow_line.empty() || brow_line.back() != v) brow_line.push_back(v);
   }
   setPair("fdp.4.1", "fdp.4.2", SP{brow_line.front()});
   setPair("fdp.4.5", "fdp.4.6", SP{brow_line.back()});
@@ -968,18 +982,11 @@ int main(int argc, char** argv) {
     regions["eye_r"] = er;
   }
   {
-    std::vector<int> brow;
-    for (size_t v = 0; v < nv; ++v) {
-      if (!onlySkin(int(v)) || !vis(int(v))) continue;
-      for (size_t i = 0; i < brow_line.size(); ++i) {
-        const Vec3f& b = g.P[size_t(brow_line[i])];
-        if (std::abs(X(int(v)) - b.x()) <= 0.0012f &&
-            std::abs(Y(int(v)) - b.y()) < (i == 0 ? 0.004f : 0.006f)) {
-          brow.push_back(int(v));
-          break;
-        }
-      }
-    }
+    std::vector<int> brow;  // a band 1 cm high around the arch
+    for (size_t v = 0; v < nv; ++v)
+      if (onlySkin(int(v)) && vis(int(v)) && X(int(v)) >= brow_x0 - 0.001f &&
+          X(int(v)) <= brow_x1 + 0.001f && std::abs(Y(int(v)) - browY(X(int(v)))) < 0.005f)
+        brow.push_back(int(v));
     regions["brow_l"] = sorted(brow);
     regions["brow_r"] = mirrorSet(brow);
   }

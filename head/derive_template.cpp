@@ -17,6 +17,7 @@
 #include <assimp/scene.h>
 
 #include <algorithm>
+#include <array>
 #include <assimp/Importer.hpp>
 #include <cmath>
 #include <cstdio>
@@ -256,6 +257,92 @@ std::string readFileBytes(const fs::path& p) {
   return ss.str();
 }
 
+// Paints the skin texture (#kSkinSize^2, sRGB): the base colour, then every skin face whose
+// corners are all in a painted region, rasterised in UV space, then a small box blur that
+// softens the region borders.
+constexpr int kSkinSize = 1024;
+ph::Image paintSkin(const ph::Mesh& mesh, const json& regions, const aiColor4D& base) {
+  ph::Image img(kSkinSize, kSkinSize, 3);
+  const std::array<float, 3> base_rgb{base.r, base.g, base.b};
+  std::vector<std::array<float, 3>> px(size_t(kSkinSize) * kSkinSize, base_rgb);
+  struct Paint {
+    const char* region;
+    std::array<float, 3> rgb;
+  };
+  // sRGB 0..1: lips a muted red, brows dark brown, the mouth interior dark red.
+  const Paint paints[] = {{"lips_upper", {0.62f, 0.33f, 0.31f}},
+                          {"lips_lower", {0.64f, 0.35f, 0.33f}},
+                          {"brow_l", {0.25f, 0.17f, 0.12f}},
+                          {"brow_r", {0.25f, 0.17f, 0.12f}},
+                          {"mouth_cavity", {0.35f, 0.12f, 0.12f}}};
+  const auto tris = mesh.triangles();
+  const auto uvs = mesh.cornerUvs();
+  const auto parts = mesh.faceParts();
+  const int skin_part = mesh.partIndex("skin"), mouth_part = mesh.partIndex("mouth_cavity");
+  for (const Paint& p : paints) {
+    if (!regions.contains(p.region)) continue;
+    std::vector<char> in(size_t(mesh.numVertices()), 0);
+    for (int v : regions[p.region]) in[size_t(v)] = 1;
+    for (size_t f = 0; f < tris.size(); ++f) {
+      if (parts[f] != skin_part && parts[f] != mouth_part) continue;
+      if (!in[size_t(tris[f][0])] || !in[size_t(tris[f][1])] || !in[size_t(tris[f][2])]) continue;
+      ph::Vec2f q[3];
+      for (int k = 0; k < 3; ++k)
+        q[k] = ph::Vec2f(uvs[3 * f + size_t(k)].x() * kSkinSize,
+                         (1 - uvs[3 * f + size_t(k)].y()) * kSkinSize);
+      const float area =
+          (q[1] - q[0]).x() * (q[2] - q[0]).y() - (q[2] - q[0]).x() * (q[1] - q[0]).y();
+      if (std::abs(area) < 1e-9f) continue;
+      const int x0 = std::max(0, int(std::floor(std::min({q[0].x(), q[1].x(), q[2].x()}))) - 1);
+      const int x1 =
+          std::min(kSkinSize - 1, int(std::ceil(std::max({q[0].x(), q[1].x(), q[2].x()}))) + 1);
+      const int y0 = std::max(0, int(std::floor(std::min({q[0].y(), q[1].y(), q[2].y()}))) - 1);
+      const int y1 =
+          std::min(kSkinSize - 1, int(std::ceil(std::max({q[0].y(), q[1].y(), q[2].y()}))) + 1);
+      // Slightly dilated coverage (1.5 px) so neighbouring painted faces leave no cracks.
+      const float tol = -1.5f * std::sqrt(std::abs(area)) / std::abs(area) * 1.0f;
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          const ph::Vec2f c(float(x) + 0.5f, float(y) + 0.5f);
+          const float w0 =
+              ((q[1] - c).x() * (q[2] - c).y() - (q[2] - c).x() * (q[1] - c).y()) / area;
+          const float w1 =
+              ((q[2] - c).x() * (q[0] - c).y() - (q[0] - c).x() * (q[2] - c).y()) / area;
+          const float w2 = 1 - w0 - w1;
+          if (w0 < tol || w1 < tol || w2 < tol) continue;
+          px[size_t(y) * kSkinSize + size_t(x)] = p.rgb;
+        }
+    }
+  }
+  // Separable box blur, radius 3 px, twice.
+  const int r = 3;
+  for (int pass = 0; pass < 4; ++pass) {
+    const bool horizontal = pass % 2 == 0;
+    std::vector<std::array<float, 3>> out(px.size());
+    for (int y = 0; y < kSkinSize; ++y)
+      for (int x = 0; x < kSkinSize; ++x) {
+        std::array<float, 3> acc{0, 0, 0};
+        int n = 0;
+        for (int d = -r; d <= r; ++d) {
+          const int xx = horizontal ? x + d : x, yy = horizontal ? y : y + d;
+          if (xx < 0 || yy < 0 || xx >= kSkinSize || yy >= kSkinSize) continue;
+          const auto& c = px[size_t(yy) * kSkinSize + size_t(xx)];
+          for (int k = 0; k < 3; ++k) acc[size_t(k)] += c[size_t(k)];
+          ++n;
+        }
+        for (int k = 0; k < 3; ++k)
+          out[size_t(y) * kSkinSize + size_t(x)][size_t(k)] = acc[size_t(k)] / float(n);
+      }
+    px.swap(out);
+  }
+  for (int y = 0; y < kSkinSize; ++y)
+    for (int x = 0; x < kSkinSize; ++x)
+      for (int k = 0; k < 3; ++k)
+        img.pixel(x, y)[k] = uint8_t(std::clamp(
+            std::lround(255 * px[size_t(y) * kSkinSize + size_t(x)][size_t(k)]), 0l, 255l));
+  return img;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -431,20 +518,6 @@ int main(int argc, char** argv) {
   };
   check(ph::head_internal::writeTemplateObj(*mesh, out_dir / "head.obj"));
   check(ph::head_internal::writeFileAtomic(out_dir / "eye.png", eye_png));
-  // The source skin material has only a diffuse colour; the skin texture is that colour.
-  ph::Image skin(256, 256, 3);
-  for (int y = 0; y < skin.height; ++y)
-    for (int x = 0; x < skin.width; ++x) {
-      uint8_t* px = skin.pixel(x, y);
-      px[0] = uint8_t(std::lround(255 * skin_colour.r));
-      px[1] = uint8_t(std::lround(255 * skin_colour.g));
-      px[2] = uint8_t(std::lround(255 * skin_colour.b));
-    }
-  auto skin_png = ph::encodeImage(skin, "png");
-  if (!skin_png) die(skin_png.error().toString());
-  check(ph::head_internal::writeFileAtomic(out_dir / "skin.png",
-                                           std::string(skin_png->begin(), skin_png->end())));
-
   json d;
   d["format"] = 1;
   d["source"] = "human.zae (Debian assimp-testmodels, MakeHuman, BSD-3-clause)";
@@ -461,6 +534,7 @@ int main(int argc, char** argv) {
   check(ph::head_internal::writeFileAtomic(out_dir / "derivation.json", d.dump(2) + "\n"));
 
   // Annotations: merged, and only if they were made for exactly this geometry.
+  json regions = json::object();
   if (!annotations_dir.empty()) {
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(annotations_dir))
@@ -482,7 +556,16 @@ int main(int argc, char** argv) {
         if (it.key() != "geometry_hash" && it.key() != "comment") merged[it.key()] = it.value();
     }
     check(ph::head_internal::writeFileAtomic(out_dir / "annotations.json", merged.dump() + "\n"));
+    if (merged.contains("regions")) regions = merged["regions"];
   }
+  // The source skin material has only a diffuse colour. The skin texture is that colour with
+  // the lips, brows and mouth interior painted in (from the annotated regions) so synthetic
+  // renders show the features a face detector looks for.
+  const ph::Image skin = paintSkin(*mesh, regions, skin_colour);
+  auto skin_png = ph::encodeImage(skin, "png");
+  if (!skin_png) die(skin_png.error().toString());
+  check(ph::head_internal::writeFileAtomic(out_dir / "skin.png",
+                                           std::string(skin_png->begin(), skin_png->end())));
   std::printf("template: %d vertices, %d faces, hash %s\n", mesh->numVertices(), mesh->numFaces(),
               hash_hex.c_str());
   return 0;

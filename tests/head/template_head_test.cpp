@@ -165,6 +165,9 @@ TEST_F(TemplateHeadTest, ChinIsTheLowestPointOfTheFaceMidline) {
     if (P(v).z() >= chin.z()) EXPECT_GE(P(v).y(), chin.y() - 1e-6f) << "vertex " << v;
   }
   EXPECT_LT(chin.y(), fdp("fdp.2.10").y());
+  // The menton is the chin's bottom, not a point of the neck.
+  EXPECT_GT(chin.y(), fdp("fdp.2.10").y() - 0.03f);
+  EXPECT_GT(chin.z(), fdp("fdp.9.3").z() - 0.05f);
   EXPECT_LT(fdp("fdp.2.10").y(), fdp("fdp.8.2").y());
   EXPECT_LT(fdp("fdp.8.2").y(), fdp("fdp.2.3").y() + 1e-6f);
   EXPECT_LT(fdp("fdp.2.2").y(), fdp("fdp.8.1").y());
@@ -266,7 +269,9 @@ TEST_F(TemplateHeadTest, Ibug68) {
   }
   // The jaw runs from the right over the chin (8 = menton) to the left.
   EXPECT_LT((ib(8) - fdp("fdp.2.1")).norm(), 1e-6f);
-  for (int k = 0; k < 8; ++k) EXPECT_GT(ib(k).y(), ib(k + 1).y() - 1e-6f) << k;
+  // (2 mm tolerance: this chin is flat-bottomed, its frontal contour dips slightly below the
+  // menton beside the midline.)
+  for (int k = 0; k < 8; ++k) EXPECT_GT(ib(k).y(), ib(k + 1).y() - 0.003f) << k;
   EXPECT_LT((ib(30) - fdp("fdp.9.3")).norm(), 1e-6f);
   // Jaw points lie on the frontal outline.
   std::set<int> outline(h().front_outline.begin(), h().front_outline.end());
