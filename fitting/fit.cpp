@@ -145,12 +145,17 @@ struct GlobalProblem {
   }
 
   // Levenberg-Marquardt with a central-difference Jacobian (11 parameters).
-  void solve(Params& P, int max_iterations) const {
+  void solve(Params& P, int max_iterations, bool profile_pose_fixed = false) const {
     std::vector<int> free;
     if (anisotropic) free = {0, 1};
     const bool has_front = views[0].present, has_profile = views[1].present;
     if (has_front) free.insert(free.end(), {2, 3, 4, 5, 6});
-    if (has_profile) free.insert(free.end(), {7, 8, 9, 10});
+    if (has_profile) {
+      if (profile_pose_fixed)
+        free.insert(free.end(), {9, 10});
+      else
+        free.insert(free.end(), {7, 8, 9, 10});
+    }
     Eigen::VectorXd r = residuals(P);
     double cost = r.squaredNorm();
     double lambda = 1e-3;
@@ -194,6 +199,66 @@ struct GlobalProblem {
     }
   }
 };
+
+// Brings the profile photo to the front photo's scale and vertical frame: pitch, scale and offset
+// of the profile camera such that the landmarks both photos show sit at the heights (and
+// left/right places) the front photo gives them, with each landmark's depth free. Independent of
+// the template's shape, unlike a fit of the template's landmarks to the profile.
+void alignProfileToFront(const std::vector<Vec3f>& front_points,
+                         const std::vector<Vec2f>& profile_pixels, const ViewSetup& profile_view,
+                         Params& P) {
+  const size_t n = front_points.size();
+  if (n < 3) return;
+  auto residuals = [&](const Params& q) {
+    const Camera cam = buildCamera(profile_view, q, kProfile);
+    Eigen::VectorXd r(2 * n);
+    for (size_t i = 0; i < n; ++i) {
+      // Depth that best explains the profile pixel (one Gauss-Newton step; exact for orthographic).
+      const Vec3f x0 = front_points[i];
+      const Vec2f j = projectionJacobian(cam, x0).col(2);
+      const Vec2f d0 = profile_pixels[i] - cam.project(x0).head<2>();
+      const float dz = j.squaredNorm() > 0 ? j.dot(d0) / j.squaredNorm() : 0.0f;
+      const Vec2f d = cam.project(x0 + Vec3f(0, 0, dz)).head<2>() - profile_pixels[i];
+      r[long(2 * i)] = d.x();
+      r[long(2 * i + 1)] = d.y();
+    }
+    return r;
+  };
+  const int idx[4] = {7, 8, 9, 10};
+  Eigen::VectorXd r = residuals(P);
+  double cost = r.squaredNorm(), lambda = 1e-3;
+  for (int it = 0; it < 50; ++it) {
+    Eigen::MatrixXd J(r.size(), 4);
+    for (int c = 0; c < 4; ++c) {
+      const double h = 1e-5 * std::max(1.0, std::abs(P.p[idx[c]]));
+      Params a = P, b = P;
+      a.p[idx[c]] += h;
+      b.p[idx[c]] -= h;
+      J.col(c) = (residuals(a) - residuals(b)) / (2 * h);
+    }
+    const Eigen::Matrix4d A = J.transpose() * J;
+    const Eigen::Vector4d g = J.transpose() * r;
+    bool improved = false;
+    for (int tries = 0; tries < 10 && !improved; ++tries) {
+      Eigen::Matrix4d Ad = A;
+      for (int c = 0; c < 4; ++c) Ad(c, c) += lambda * A(c, c) + 1e-12;
+      const Eigen::Vector4d delta = Ad.ldlt().solve(-g);
+      Params q = P;
+      for (int c = 0; c < 4; ++c) q.p[idx[c]] += delta[c];
+      const Eigen::VectorXd rq = residuals(q);
+      if (rq.squaredNorm() < cost) {
+        improved = true;
+        const double rel = (cost - rq.squaredNorm()) / std::max(cost, 1e-30);
+        P = q, r = rq, cost = rq.squaredNorm();
+        lambda = std::max(1e-9, lambda / 3);
+        if (rel < 1e-12) return;
+      } else {
+        lambda *= 4;
+      }
+    }
+    if (!improved) return;
+  }
+}
 
 // Similarity (Umeyama) taking src to dst: dst ~ s R src + t.
 void similarity(const std::vector<Vec3f>& src, const std::vector<Vec3f>& dst, float* s, Mat3f* R,
@@ -555,6 +620,35 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
     gp.obs = landmarkObservations(ctx, ctx.tmpl_pos, cams.data());
     // Offsets are scaled with the template inside globalPoint.
     gp.solve(P, 50);
+    bool profile_fixed = false;
+    if (has_profile) {
+      // Landmarks in both photos: their front-photo places (depth from the model) against their
+      // profile pixels give the profile's pitch and scale; then the joint fit keeps them.
+      cams = cameras(P);
+      const Vec3f s = P.axisScale();
+      std::vector<Vec3f> front_points;
+      std::vector<Vec2f> profile_pixels;
+      for (const FeatureMatch& m : ctx.matches) {
+        if (m.view != kProfile) continue;
+        const FeatureMatch* f = nullptr;
+        for (const FeatureMatch& o : ctx.matches)
+          if (o.view == kFront && o.feature == m.feature) f = &o;
+        if (f == nullptr) continue;
+        const Vec3f x =
+            s.cwiseProduct(evalPoint(tmpl.features[size_t(m.feature)].point, ctx.tmpl_pos));
+        // Move x within the front image plane onto its front pixel (minimum-norm correction).
+        const Eigen::Matrix<float, 2, 3> J = projectionJacobian(cams[0], x);
+        const Vec2f d = f->pixel - cams[0].project(x).head<2>();
+        const Vec3f dx = J.transpose() * (J * J.transpose()).inverse() * d;
+        front_points.push_back(x + dx);
+        profile_pixels.push_back(m.pixel);
+      }
+      if (front_points.size() >= 4) {
+        alignProfileToFront(front_points, profile_pixels, ctx.views[kProfile], P);
+        profile_fixed = options.fix_profile_pose;
+        gp.solve(P, 50, profile_fixed);
+      }
+    }
     for (int round = 0; round < options.global_contour_rounds; ++round) {
       cams = cameras(P);
       const std::vector<Vec3f> x = scaled(P);
@@ -574,7 +668,7 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
         obs.push_back(o);
       }
       gp.obs = std::move(obs);
-      gp.solve(P, 30);
+      gp.solve(P, 30, profile_fixed);
     }
   }
 
@@ -673,6 +767,8 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
       std::vector<Obs> contour;
       for (int view = 0; view < 2; ++view) {
         if (!ctx.views[view].present) continue;
+        if (!(view == kFront ? options.nonrigid_front_contour : options.nonrigid_profile_contour))
+          continue;
         std::vector<Obs> c = contourObservations(ctx, x, cams[size_t(view)], view, 0.0f);
         for (Obs& o : c) o.weight = 1.0f / pixelsPerUnit(cams[size_t(view)]);
         contour.insert(contour.end(), c.begin(), c.end());

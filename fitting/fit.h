@@ -55,8 +55,12 @@ FitTemplate makeFitTemplate(const TemplateHead& head);
 
 struct FitOptions {
   // Global fit.
-  bool anisotropic = true;             // per-axis scale of the template (else uniform)
-  float max_log_scale = 0.35f;         // |log| of each axis scale is clamped to this (0.35: x1.42)
+  bool anisotropic = true;      // per-axis scale of the template (else uniform)
+  float max_log_scale = 0.35f;  // |log| of each axis scale is clamped to this (0.35: x1.42)
+  // After the profile is brought to the front's scale and vertical frame (landmarks both photos
+  // show), its pitch and scale stay fixed; false lets the joint fit refine them against the
+  // template's shape (which biases the pitch when the person's profile differs).
+  bool fix_profile_pose = true;
   int global_contour_rounds = 2;       // ICP rounds with silhouettes in the global fit, 0..10
   float global_contour_weight = 0.5f;  // contour vs landmark weight in the global fit, >= 0
   // Non-rigid fit.
@@ -64,7 +68,10 @@ struct FitOptions {
   ArapOptions arap;                    // iterations per round
   float contour_max_distance = 0.08f;  // correspondences farther than this * face height are
                                        // dropped (face height: eye line to chin), > 0
-  int contour_stride = 1;              // use every k-th contour vertex, >= 1
+  // Silhouette terms of the non-rigid stage per view (the global fit always uses both).
+  bool nonrigid_front_contour = true;
+  bool nonrigid_profile_contour = true;
+  int contour_stride = 1;  // use every k-th contour vertex, >= 1
   // Graded falloff: each feature handle drags its neighbours within this radius
   // (* face height) with weight (1 - (d/r)^2)^2; 0 gives single-vertex handles.
   float feature_patch_radius = 0.12f;

@@ -159,6 +159,12 @@ int main(int argc, char** argv) {
       options.contour_max_distance = std::stof(next());
     else if (a == "--outline")
       options.use_outline_features = true;
+    else if (a == "--no-profile-contour")
+      options.nonrigid_profile_contour = false;
+    else if (a == "--no-front-contour")
+      options.nonrigid_front_contour = false;
+    else if (a == "--no-fix-profile")
+      options.fix_profile_pose = false;
     else {
       std::cerr << "unknown argument " << a << "\n";
       return 2;

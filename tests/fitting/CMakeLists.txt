@@ -1,0 +1,3 @@
+photohead_add_test(fitting_test
+  SOURCES fit_test.cpp
+  LIBS photohead_fitting photohead_core)

@@ -1,0 +1,284 @@
+#include "fitting/fit.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fitting/arap_deformer.h"
+#include "tests/fitting/synthetic.h"
+
+namespace ph {
+namespace {
+
+// The "person": the template scaled per axis, with a chin bump and a nose bump, both symmetric.
+std::vector<Vec3f> personShape(const test::SyntheticHead& h, float asym = 0.0f) {
+  const auto rest = h.tmpl.mesh.positions();
+  std::vector<Vec3f> p(rest.begin(), rest.end());
+  const Vec3f scale(1.08f, 0.95f, 1.06f);
+  auto bump = [](const Vec3f& x, const Vec3f& c, float sigma) {
+    return std::exp(-(x - c).squaredNorm() / (2 * sigma * sigma));
+  };
+  for (int v = 0; v < h.head_vertices; ++v) {
+    const Vec3f x = rest[size_t(v)];
+    const Vec3f n = x.normalized();
+    float d = 0.012f * bump(x, Vec3f(0, -0.08f, 0.06f), 0.03f) +
+              0.01f * bump(x, Vec3f(0, 0, 0.1f), 0.02f);
+    d += asym * bump(x, Vec3f(0.07f, -0.02f, 0.07f), 0.025f);
+    p[size_t(v)] = scale.cwiseProduct(x + d * n);
+  }
+  // The eyeball moves with the head's scaling of its centre but keeps its shape.
+  Vec3f c = Vec3f::Zero();
+  for (int v = h.head_vertices; v < int(p.size()); ++v) c += rest[size_t(v)];
+  c /= float(int(p.size()) - h.head_vertices);
+  for (int v = h.head_vertices; v < int(p.size()); ++v)
+    p[size_t(v)] = scale.cwiseProduct(c) + (rest[size_t(v)] - c);
+  return p;
+}
+
+TEST(FitOptions, DefaultsAreValidAndBadValuesAreRejected) {
+  EXPECT_TRUE(FitOptions{}.check().ok());
+  EXPECT_TRUE(ArapOptions{}.check().ok());
+  auto rejects = [](auto mutate) {
+    FitOptions o;
+    mutate(o);
+    return o.check().code() == ErrorCode::kInvalidArgument;
+  };
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.icp_rounds = -1; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.icp_rounds = 21; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.arap.iterations = 0; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.arap.tolerance = -1; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_max_distance = 0; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_stride = 0; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.symmetry_weight = 1.5f; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.feature_patch_radius = NAN; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.max_raster_size = 10; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.global_contour_weight = -1; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.max_log_scale = 2; }));
+}
+
+TEST(ArapDeformer, ControlsReachTargetsAndRigidMotionIsReproduced) {
+  const test::SyntheticHead h = test::makeSyntheticHead();
+  std::vector<int> roi;
+  for (int v = 0; v < h.head_vertices; ++v) roi.push_back(v);
+  // A large rotation needs many local/global iterations to converge from the rest shape.
+  auto d = ArapDeformer::create(h.tmpl.mesh, roi, ArapOptions{300, 0.0});
+  ASSERT_TRUE(d.ok());
+  const auto rest = h.tmpl.mesh.positions();
+  const std::vector<int> controls = {0, 100, 700, 1500, 2000, h.head_vertices - 1};
+  const Mat3f R = Eigen::AngleAxisf(0.3f, Vec3f(1, 2, 3).normalized()).toRotationMatrix();
+  const Vec3f t(0.01f, -0.02f, 0.03f);
+  std::vector<Vec3f> targets;
+  for (int c : controls) targets.push_back(R * rest[size_t(c)] + t);
+  ASSERT_TRUE(d->setControls(controls).ok());
+  auto out = d->solve(targets);
+  ASSERT_TRUE(out.ok());
+  double max_err = 0;
+  for (int v = 0; v < h.head_vertices; ++v)
+    max_err = std::max(max_err, double(((*out)[size_t(v)] - (R * rest[size_t(v)] + t)).norm()));
+  EXPECT_LT(max_err, 1e-4);  // 0.1 mm on a 10 cm sphere
+  // Outside the ROI nothing moves.
+  for (int v = h.head_vertices; v < int(rest.size()); ++v)
+    EXPECT_EQ((*out)[size_t(v)], rest[size_t(v)]);
+  // Same control set: no new factorisation; a changed set: one more.
+  ASSERT_TRUE(d->setControls(controls).ok());
+  ASSERT_TRUE(d->solve(targets).ok());
+  EXPECT_EQ(d->numFactorizations(), 1);
+  std::vector<int> fewer(controls.begin(), controls.end() - 1);
+  ASSERT_TRUE(d->setControls(fewer).ok());
+  EXPECT_EQ(d->numFactorizations(), 2);
+  EXPECT_EQ(d->solve(targets).code(), ErrorCode::kInvalidArgument);  // wrong target count
+  EXPECT_EQ(d->setControls(std::vector<int>{1, 1}).code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(d->setControls(std::vector<int>{-3}).code(), ErrorCode::kInvalidArgument);
+}
+
+TEST(ArapDeformer, LocalPullStaysLocal) {
+  const test::SyntheticHead h = test::makeSyntheticHead();
+  const auto rest = h.tmpl.mesh.positions();
+  std::vector<int> roi;
+  for (int v = 0; v < h.head_vertices; ++v) roi.push_back(v);
+  // Hold the back half, pull the front pole outwards by 1 cm.
+  const int front = test::nearestVertex(std::vector<Vec3f>(rest.begin(), rest.end()),
+                                        h.head_vertices, Vec3f(0, 0, 0.1f));
+  std::vector<int> controls = {front};
+  std::vector<Vec3f> targets = {rest[size_t(front)] + Vec3f(0, 0, 0.01f)};
+  for (int v = 0; v < h.head_vertices; ++v)
+    if (rest[size_t(v)].z() < -0.02f) controls.push_back(v), targets.push_back(rest[size_t(v)]);
+  auto out = deformArap(h.tmpl.mesh, roi, controls, targets);
+  ASSERT_TRUE(out.ok());
+  EXPECT_NEAR((*out)[size_t(front)].z(), 0.11f, 1e-5f);
+  const int side = test::nearestVertex(std::vector<Vec3f>(rest.begin(), rest.end()),
+                                       h.head_vertices, Vec3f(0.1f, 0, 0));
+  EXPECT_LT(((*out)[size_t(side)] - rest[size_t(side)]).norm(), 0.003f);
+}
+
+struct FitCase {
+  test::SyntheticHead h = test::makeSyntheticHead();
+  std::vector<Vec3f> person;
+  FitInputs inputs;
+};
+
+TEST(FitHead, RecoversAKnownDeformation) {
+  FitCase c;
+  c.person = personShape(c.h);
+  c.inputs = test::oracleInputs(c.h, c.person);
+  auto fit = fitHead(c.h.tmpl, c.inputs);
+  ASSERT_TRUE(fit.ok()) << fit.error().toString();
+  const int n = c.h.head_vertices;
+  const auto tris = c.h.tmpl.mesh.triangles();
+  const int nf = 2 * 64 * 39;  // the head sphere's faces come first
+  const float e0 = test::alignedSurfaceError(c.h.tmpl.mesh.positions(), tris, nf, c.person, n);
+  const float e1 = test::alignedSurfaceError(fit->global_mesh.positions(), tris, nf, c.person, n);
+  const float e2 = test::alignedSurfaceError(fit->mesh.positions(), tris, nf, c.person, n);
+  std::printf("mean surface error: unfitted %.2f mm, global %.2f mm, full %.2f mm\n", 1e3 * e0,
+              1e3 * e1, 1e3 * e2);
+  EXPECT_LT(e1, 0.6f * e0);
+  EXPECT_LT(e2, 0.45f * e0);
+  EXPECT_LT(e2, 0.002f);  // 2 mm on a 10 cm head with 1 cm bumps
+  // The axis scale is relative (its product is 1): compare ratios.
+  EXPECT_NEAR(fit->axis_scale.x() / fit->axis_scale.y(), 1.08f / 0.95f, 0.05f);
+  EXPECT_LT(fit->landmark_rms_px[0], 1.0f);
+  EXPECT_LT(fit->landmark_rms_px[1], 1.0f);
+  EXPECT_GT(fit->contour_matches[0], 20);
+  EXPECT_GT(fit->contour_matches[1], 20);
+  EXPECT_LT(fit->contour_rms_px[0], 1.5f);
+  EXPECT_EQ(fit->mesh.numFaces(), c.h.tmpl.mesh.numFaces());
+  EXPECT_NEAR(fit->front_roll_deg, 0.0f, 1.0f);
+  EXPECT_NEAR(fit->front_yaw_deg, 0.0f, 1.0f);
+  EXPECT_NEAR(fit->profile_pitch_deg, 0.0f, 1.0f);
+}
+
+TEST(FitHead, RemovesHeadPose) {
+  FitCase c;
+  c.person = personShape(c.h);
+  // The person rolls by 8 and yaws by 6 degrees in the front photo, and pitches by 7 in the
+  // profile.
+  const Mat3f front_pose = (Eigen::AngleAxisf(8 * 3.14159265f / 180, Vec3f::UnitZ()) *
+                            Eigen::AngleAxisf(6 * 3.14159265f / 180, Vec3f::UnitY()))
+                               .toRotationMatrix();
+  const Mat3f profile_pose =
+      Eigen::AngleAxisf(7 * 3.14159265f / 180, Vec3f::UnitX()).toRotationMatrix();
+  std::vector<Vec3f> pf, pp;
+  for (const Vec3f& p : c.person) pf.push_back(front_pose * p), pp.push_back(profile_pose * p);
+  const FitInputs a = test::oracleInputs(c.h, pf), b = test::oracleInputs(c.h, pp);
+  c.inputs.front = a.front;
+  c.inputs.profile = b.profile;
+  auto fit = fitHead(c.h.tmpl, c.inputs);
+  ASSERT_TRUE(fit.ok()) << fit.error().toString();
+  EXPECT_NEAR(fit->front_roll_deg, 8.0f, 1.5f);
+  EXPECT_NEAR(fit->front_yaw_deg, 6.0f, 1.5f);
+  EXPECT_NEAR(std::abs(fit->profile_pitch_deg), 7.0f, 1.5f);
+  const int nf = 2 * 64 * 39;
+  const float e0 = test::alignedSurfaceError(c.h.tmpl.mesh.positions(), c.h.tmpl.mesh.triangles(),
+                                             nf, c.person, c.h.head_vertices);
+  const float e2 = test::alignedSurfaceError(fit->mesh.positions(), c.h.tmpl.mesh.triangles(), nf,
+                                             c.person, c.h.head_vertices);
+  std::printf("posed: unfitted %.2f mm, full %.2f mm\n", 1e3 * e0, 1e3 * e2);
+  EXPECT_LT(e2, 0.5f * e0);
+}
+
+TEST(FitHead, PinholeCamerasWork) {
+  FitCase c;
+  c.person = personShape(c.h);
+  c.inputs = test::oracleInputs(c.h, c.person, 256, /*pinhole=*/true);
+  auto fit = fitHead(c.h.tmpl, c.inputs);
+  ASSERT_TRUE(fit.ok()) << fit.error().toString();
+  EXPECT_EQ(fit->front_camera.projection, Projection::kPinhole);
+  const int nf = 2 * 64 * 39;
+  const float e0 = test::alignedSurfaceError(c.h.tmpl.mesh.positions(), c.h.tmpl.mesh.triangles(),
+                                             nf, c.person, c.h.head_vertices);
+  const float e2 = test::alignedSurfaceError(fit->mesh.positions(), c.h.tmpl.mesh.triangles(), nf,
+                                             c.person, c.h.head_vertices);
+  std::printf("pinhole: unfitted %.2f mm, full %.2f mm\n", 1e3 * e0, 1e3 * e2);
+  EXPECT_LT(e2, 0.5f * e0);
+  EXPECT_LT(fit->landmark_rms_px[0], 1.0f);
+}
+
+TEST(FitHead, RigidPartsKeepTheirShape) {
+  FitCase c;
+  c.person = personShape(c.h);
+  c.inputs = test::oracleInputs(c.h, c.person);
+  auto fit = fitHead(c.h.tmpl, c.inputs);
+  ASSERT_TRUE(fit.ok());
+  const auto rest = c.h.tmpl.mesh.positions();
+  const auto out = fit->mesh.positions();
+  // Every pairwise distance of the eyeball scales by one common factor.
+  std::vector<double> ratios;
+  for (int a = c.h.head_vertices; a < int(rest.size()); a += 3)
+    for (int b = a + 1; b < int(rest.size()); b += 5)
+      ratios.push_back((out[size_t(a)] - out[size_t(b)]).norm() /
+                       (rest[size_t(a)] - rest[size_t(b)]).norm());
+  const double lo = *std::min_element(ratios.begin(), ratios.end());
+  const double hi = *std::max_element(ratios.begin(), ratios.end());
+  EXPECT_LT(hi / lo - 1.0, 1e-3);
+  // And it stays inside the head.
+  EXPECT_LT(out[size_t(c.h.head_vertices)].z(), 0.1f);
+}
+
+TEST(FitHead, IsDeterministic) {
+  FitCase c;
+  c.person = personShape(c.h, 0.008f);
+  c.inputs = test::oracleInputs(c.h, c.person);
+  auto a = fitHead(c.h.tmpl, c.inputs);
+  auto b = fitHead(c.h.tmpl, c.inputs);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const auto pa = a->mesh.positions(), pb = b->mesh.positions();
+  for (size_t v = 0; v < pa.size(); ++v)
+    ASSERT_TRUE(pa[v].x() == pb[v].x() && pa[v].y() == pb[v].y() && pa[v].z() == pb[v].z()) << v;
+}
+
+TEST(FitHead, SymmetricInputsGiveSymmetricOutputAndAsymmetryIsKept) {
+  FitCase c;
+  c.person = personShape(c.h);
+  c.inputs = test::oracleInputs(c.h, c.person);
+  auto fit = fitHead(c.h.tmpl, c.inputs);
+  ASSERT_TRUE(fit.ok());
+  const auto out = fit->mesh.positions();
+  double worst = 0, mean = 0;
+  for (int v = 0; v < c.h.head_vertices; ++v) {
+    const Vec3f m = out[size_t(c.h.tmpl.symmetry[size_t(v)])];
+    const double d = (out[size_t(v)] - Vec3f(-m.x(), m.y(), m.z())).norm();
+    worst = std::max(worst, d);
+    mean += d / c.h.head_vertices;
+  }
+  std::printf("asymmetry of a symmetric fit: mean %.3f mm, max %.3f mm\n", 1e3 * mean, 1e3 * worst);
+  // Pixel-grid rounding of the silhouette correspondences is not mirror-exact; the bound is a
+  // small fraction of the 6 mm the fit moves the surface.
+  EXPECT_LT(mean, 0.0003);
+  EXPECT_LT(worst, 0.003);
+  // An asymmetric cheek bump on the person's left shows in the fit (soft prior, not a mirror).
+  FitCase d;
+  d.person = personShape(d.h, 0.01f);
+  d.inputs = test::oracleInputs(d.h, d.person);
+  auto afit = fitHead(d.h.tmpl, d.inputs);
+  ASSERT_TRUE(afit.ok());
+  const auto ap = afit->mesh.positions();
+  const int cheek = test::nearestVertex(
+      std::vector<Vec3f>(d.h.tmpl.mesh.positions().begin(), d.h.tmpl.mesh.positions().end()),
+      d.h.head_vertices, Vec3f(0.07f, -0.02f, 0.07f).normalized() * 0.1f);
+  const int other = d.h.tmpl.symmetry[size_t(cheek)];
+  EXPECT_GT(ap[size_t(cheek)].x() + ap[size_t(other)].x(), 0.003f);  // left side sticks out more
+}
+
+TEST(FitHead, RejectsBadInputs) {
+  FitCase c;
+  c.person = personShape(c.h);
+  c.inputs = test::oracleInputs(c.h, c.person);
+  FitInputs few = c.inputs;
+  few.front.landmarks.resize(3);
+  EXPECT_EQ(fitHead(c.h.tmpl, few).code(), ErrorCode::kInvalidArgument);
+  FitInputs bad_mask = c.inputs;
+  bad_mask.front.mask = Raster<uint8_t>(10, 10, 0);
+  EXPECT_EQ(fitHead(c.h.tmpl, bad_mask).code(), ErrorCode::kInvalidArgument);
+  FitOptions o;
+  o.icp_rounds = -2;
+  EXPECT_EQ(fitHead(c.h.tmpl, c.inputs, o).code(), ErrorCode::kInvalidArgument);
+  // Front only (no profile) still fits.
+  FitInputs front_only = c.inputs;
+  front_only.profile = {};
+  auto fit = fitHead(c.h.tmpl, front_only);
+  ASSERT_TRUE(fit.ok()) << fit.error().toString();
+  EXPECT_FALSE(fit->has_profile);
+}
+
+}  // namespace
+}  // namespace ph
