@@ -621,12 +621,13 @@ int main(int argc, char** argv) {
   // midline.
   const auto d_up = geodesic(g, inner_up, onlySkin, 0.05f);
   const auto d_lo = geodesic(g, inner_lo, onlySkin, 0.05f);
-  const float r_up = d_up[size_t(upper_lip_front)] + 0.0015f;  // just above the most forward point
-  const float r_lo = d_lo[size_t(lower_lip_front)] + 0.0015f;
+  const float r_up = d_up[size_t(upper_lip_front)] + 0.0005f;  // 8.1 sits on the vermilion border
+  const float r_lo = d_lo[size_t(lower_lip_front)] + 0.002f;
   std::vector<int> lips_upper, lips_lower;
   for (size_t v = 0; v < nv; ++v) {
     if (!isSkin(int(v)) || std::abs(X(int(v))) > X(corner_l) + 0.001f) continue;
-    const bool up = d_up[v] < d_lo[v] || std::count(inner_up.begin(), inner_up.end(), int(v));
+    const bool up = (d_up[v] < d_lo[v] && Y(int(v)) >= corner_y - 0.001f) ||
+                    std::count(inner_up.begin(), inner_up.end(), int(v));
     if (up && d_up[v] <= r_up)
       lips_upper.push_back(int(v));
     else if (!up && d_lo[v] <= r_lo)
