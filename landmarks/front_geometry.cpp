@@ -62,6 +62,9 @@ HeadPose estimateHeadPose(const std::vector<Vec2f>& pts, int width, int height) 
 
 namespace internal {
 
+constexpr int kFirstSnapped = 4;
+constexpr float kMinStrength = 0.04f;
+
 void refineJaw(const cv::Mat& rgb, std::vector<Vec2f>& pts, std::vector<float>& conf) {
   const float iod = (pts[36] - pts[45]).norm();
   if (iod < 8) return;
@@ -88,33 +91,43 @@ void refineJaw(const cv::Mat& rgb, std::vector<Vec2f>& pts, std::vector<float>& 
     return (1 - fy) * ((1 - fx) * gray.at<float>(y0, x0) + fx * gray.at<float>(y0, x0 + 1)) +
            fy * ((1 - fx) * gray.at<float>(y0 + 1, x0) + fx * gray.at<float>(y0 + 1, x0 + 1));
   };
-  const float range = 0.10f * iod, step = std::max(0.5f, 0.01f * iod);
+  // The net tends to put the jaw inside the visible outline, so the search reaches further out
+  // than in.
+  const float inner = 0.05f * iod, range = 0.25f * iod, step = std::max(0.5f, 0.01f * iod);
   std::vector<float> offset(17, 0.0f), strength(17, 0.0f);
-  for (int i = 0; i <= 16; ++i) {
+  // Points 0..3 and 13..16 run past the ears, whose outline is not the face's: only the
+  // lower jaw and chin are snapped.
+  for (int i = kFirstSnapped; i <= 16 - kFirstSnapped; ++i) {
     const Vec2f t = pts[std::min(i + 1, 16)] - pts[std::max(i - 1, 0)];
     Vec2f n(t.y(), -t.x());
     n.normalize();
     if (n.dot(pts[i] - centre) < 0) n = -n;  // outward
-    float best = 0, best_d = 0;
-    for (float d = -range; d <= range; d += step) {
+    // Scan outwards and take the first clear edge (a local maximum of the gradient above
+    // kMinEdge): the strongest edge in range is often the ear or the neck shadow instead.
+    std::vector<float> grad;
+    std::vector<float> dist;
+    for (float d = -inner; d <= range; d += step) {
       const float a = sample(pts[i] + (d - step) * n), b = sample(pts[i] + (d + step) * n);
-      if (a < 0 || b < 0) continue;
-      // Edge strength, mildly favouring small moves so texture far away does not win.
-      const float g = std::abs(b - a) * (1.0f - 0.3f * std::abs(d) / range);
-      if (g > best) {
-        best = g;
-        best_d = d;
-      }
+      grad.push_back(a < 0 || b < 0 ? 0.0f : std::abs(b - a));
+      dist.push_back(d);
     }
+    constexpr float kMinEdge = 0.04f;
+    float best = 0, best_d = 0;
+    for (size_t k = 1; k + 1 < grad.size(); ++k)
+      if (grad[k] >= kMinEdge && grad[k] >= grad[k - 1] && grad[k] >= grad[k + 1]) {
+        best = grad[k];
+        best_d = dist[k];
+        break;
+      }
     offset[i] = best_d;
     strength[i] = best;
   }
   // The outline is smooth: average each move with its neighbours, and skip weak edges.
   std::vector<Vec2f> moved = pts;
-  for (int i = 0; i <= 16; ++i) {
+  for (int i = kFirstSnapped; i <= 16 - kFirstSnapped; ++i) {
     const float o =
         0.5f * offset[i] + 0.25f * offset[std::max(i - 1, 0)] + 0.25f * offset[std::min(i + 1, 16)];
-    if (strength[i] < 0.02f) continue;
+    if (strength[i] < kMinStrength) continue;
     const Vec2f t = pts[std::min(i + 1, 16)] - pts[std::max(i - 1, 0)];
     Vec2f n(t.y(), -t.x());
     n.normalize();

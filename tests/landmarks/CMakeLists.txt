@@ -1,6 +1,6 @@
 photohead_add_test(landmarks_test
-  SOURCES landmark68_net_test.cpp
-  LIBS photohead_landmarks nlohmann_json::nlohmann_json)
+  SOURCES landmark68_net_test.cpp front_landmarks_test.cpp
+  LIBS photohead_landmarks photohead_opencv nlohmann_json::nlohmann_json)
 target_compile_definitions(landmarks_test PRIVATE PHOTOHEAD_NPM_DIR="${PROJECT_SOURCE_DIR}/.cache/npm")
 
 # Measurement program for bench/landmarks.sh; not a test.
@@ -12,3 +12,7 @@ if(TARGET photohead_synth AND TARGET photohead_head)
   target_link_libraries(landmarks_bench PRIVATE photohead_synth photohead_head)
   target_compile_definitions(landmarks_bench PRIVATE PHOTOHEAD_HAVE_SYNTH)
 endif()
+
+# Profile view (landmarks/profile_*), on committed synthetic renders.
+photohead_add_test(profile_landmarks_test SOURCES profile_landmarks_test.cpp
+  LIBS photohead_landmarks nlohmann_json::nlohmann_json)

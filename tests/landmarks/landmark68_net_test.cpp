@@ -33,14 +33,17 @@ TEST(Landmark68Net, MatchesFaceApiInNodeOnRandomCrops) {
   std::string why;
   auto ref = testing::runFaceApiReference(PHOTOHEAD_SOURCE_DIR, PHOTOHEAD_NPM_DIR, crops, &why);
   if (ref.empty()) GTEST_SKIP() << why;
-  for (size_t i = 0; i < crops.size(); ++i) EXPECT_LT(meanError(net->predict(crops[i].data()), ref[i]), 0.05) << i;
+  for (size_t i = 0; i < crops.size(); ++i)
+    EXPECT_LT(meanError(net->predict(crops[i].data()), ref[i]), 0.05) << i;
   // Different inputs give different answers (the comparison is not between constants).
   EXPECT_GT(meanError(net->predict(crops[0].data()), ref[1]), 0.05);
 }
 
 TEST(Landmark68Net, MatchesFaceApiInNodeOnDemoPhotoFaces) {
-  const std::filesystem::path demo = std::filesystem::path(PHOTOHEAD_NPM_DIR) / "node_modules/@vladmandic/face-api/demo";
-  if (!std::filesystem::exists(demo / "sample1.jpg")) GTEST_SKIP() << "face-api demo photos missing";
+  const std::filesystem::path demo =
+      std::filesystem::path(PHOTOHEAD_NPM_DIR) / "node_modules/@vladmandic/face-api/demo";
+  if (!std::filesystem::exists(demo / "sample1.jpg"))
+    GTEST_SKIP() << "face-api demo photos missing";
   auto net = Landmark68Net::load();
   ASSERT_TRUE(net.ok()) << net.error().toString();
   auto det = FaceDetector::load();
@@ -54,7 +57,8 @@ TEST(Landmark68Net, MatchesFaceApiInNodeOnDemoPhotoFaces) {
     const cv::Mat rgb = internal::toRgbMat(*img);
     for (size_t f = 0; f < std::min<size_t>(2, faces.size()); ++f) {
       const float side = std::max(faces[f].size().x(), faces[f].size().y());
-      cv::Mat crop = internal::cropSquare(rgb, cv::Point2f(faces[f].center().x(), faces[f].center().y()), side, 112);
+      cv::Mat crop = internal::cropSquare(
+          rgb, cv::Point2f(faces[f].center().x(), faces[f].center().y()), side, 112);
       crops.emplace_back(crop.data, crop.data + crop.total() * 3);
     }
   }
@@ -67,7 +71,8 @@ TEST(Landmark68Net, MatchesFaceApiInNodeOnDemoPhotoFaces) {
     EXPECT_LT(e, 0.5) << "crop " << i;
     total += e;
   }
-  std::printf("demo faces: %zu crops, mean |C++ - face-api| = %.5f px at 112 px\n", crops.size(), total / crops.size());
+  std::printf("demo faces: %zu crops, mean |C++ - face-api| = %.5f px at 112 px\n", crops.size(),
+              total / crops.size());
 }
 
 TEST(Landmark68Net, MissingManifestIsAssetMissing) {

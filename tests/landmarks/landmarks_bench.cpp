@@ -53,12 +53,14 @@ int timing(const std::string& path, int repeat) {
   return 0;
 }
 
-int draw(const std::string& path, const std::string& out) {
+int draw(const std::string& path, const std::string& out, const std::string& gt_json = "",
+         bool jaw = false) {
   auto img = readImage(path);
   if (!img) return std::fprintf(stderr, "%s\n", img.error().toString().c_str()), 1;
   FrontLandmarksOptions opt;
   opt.pick_largest_face = true;
   opt.max_yaw_deg = 90;
+  opt.refine_jaw = jaw;
   auto r = detectFrontLandmarks(*img, opt);
   if (!r) return std::fprintf(stderr, "%s\n", r.error().toString().c_str()), 1;
   cv::Mat bgr;
@@ -69,6 +71,14 @@ int draw(const std::string& path, const std::string& out) {
                 cv::Point2f(r->face.max.x(), r->face.max.y()), cv::Scalar(0, 255, 0), rad);
   for (const auto& l : r->ibug)
     cv::circle(bgr, cv::Point2f(l.position.x(), l.position.y()), rad, cv::Scalar(0, 0, 255), -1);
+  if (!gt_json.empty()) {
+    std::ifstream in(gt_json);
+    const auto gt = nlohmann::json::parse(in);
+    for (const auto& [id, p] : gt.items())
+      if (id.rfind("ibug.", 0) == 0)
+        cv::circle(bgr, cv::Point2f(p[0].get<float>(), p[1].get<float>()), rad,
+                   cv::Scalar(0, 255, 0), -1);
+  }
   for (const auto& l : r->fdp)
     if (l.id == "fdp.3.5" || l.id == "fdp.3.6")
       cv::circle(bgr, cv::Point2f(l.position.x(), l.position.y()), rad, cv::Scalar(255, 255, 0),
@@ -128,7 +138,8 @@ int synthetic(int count, const std::string& shared_dir) {
     }
   }
   if (photos.empty()) {
-    std::fprintf(stderr, "no synthetic photos (ict: %s, template: %s)\n", ict ? "ok" : ict.error().toString().c_str(),
+    std::fprintf(stderr, "no synthetic photos (ict: %s, template: %s)\n",
+                 ict ? "ok" : ict.error().toString().c_str(),
                  tmpl ? "ok" : tmpl.error().toString().c_str());
     return 1;
   }
@@ -197,12 +208,68 @@ int synthetic(int count, const std::string& shared_dir) {
       ++n;
     }
     if (n == 0) return std::fprintf(stderr, "config %s: every photo failed\n", c.name), 1;
-    out["configs"][c.name] = {{"nme", all / n},          {"nme_jaw", jaw / n},
-                              {"nme_eyes", eyes / n},    {"nme_mouth", mouth / n},
-                              {"landmarks_ms", ms / n},  {"failed", failed},
+    out["configs"][c.name] = {{"nme", all / n},
+                              {"nme_jaw", jaw / n},
+                              {"nme_eyes", eyes / n},
+                              {"nme_mouth", mouth / n},
+                              {"landmarks_ms", ms / n},
+                              {"failed", failed},
                               {"yaw_abs_err_deg", yaw_err / n}};
   }
   std::printf("%s\n", out.dump().c_str());
+  return 0;
+}
+
+Expected<synth::SynthPhoto> templatePhoto(const TemplateHead& tmpl, uint64_t seed, float yaw, int w,
+                                          int h, float head_fraction) {
+  synth::DeformOptions d;
+  d.seed = seed;
+  auto head = synth::makeTemplateHead(tmpl, d);
+  if (!head) return head.error();
+  synth::PhotoOptions po;
+  po.seed = seed;
+  po.yaw_deg = yaw;
+  po.width = w;
+  po.height = h;
+  po.head_fraction = head_fraction;
+  po.projection = Projection::kPinhole;
+  return synth::renderPhoto(*head, po);
+}
+
+// The committed test images of tests/landmarks/data, rendered from the template head.
+int makeTestImages(const std::string& dir) {
+  auto tmpl = loadTemplateHead();
+  if (!tmpl) return std::fprintf(stderr, "%s\n", tmpl.error().toString().c_str()), 1;
+  auto save = [&](const Image& img, const std::string& name) {
+    auto st = writeImage(img, std::filesystem::path(dir) / name, 85);
+    if (!st) std::fprintf(stderr, "%s\n", st.error().toString().c_str());
+  };
+  auto front = templatePhoto(*tmpl, 11, 0, 360, 450, 0.6f);
+  auto other = templatePhoto(*tmpl, 12, 0, 360, 450, 0.6f);
+  auto back = templatePhoto(*tmpl, 13, 180, 360, 450, 0.6f);
+  auto profile = templatePhoto(*tmpl, 14, 90, 360, 450, 0.6f);
+  auto turned = templatePhoto(*tmpl, 15, 70, 360, 450, 0.6f);
+  auto small = templatePhoto(*tmpl, 16, 0, 320, 320, 0.2f);
+  if (!front || !other || !back || !profile || !turned || !small)
+    return std::fprintf(stderr, "render failed\n"), 1;
+  save(front->image, "front.jpg");
+  save(back->image, "no_face.jpg");
+  save(profile->image, "profile.jpg");
+  save(turned->image, "turned.jpg");
+  save(small->image, "small_face.jpg");
+  // Two people side by side.
+  Image two(front->image.width * 2, front->image.height, 3);
+  for (int y = 0; y < two.height; ++y)
+    for (int x = 0; x < two.width; ++x) {
+      const Image& src = x < front->image.width ? front->image : other->image;
+      const uint8_t* p = src.pixel(x % front->image.width, y);
+      std::copy(p, p + 3, two.pixel(x, y));
+    }
+  save(two, "two_faces.jpg");
+  // Ground truth of front.jpg for the accuracy test.
+  nlohmann::json gt;
+  for (const auto& l : front->landmarks) gt[l.id] = {l.position.x(), l.position.y()};
+  std::ofstream(std::filesystem::path(dir) / "front_landmarks.json") << gt.dump(1) << "\n";
   return 0;
 }
 #endif
@@ -213,8 +280,10 @@ int synthetic(int count, const std::string& shared_dir) {
 int main(int argc, char** argv) {
   const std::string mode = argc > 1 ? argv[1] : "";
   if (mode == "timing" && argc >= 3) return ph::timing(argv[2], argc > 3 ? std::atoi(argv[3]) : 3);
-  if (mode == "draw" && argc == 4) return ph::draw(argv[2], argv[3]);
+  if (mode == "draw" && argc >= 4)
+    return ph::draw(argv[2], argv[3], argc > 4 ? argv[4] : "", argc > 5);
 #ifdef PHOTOHEAD_HAVE_SYNTH
+  if (mode == "make-test-images" && argc == 3) return ph::makeTestImages(argv[2]);
   if (mode == "synthetic" && argc == 4) return ph::synthetic(std::atoi(argv[2]), argv[3]);
 #endif
   std::fprintf(stderr, "usage: landmarks_bench timing IMAGE [REPEAT] | draw IMAGE OUT.png\n");

@@ -17,9 +17,9 @@ namespace ph::testing {
 
 // 136 numbers per crop (x0, y0, x1, y1 ... in crop pixels), or empty with *why set when node
 // or the npm packages are missing or the script failed.
-inline std::vector<std::vector<float>> runFaceApiReference(const std::string& source_dir, const std::string& npm_dir,
-                                                           const std::vector<std::vector<uint8_t>>& crops,
-                                                           std::string* why) {
+inline std::vector<std::vector<float>> runFaceApiReference(
+    const std::string& source_dir, const std::string& npm_dir,
+    const std::vector<std::vector<uint8_t>>& crops, std::string* why) {
   namespace fs = std::filesystem;
   const fs::path npm = fs::path(npm_dir) / "node_modules";
   if (!fs::exists(npm / "@tensorflow/tfjs") || !fs::exists(npm / "@vladmandic/face-api")) {
@@ -32,11 +32,12 @@ inline std::vector<std::vector<float>> runFaceApiReference(const std::string& so
   }
   const fs::path dir = fs::temp_directory_path() / ("ph_lmk_ref_" + std::to_string(::getpid()));
   fs::create_directories(dir);
-  std::string cmd = "node " + source_dir + "/tests/landmarks/reference/face_api_landmarks.mjs " + npm.string() + " " +
-                    (assetDir() / "models/face-api").string();
+  std::string cmd = "node " + source_dir + "/tests/landmarks/reference/face_api_landmarks.mjs " +
+                    npm.string() + " " + (assetDir() / "models/face-api").string();
   for (size_t i = 0; i < crops.size(); ++i) {
     const fs::path f = dir / ("crop" + std::to_string(i) + ".rgb");
-    std::ofstream(f, std::ios::binary).write(reinterpret_cast<const char*>(crops[i].data()), crops[i].size());
+    std::ofstream(f, std::ios::binary)
+        .write(reinterpret_cast<const char*>(crops[i].data()), crops[i].size());
     cmd += " " + f.string();
   }
   cmd += " 2>/dev/null";
@@ -49,7 +50,8 @@ inline std::vector<std::vector<float>> runFaceApiReference(const std::string& so
   }
   fs::remove_all(dir);
   const auto brace = out.rfind("{\"backend\"");
-  auto j = nlohmann::json::parse(brace == std::string::npos ? std::string() : out.substr(brace), nullptr, false);
+  auto j = nlohmann::json::parse(brace == std::string::npos ? std::string() : out.substr(brace),
+                                 nullptr, false);
   if (j.is_discarded() || !j.contains("crops") || j["crops"].size() != crops.size()) {
     *why = "reference script failed: " + out.substr(0, 300);
     return {};

@@ -1,0 +1,767 @@
+// Profile photo: segmentation (GrabCut seeded by skin colour and the profile-face cascade),
+// facing direction, view checks and feature points on the outline.
+#include "landmarks/profile_landmarks.h"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
+#include <optional>
+
+#include "core/assets.h"
+
+namespace ph {
+
+namespace {
+
+constexpr float kPi = std::numbers::pi_v<float>;
+
+cv::Mat toRgb(const Image& image) {
+  const int type = image.channels == 1 ? CV_8UC1 : image.channels == 3 ? CV_8UC3 : CV_8UC4;
+  cv::Mat m(image.height, image.width, type, const_cast<uint8_t*>(image.pixels.data()));
+  cv::Mat rgb;
+  if (image.channels == 1)
+    cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
+  else if (image.channels == 4)
+    cv::cvtColor(m, rgb, cv::COLOR_RGBA2RGB);
+  else
+    rgb = m.clone();
+  return rgb;
+}
+
+// Skin by the classic YCrCb box; 255 where skin.
+cv::Mat skinMask(const cv::Mat& rgb) {
+  cv::Mat ycrcb;
+  cv::cvtColor(rgb, ycrcb, cv::COLOR_RGB2YCrCb);
+  cv::Mat skin;
+  cv::inRange(ycrcb, cv::Scalar(30, 136, 77), cv::Scalar(255, 180, 130), skin);
+  // Skin also orders its channels R > G > B (rules out pinks and magentas of the same chroma).
+  std::vector<cv::Mat> ch;
+  cv::split(rgb, ch);
+  skin &= (ch[0] > ch[1]) & (ch[1] > ch[2]);
+  // Opening cuts thin bridges to skin-coloured background next to the head.
+  cv::morphologyEx(skin, skin, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  return skin;
+}
+
+cv::Mat largestComponent(const cv::Mat& binary, const cv::Mat& must_touch = {}) {
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8);
+  int best = -1;
+  double best_score = 0;
+  for (int i = 1; i < n; ++i) {
+    double score = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (!must_touch.empty()) {
+      const double overlap = cv::countNonZero((labels == i) & must_touch);
+      if (overlap == 0) continue;
+      score += 4 * overlap;
+    }
+    if (score > best_score) {
+      best_score = score;
+      best = i;
+    }
+  }
+  cv::Mat out = cv::Mat::zeros(binary.size(), CV_8U);
+  if (best > 0) out = (labels == best);
+  return out;
+}
+
+void fillHoles(cv::Mat& mask) {
+  cv::Mat inv;
+  cv::copyMakeBorder(mask, inv, 1, 1, 1, 1, cv::BORDER_CONSTANT, 0);
+  cv::floodFill(inv, cv::Point(0, 0), 255);
+  cv::Mat holes = ~inv(cv::Rect(1, 1, mask.cols, mask.rows));
+  mask |= holes;
+}
+
+std::vector<cv::Rect> detectProfileFaces(const cv::Mat& gray, bool flipped) {
+  static cv::CascadeClassifier cascade;
+  static bool loaded = false, tried = false;
+  if (!tried) {
+    tried = true;
+    auto path = findAsset("models/haarcascades/haarcascade_profileface.xml");
+    loaded = path.ok() && cascade.load(path->string());
+  }
+  std::vector<cv::Rect> faces;
+  if (!loaded) return faces;
+  cv::Mat g = gray;
+  if (flipped) cv::flip(gray, g, 1);
+  cascade.detectMultiScale(g, faces, 1.1, 4, 0, cv::Size(gray.rows / 8, gray.rows / 8));
+  if (flipped)
+    for (cv::Rect& r : faces) r.x = gray.cols - r.x - r.width;
+  return faces;
+}
+
+// Coarse GrabCut on the working image. Returns 255 on the head or an empty Mat.
+cv::Mat segmentCoarse(const cv::Mat& small, const ProfileOptions& o,
+                      const std::vector<cv::Rect>& faces) {
+  const int w = small.cols, h = small.rows;
+  cv::Mat skin = skinMask(small);
+  cv::Mat seed_hint = cv::Mat::zeros(small.size(), CV_8U);
+  for (const cv::Rect& r : faces) cv::rectangle(seed_hint, r, 255, cv::FILLED);
+  cv::Mat core = largestComponent(skin, faces.empty() ? cv::Mat() : seed_hint);
+  const int core_area = cv::countNonZero(core);
+  const float min_side = o.min_head_fraction * float(h);
+  if (core_area < 0.15f * min_side * min_side) return {};
+  const cv::Rect box = cv::boundingRect(core);
+
+  // The foreground colour model must come from the skin core alone: anything marked as
+  // probable foreground at the start teaches GrabCut its colours. So the surroundings start as
+  // probable background and GrabCut grows the head into them where the colours agree.
+  cv::Mat gc(small.size(), CV_8U, cv::Scalar(cv::GC_BGD));
+  const int reach = std::max(3, int(0.3f * float(std::max(box.width, box.height))));
+  cv::Mat near;
+  cv::dilate(core, near,
+             cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * reach + 1, 2 * reach + 1}));
+  gc.setTo(cv::GC_PR_BGD, near);
+  cv::Mat grown;
+  cv::dilate(core, grown, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  gc.setTo(cv::GC_PR_FGD, grown);
+  // Border: background unless the head evidence reaches it (then the head may be cropped).
+  const int band = std::max(2, w / 50);
+  cv::Mat border = cv::Mat::zeros(small.size(), CV_8U);
+  cv::rectangle(border, cv::Rect(0, 0, w, h), 255, band);
+  cv::Mat near_core;
+  cv::dilate(core, near_core, cv::getStructuringElement(cv::MORPH_ELLIPSE, {9, 9}));
+  gc.setTo(cv::GC_BGD, border & ~near_core);
+  cv::Mat sure;
+  cv::erode(core, sure, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  gc.setTo(cv::GC_FGD, sure);
+  cv::Mat bgd, fgd;
+  cv::grabCut(small, gc, cv::Rect(), bgd, fgd, o.grabcut_iterations, cv::GC_INIT_WITH_MASK);
+  cv::Mat fg = (gc == cv::GC_FGD) | (gc == cv::GC_PR_FGD);
+  cv::morphologyEx(fg, fg, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
+  fg = largestComponent(fg, sure);
+  fillHoles(fg);
+  return fg;
+}
+
+// Full-resolution GrabCut in a band around the upsampled coarse edge.
+cv::Mat refineFull(const cv::Mat& rgb, const cv::Mat& coarse, const ProfileOptions& o) {
+  cv::Mat up;
+  cv::resize(coarse, up, rgb.size(), 0, 0, cv::INTER_LINEAR);
+  up = up >= 128;
+  if (!o.refine_edges) return up;
+  const float scale = float(rgb.rows) / float(coarse.rows);
+  const int r = std::max(o.refine_band_px, int(std::ceil(scale * 1.5f)));
+  const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
+  cv::Mat inner, outer;
+  cv::erode(up, inner, k);
+  cv::dilate(up, outer, k);
+  cv::Rect roi = cv::boundingRect(outer);
+  roi.x = std::max(0, roi.x - 2);
+  roi.y = std::max(0, roi.y - 2);
+  roi.width = std::min(rgb.cols - roi.x, roi.width + 4);
+  roi.height = std::min(rgb.rows - roi.y, roi.height + 4);
+  cv::Mat gc(roi.size(), CV_8U, cv::Scalar(cv::GC_BGD));
+  gc.setTo(cv::GC_PR_BGD, outer(roi));
+  gc.setTo(cv::GC_PR_FGD, up(roi));
+  gc.setTo(cv::GC_FGD, inner(roi));
+  cv::Mat bgd, fgd;
+  cv::Mat sub = rgb(roi).clone();
+  cv::grabCut(sub, gc, cv::Rect(), bgd, fgd, 2, cv::GC_INIT_WITH_MASK);
+  cv::Mat out = cv::Mat::zeros(rgb.size(), CV_8U);
+  cv::Mat fg = (gc == cv::GC_FGD) | (gc == cv::GC_PR_FGD);
+  fg.copyTo(out(roi));
+  out = largestComponent(out, inner);
+  fillHoles(out);
+  return out;
+}
+
+// Mean colour contrast across the outline, 0..1.
+float edgeConfidence(const cv::Mat& rgb, const std::vector<cv::Point>& contour) {
+  if (contour.size() < 20) return 0.0f;
+  double sum = 0;
+  int n = 0;
+  const int step = std::max<int>(1, int(contour.size()) / 400);
+  for (size_t i = 0; i < contour.size(); i += size_t(step)) {
+    const cv::Point a = contour[(i + contour.size() - 3) % contour.size()];
+    const cv::Point b = contour[(i + 3) % contour.size()];
+    Vec2f t(float(b.x - a.x), float(b.y - a.y));
+    if (t.norm() < 1e-3f) continue;
+    t.normalize();
+    const Vec2f nrm(t.y(), -t.x());
+    const Vec2f p(float(contour[i].x), float(contour[i].y));
+    auto sample = [&](const Vec2f& q) -> std::optional<cv::Vec3f> {
+      const int x = int(std::lround(q.x())), y = int(std::lround(q.y()));
+      if (x < 0 || y < 0 || x >= rgb.cols || y >= rgb.rows) return std::nullopt;
+      return cv::Vec3f(rgb.at<cv::Vec3b>(y, x));
+    };
+    auto s0 = sample(p + 3.0f * nrm), s1 = sample(p - 3.0f * nrm);
+    if (!s0 || !s1) continue;
+    sum += std::min(1.0, cv::norm(*s0 - *s1) / 60.0);
+    ++n;
+  }
+  return n ? float(sum / n) : 0.0f;
+}
+
+// Per-row extents of the mask: #rows pairs (min x, max x), -1 where empty.
+std::vector<std::pair<int, int>> rowExtents(const cv::Mat& mask) {
+  std::vector<std::pair<int, int>> ext(size_t(mask.rows), {-1, -1});
+  for (int y = 0; y < mask.rows; ++y) {
+    const uint8_t* row = mask.ptr<uint8_t>(y);
+    int lo = -1, hi = -1;
+    for (int x = 0; x < mask.cols; ++x)
+      if (row[x]) {
+        if (lo < 0) lo = x;
+        hi = x;
+      }
+    ext[size_t(y)] = {lo, hi};
+  }
+  return ext;
+}
+
+// How far a side's outline sticks out of its own large-scale smoothing (the nose does; the
+// back of the head does not), over rows [y0, y1).
+float protrusion(const std::vector<float>& x, int y0, int y1, float sigma) {
+  float best = 0;
+  const int r = int(3 * sigma);
+  for (int y = y0; y < y1; ++y) {
+    double sw = 0, sx = 0;
+    for (int k = -r; k <= r; ++k) {
+      const int yy = std::clamp(y + k, y0, y1 - 1);
+      const double wgt = std::exp(-0.5 * k * k / (sigma * sigma));
+      sw += wgt;
+      sx += wgt * x[size_t(yy)];
+    }
+    best = std::max(best, float(x[size_t(y)] - sx / sw));
+  }
+  return best;
+}
+
+struct Chain {
+  std::vector<Vec2f> p;  // ordered outline points (canonical pixels, pixel centres)
+};
+
+Vec2f center(const cv::Point& q) { return Vec2f(q.x + 0.5f, q.y + 0.5f); }
+
+std::vector<Vec2f> smooth(const std::vector<Vec2f>& in, float sigma) {
+  const int r = int(3 * sigma), n = int(in.size());
+  std::vector<Vec2f> out(in.size());
+  for (int i = 0; i < n; ++i) {
+    Vec2f s = Vec2f::Zero();
+    float sw = 0;
+    for (int k = -r; k <= r; ++k) {
+      const int j = std::clamp(i + k, 0, n - 1);
+      const float wgt = std::exp(-0.5f * k * k / (sigma * sigma));
+      s += wgt * in[size_t(j)];
+      sw += wgt;
+    }
+    out[size_t(i)] = s / sw;
+  }
+  return out;
+}
+
+template <typename Score>
+int argBest(const std::vector<Vec2f>& c, int i0, int i1, Score score) {
+  int best = -1;
+  float bs = -INFINITY;
+  for (int i = std::max(0, i0); i <= std::min(i1, int(c.size()) - 1); ++i) {
+    const float s = score(c[size_t(i)]);
+    if (s > bs) {
+      bs = s;
+      best = i;
+    }
+  }
+  return best;
+}
+
+// Deepest point between i0 < i1 below the chord, measured towards -x (into the head).
+int deepest(const std::vector<Vec2f>& c, int i0, int i1) {
+  if (i0 < 0 || i1 <= i0 + 1) return -1;
+  const Vec2f a = c[size_t(i0)], b = c[size_t(i1)];
+  Vec2f nrm(-(b - a).y(), (b - a).x());
+  if (nrm.norm() < 1e-6f) return -1;
+  nrm.normalize();
+  if (nrm.x() > 0) nrm = -nrm;
+  return argBest(c, i0 + 1, i1 - 1, [&](const Vec2f& p) { return nrm.dot(p - a); });
+}
+
+int firstWithY(const std::vector<Vec2f>& c, int from, float y) {
+  for (int i = std::max(0, from); i < int(c.size()); ++i)
+    if (c[size_t(i)].y() >= y) return i;
+  return int(c.size()) - 1;
+}
+
+}  // namespace
+
+Status ProfileOptions::check() const {
+  if (work_height < 64 || work_height > 2048)
+    return makeError(ErrorCode::kInvalidArgument, "work_height must be 64..2048");
+  if (grabcut_iterations < 1 || grabcut_iterations > 20)
+    return makeError(ErrorCode::kInvalidArgument, "grabcut_iterations must be 1..20");
+  if (refine_band_px < 1 || refine_band_px > 64)
+    return makeError(ErrorCode::kInvalidArgument, "refine_band_px must be 1..64");
+  if (!(min_head_fraction > 0 && min_head_fraction < 1))
+    return makeError(ErrorCode::kInvalidArgument, "min_head_fraction must be in (0, 1)");
+  if (!(min_confidence >= 0 && min_confidence <= 1))
+    return makeError(ErrorCode::kInvalidArgument, "min_confidence must be 0..1");
+  if (!(max_symmetry > 0 && max_symmetry <= 1))
+    return makeError(ErrorCode::kInvalidArgument, "max_symmetry must be in (0, 1]");
+  if (!(min_nose_protrusion >= 0 && min_nose_protrusion < 0.5f))
+    return makeError(ErrorCode::kInvalidArgument, "min_nose_protrusion must be in [0, 0.5)");
+  if (crop_margin_px < 0 || crop_margin_px > 64)
+    return makeError(ErrorCode::kInvalidArgument, "crop_margin_px must be 0..64");
+  return {};
+}
+
+Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& o) {
+  PH_RETURN_IF_ERROR(o.check());
+  if (image.empty() || image.width < 32 || image.height < 32 ||
+      (image.channels != 1 && image.channels != 3 && image.channels != 4))
+    return makeError(ErrorCode::kInvalidArgument,
+                     "the profile image is empty or has an unsupported layout");
+  const cv::Mat rgb = toRgb(image);
+  const int W = rgb.cols, H = rgb.rows;
+  const float scale = std::min(1.0f, float(o.work_height) / float(H));
+  cv::Mat small;
+  cv::resize(
+      rgb, small,
+      cv::Size(std::max(1, int(std::lround(W * scale))), std::max(1, int(std::lround(H * scale)))),
+      0, 0, cv::INTER_AREA);
+
+  // Cascade hits in both orientations: seeds, and a vote on the facing direction.
+  std::vector<cv::Rect> faces_a, faces_b;
+  if (o.use_cascade) {
+    auto path = findAsset("models/haarcascades/haarcascade_profileface.xml");
+    if (!path) return path.error();
+    cv::Mat gray;
+    cv::cvtColor(small, gray, cv::COLOR_RGB2GRAY);
+    cv::equalizeHist(gray, gray);
+    faces_a = detectProfileFaces(gray, false);
+    faces_b = detectProfileFaces(gray, true);
+  }
+  std::vector<cv::Rect> faces = faces_a;
+  faces.insert(faces.end(), faces_b.begin(), faces_b.end());
+
+  cv::Mat coarse = segmentCoarse(small, o, faces);
+  if (coarse.empty() || cv::countNonZero(coarse) == 0)
+    return makeError(ErrorCode::kNoHead, "no head-like skin region in the profile photo");
+  cv::Mat mask = refineFull(rgb, coarse, o);
+  std::vector<std::vector<cv::Point>> contours;
+  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  if (contours.empty())
+    return makeError(ErrorCode::kNoHead, "no head silhouette in the profile photo");
+  const auto& outline_px =
+      *std::max_element(contours.begin(), contours.end(),
+                        [](const auto& a, const auto& b) { return a.size() < b.size(); });
+  const float seg_conf = edgeConfidence(rgb, outline_px);
+  const cv::Rect bbox = cv::boundingRect(outline_px);
+  // A head outline never fills its bounding box the way a background rectangle does.
+  const double fill = cv::countNonZero(mask) / std::max(1.0, double(bbox.area()));
+  if (bbox.height < o.min_head_fraction * H || seg_conf < o.min_confidence || fill > 0.9)
+    return makeError(ErrorCode::kNoHead,
+                     "no head silhouette in the profile photo (region too small or too faint)");
+
+  // Head rows: from the top down by about one head length (the neck and shoulders follow).
+  const auto ext = rowExtents(mask);
+  const int top_y = bbox.y;
+  int head_len = 0;
+  for (int y = top_y; y < std::min(H, top_y + int(0.7f * bbox.height) + 1); ++y)
+    if (ext[size_t(y)].first >= 0)
+      head_len = std::max(head_len, ext[size_t(y)].second - ext[size_t(y)].first + 1);
+  const float hb = 1.15f * float(head_len);  // head height guess: depth incl. nose x 1.15
+  const int head_bottom = std::min(H, top_y + int(hb));
+
+  // Cropped: head rows touching the top, left or right edge.
+  if (top_y <= o.crop_margin_px)
+    return makeError(ErrorCode::kHeadCropped, "the head touches the top of the photo");
+  for (int y = top_y; y < head_bottom; ++y)
+    if (ext[size_t(y)].first >= 0 && (ext[size_t(y)].first <= o.crop_margin_px ||
+                                      ext[size_t(y)].second >= W - 1 - o.crop_margin_px))
+      return makeError(ErrorCode::kHeadCropped, "the head touches the side of the photo");
+
+  // Facing: the nose sticks out of the side it is on.
+  std::vector<float> left(size_t(H), 0), right(size_t(H), 0);
+  int y0 = top_y, y1 = head_bottom;
+  for (int y = y0; y < y1; ++y) {
+    const auto [lo, hi] = ext[size_t(y)];
+    left[size_t(y)] = lo >= 0 ? float(-lo) : left[size_t(std::max(y0, y - 1))];
+    right[size_t(y)] = hi >= 0 ? float(hi) : right[size_t(std::max(y0, y - 1))];
+  }
+  const float sigma = std::max(2.0f, 0.08f * hb);
+  const float prot_left = protrusion(left, y0 + int(0.3f * hb), y1, sigma);
+  const float prot_right = protrusion(right, y0 + int(0.3f * hb), y1, sigma);
+  int vote = 0;  // cascade: > 0 favours facing left
+  if (faces_a.size() != faces_b.size()) vote = faces_a.size() > faces_b.size() ? 1 : -1;
+  (void)vote;  // geometry decides; the cascade orientation convention is not relied on
+  const bool facing_left = prot_left >= prot_right;
+  const float prot = std::max(prot_left, prot_right);
+
+  // Symmetry about the centre column over the head rows: a front view is nearly symmetric.
+  double inter = 0, uni = 0;
+  {
+    const cv::Moments m = cv::moments(mask(cv::Rect(0, y0, W, y1 - y0)), true);
+    const float cx = m.m00 > 0 ? float(m.m10 / m.m00) : W * 0.5f;
+    for (int y = y0; y < y1; ++y)
+      for (int x = bbox.x; x < bbox.x + bbox.width; ++x) {
+        const int xm = int(std::lround(2 * cx - x - 1));
+        const bool a = mask.at<uint8_t>(y, x) != 0;
+        const bool b = xm >= 0 && xm < W && mask.at<uint8_t>(y, xm) != 0;
+        inter += a && b;
+        uni += a || b;
+      }
+  }
+  const float symmetry = uni > 0 ? float(inter / uni) : 1.0f;
+  if (symmetry > o.max_symmetry || prot < o.min_nose_protrusion * hb)
+    return makeError(ErrorCode::kWrongView,
+                     "the photo does not look like a profile (yaw far from 90 degrees); symmetry " +
+                         std::to_string(symmetry) + ", nose protrusion " +
+                         std::to_string(prot / hb));
+
+  // Canonical copy: face to +x.
+  cv::Mat cmask, crgb;  // fresh buffers: flipping into a shared header would flip `mask` too
+  if (facing_left) {
+    cv::flip(mask, cmask, 1);
+    cv::flip(rgb, crgb, 1);
+  } else {
+    cmask = mask;
+    crgb = rgb;
+  }
+  std::vector<std::vector<cv::Point>> cc;
+  cv::findContours(cmask.clone(), cc, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  const auto& contour = *std::max_element(
+      cc.begin(), cc.end(), [](const auto& a, const auto& b) { return a.size() < b.size(); });
+  const int n = int(contour.size());
+  // Top: the middle of the highest run.
+  int top_i = 0;
+  for (int i = 0; i < n; ++i)
+    if (contour[size_t(i)].y < contour[size_t(top_i)].y) top_i = i;
+  // Walk both ways from the top; the front chain is the one that moves to +x.
+  auto walk = [&](int dir) {
+    std::vector<Vec2f> c;
+    int maxy = -1;
+    for (int k = 0; k < n; ++k) {
+      const cv::Point& q = contour[size_t(((top_i + dir * k) % n + n) % n)];
+      c.push_back(center(q));
+      maxy = std::max(maxy, q.y);
+      if (q.y >= H - 1 || (k > 10 && q.y < maxy - 0.25f * hb))
+        break;  // the bottom, or back up the other side
+    }
+    return c;
+  };
+  std::vector<Vec2f> a = walk(1), b = walk(-1);
+  auto meanX = [](const std::vector<Vec2f>& c) {
+    double s = 0;
+    for (size_t i = 0; i < std::min<size_t>(c.size(), 200); ++i) s += c[i].x();
+    return s / double(std::min<size_t>(c.size(), 200));
+  };
+  std::vector<Vec2f> front = smooth(meanX(a) > meanX(b) ? a : b, 1.5f);
+  std::vector<Vec2f> back = smooth(meanX(a) > meanX(b) ? b : a, 1.5f);
+  const float top_yc = front.front().y();
+
+  const float conf = seg_conf;
+  Landmarks2D lm;
+  auto put = [&](const std::string& id, const Vec2f& p, float c) {
+    lm.push_back({id, p, std::clamp(c, 0.0f, 1.0f)});
+  };
+  // Nose tip, then up (nasion, glabella) and down (lips, chin).
+  const int tip =
+      argBest(front, firstWithY(front, 0, top_yc + 0.35f * hb),
+              firstWithY(front, 0, top_yc + 0.8f * hb), [](const Vec2f& p) { return p.x(); });
+  if (tip < 0) return makeError(ErrorCode::kWrongView, "no nose on the profile outline");
+  const Vec2f tipp = front[size_t(tip)];
+  int i_up_lo = 0;
+  for (int i = tip; i >= 0; --i)
+    if (front[size_t(i)].y() <= tipp.y() - 0.25f * hb) {
+      i_up_lo = i;
+      break;
+    }
+  int i_up_hi = tip;
+  for (int i = tip; i >= 0; --i)
+    if (front[size_t(i)].y() <= tipp.y() - 0.06f * hb) {
+      i_up_hi = i;
+      break;
+    }
+  const int nasion = argBest(front, i_up_lo, i_up_hi, [](const Vec2f& p) { return -p.x(); });
+  int glabella = -1;
+  if (nasion >= 0) {
+    int i_g = 0;
+    for (int i = nasion; i >= 0; --i)
+      if (front[size_t(i)].y() <= front[size_t(nasion)].y() - 0.12f * hb) {
+        i_g = i;
+        break;
+      }
+    glabella = argBest(front, i_g, nasion, [](const Vec2f& p) { return p.x(); });
+  }
+
+  // Local maxima of x below the tip: lip midpoints and chin, assigned by their expected heights.
+  const int i_low = firstWithY(front, tip, tipp.y() + 0.5f * hb);
+  struct Cand {
+    int i;
+    float prominence;
+  };
+  std::vector<Cand> cands;
+  const int win = std::max(2, int(0.015f * hb));
+  for (int i = tip + win; i < i_low - win; ++i) {
+    const float x = front[size_t(i)].x();
+    bool is_max = true;
+    float lo_l = x, lo_r = x;
+    for (int k = 1; k <= win && is_max; ++k)
+      is_max = front[size_t(i - k)].x() <= x && front[size_t(i + k)].x() <= x;
+    if (!is_max) continue;
+    for (int k = i - 1; k > tip; --k) {
+      lo_l = std::min(lo_l, front[size_t(k)].x());
+      if (front[size_t(k)].x() > x) break;
+    }
+    for (int k = i + 1; k < i_low; ++k) {
+      lo_r = std::min(lo_r, front[size_t(k)].x());
+      if (front[size_t(k)].x() > x) break;
+    }
+    const float prom = x - std::max(lo_l, lo_r);
+    if (prom < 0.003f * hb) continue;
+    if (!cands.empty() && i - cands.back().i < win) {
+      if (prom > cands.back().prominence) cands.back() = {i, prom};
+      continue;
+    }
+    cands.push_back({i, prom});
+  }
+  // Expected offsets below the nose tip, fractions of the head height (ICT/template means).
+  const float prior[3] = {0.085f, 0.155f, 0.245f};
+  int ul = -1, ll = -1, pog = -1;
+  float best_cost = INFINITY;
+  const int nc = int(cands.size());
+  auto cost1 = [&](int c, int k) {
+    const float dy = (front[size_t(cands[size_t(c)].i)].y() - tipp.y()) / hb - prior[k];
+    return dy * dy / (0.03f * 0.03f) - 2.0f * cands[size_t(c)].prominence / (0.01f * hb);
+  };
+  for (int p = 0; p < nc; ++p)
+    for (int q = p + 1; q < nc; ++q)
+      for (int r = q + 1; r < nc; ++r) {
+        const float c = cost1(p, 0) + cost1(q, 1) + cost1(r, 2);
+        if (c < best_cost) {
+          best_cost = c;
+          ul = cands[size_t(p)].i;
+          ll = cands[size_t(q)].i;
+          pog = cands[size_t(r)].i;
+        }
+      }
+  const bool lips_found = ul >= 0;
+  auto atPrior = [&](float f) { return firstWithY(front, tip, tipp.y() + f * hb); };
+  if (!lips_found) {
+    ul = atPrior(prior[0]);
+    ll = atPrior(prior[1]);
+    pog = atPrior(prior[2]);
+  }
+  const int subnasale = deepest(front, tip, ul);
+  const int stomion = deepest(front, ul, ll);
+  const float c25 = std::cos(25.0f * kPi / 180.0f), s25 = std::sin(25.0f * kPi / 180.0f);
+  const Vec2f pogp = front[size_t(pog)];
+  const int i_men_hi = firstWithY(front, pog, pogp.y() + 0.2f * hb);
+  int menton = -1;
+  {
+    float bs = -INFINITY;
+    for (int i = pog; i <= i_men_hi; ++i) {
+      const Vec2f& p = front[size_t(i)];
+      if (p.x() < pogp.x() - 0.25f * hb) continue;
+      const float s = p.y() * c25 + p.x() * s25;
+      if (s > bs) {
+        bs = s;
+        menton = i;
+      }
+    }
+  }
+  const Vec2f menp = front[size_t(menton)];
+  const float head_h = std::max(1.0f, (menp - front.front()).norm());  // as synth measures it
+
+  put(fdpId(11, 4), front.front(), conf);
+  put(fdpId(9, 3), tipp, conf);
+  if (nasion >= 0) put(profileId("nasion"), front[size_t(nasion)], conf * 0.9f);
+  if (glabella >= 0) put(profileId("glabella"), front[size_t(glabella)], conf * 0.8f);
+  if (subnasale >= 0)
+    put(profileId("subnasale"), front[size_t(subnasale)], conf * (lips_found ? 0.9f : 0.4f));
+  put(fdpId(8, 1), front[size_t(ul)], conf * (lips_found ? 0.9f : 0.3f));
+  if (stomion >= 0)
+    put(profileId("stomion"), front[size_t(stomion)], conf * (lips_found ? 0.8f : 0.3f));
+  put(fdpId(8, 2), front[size_t(ll)], conf * (lips_found ? 0.9f : 0.3f));
+  put(fdpId(2, 10), pogp, conf * (lips_found ? 0.9f : 0.3f));
+  put(fdpId(2, 1), menp, conf * 0.8f);
+
+  // Back of the head: the rearmost outline point above the nose tip.
+  int back_i =
+      argBest(back, 0, firstWithY(back, 0, tipp.y()), [](const Vec2f& p) { return -p.x(); });
+  Vec2f backp = back_i >= 0 ? back[size_t(back_i)] : Vec2f(float(bbox.x), tipp.y());
+  if (back_i >= 0) put(fdpId(11, 6), backp, conf);
+  // Neck 20% of the head height below the menton.
+  const float yn = menp.y() + 0.2f * head_h;
+  const int nf = firstWithY(front, menton, yn), nb = firstWithY(back, 0, yn);
+  if (nf >= 0 && std::abs(front[size_t(nf)].y() - yn) < 2.0f)
+    put(profileId("neck_front"), front[size_t(nf)], conf * 0.8f);
+  if (nb >= 0 && std::abs(back[size_t(nb)].y() - yn) < 2.0f)
+    put(profileId("neck_back"), back[size_t(nb)], conf * 0.8f);
+
+  // Hairline: going up from the glabella, where the colour just inside the outline stops
+  // looking like the face's skin.
+  cv::Mat lab;
+  cv::cvtColor(crgb, lab, cv::COLOR_RGB2Lab);
+  auto labAt = [&](const Vec2f& p) {
+    const int x = std::clamp(int(p.x()), 0, W - 1), y = std::clamp(int(p.y()), 0, H - 1);
+    return cv::Vec3f(lab.at<cv::Vec3b>(y, x));
+  };
+  const float inset = 0.03f * head_h;
+  cv::Vec3f skin_ref(0, 0, 0);
+  {
+    int cnt = 0;
+    const int g0 = glabella >= 0 ? glabella : tip;
+    for (int i = g0; i <= tip; ++i) {
+      skin_ref += labAt(front[size_t(i)] - Vec2f(inset, 0));
+      ++cnt;
+    }
+    skin_ref *= 1.0f / float(std::max(cnt, 1));
+  }
+  int hairline = -1;
+  if (glabella >= 0) {
+    int run = 0;
+    const int need = std::max(3, int(0.03f * head_h));
+    for (int i = glabella; i >= 0; --i) {
+      const Vec2f p = front[size_t(i)];
+      const Vec2f q = p + Vec2f(-inset, inset * 0.5f);
+      const float d = float(cv::norm(labAt(q) - skin_ref));
+      run = d > 25.0f ? run + 1 : 0;
+      if (run >= need) {
+        hairline = std::min(int(front.size()) - 1, i + need - 1);
+        break;
+      }
+    }
+    if (hairline >= 0 && front[size_t(hairline)].y() > front[size_t(glabella)].y() - 0.05f * head_h)
+      hairline = -1;
+  }
+  if (hairline >= 0) put(fdpId(11, 1), front[size_t(hairline)], conf * 0.5f);
+  if (glabella >= 0) {
+    const float yf = hairline >= 0
+                         ? 0.5f * (front[size_t(hairline)].y() + front[size_t(glabella)].y())
+                         : front[size_t(glabella)].y() - 0.12f * head_h;
+    int fi = glabella;
+    while (fi > 0 && front[size_t(fi)].y() > yf) --fi;
+    put(profileId("forehead"), front[size_t(fi)], conf * 0.7f);
+  }
+
+  // Visible-side points from appearance with anthropometric priors. Seen from the person's
+  // left the face points to the image's left.
+  const bool left_side = facing_left;
+  cv::Mat gray;
+  cv::cvtColor(crgb, gray, cv::COLOR_RGB2GRAY);
+  // Mouth corner: the dark lip line running back from the stomion.
+  if (stomion >= 0) {
+    const Vec2f s = front[size_t(stomion)];
+    const int k = std::max(2, int(0.02f * head_h));
+    auto g = [&](int x, int y) {
+      return float(gray.at<uint8_t>(std::clamp(y, 0, H - 1), std::clamp(x, 0, W - 1)));
+    };
+    float ref = 0;
+    int last = -1, gap = 0;
+    float yline = s.y();
+    for (int dx = int(0.02f * head_h); dx < int(0.2f * head_h); ++dx) {
+      const int x = int(s.x()) - dx;
+      float best = -INFINITY, by = yline;
+      for (int dy = -k; dy <= k; ++dy) {
+        const int y = int(yline) + dy;
+        const float dark = 0.5f * (g(x, y - k) + g(x, y + k)) - g(x, y);
+        if (dark > best) {
+          best = dark;
+          by = float(y);
+        }
+      }
+      if (ref == 0) ref = std::max(best, 4.0f);
+      if (best > 0.35f * ref &&
+          cmask.at<uint8_t>(std::clamp(int(by), 0, H - 1), std::clamp(x, 0, W - 1))) {
+        last = x;
+        yline = 0.8f * yline + 0.2f * by;
+        gap = 0;
+      } else if (++gap > 3) {
+        break;
+      }
+    }
+    const bool seen = last >= 0 && s.x() - last > 0.04f * head_h;
+    const Vec2f corner = seen ? Vec2f(last + 0.5f, yline + 0.5f)
+                              : Vec2f(s.x() - 0.11f * head_h, s.y() + 0.005f * head_h);
+    put(left_side ? fdpId(8, 3) : fdpId(8, 4), corner, conf * (seen ? 0.5f : 0.2f));
+  }
+  // Ear: prior box from the profile (top at brow level, lobe at the subnasale, about 62% of the
+  // way from the nose tip to the back of the head), moved to the strongest edge texture nearby.
+  {
+    const float ytop = glabella >= 0 ? front[size_t(glabella)].y() : tipp.y() - 0.15f * head_h;
+    const float ybot =
+        subnasale >= 0 ? front[size_t(subnasale)].y() + 0.02f * head_h : tipp.y() + 0.08f * head_h;
+    const float eh = std::max(4.0f, ybot - ytop), ew = 0.5f * eh;
+    const float cx0 = tipp.x() - 0.64f * (tipp.x() - backp.x()), cy0 = 0.5f * (ytop + ybot);
+    cv::Mat gx, gy, mag;
+    cv::Sobel(gray, gx, CV_32F, 1, 0);
+    cv::Sobel(gray, gy, CV_32F, 0, 1);
+    cv::magnitude(gx, gy, mag);
+    cv::Mat inside;
+    cv::erode(cmask, inside, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+    mag.setTo(0, inside == 0);
+    cv::Mat integ;
+    cv::integral(mag, integ, CV_64F);
+    auto boxSum = [&](float cx, float cy) {
+      const int x0 = std::clamp(int(cx - ew / 2), 0, W), x1 = std::clamp(int(cx + ew / 2), 0, W);
+      const int yy0 = std::clamp(int(cy - eh / 2), 0, H), yy1 = std::clamp(int(cy + eh / 2), 0, H);
+      return integ.at<double>(yy1, x1) - integ.at<double>(yy0, x1) - integ.at<double>(yy1, x0) +
+             integ.at<double>(yy0, x0);
+    };
+    float bx = cx0, by = cy0;
+    double best = -1, base = boxSum(cx0, cy0);
+    const float reach = 0.08f * head_h;
+    const float stp = std::max(1.0f, reach / 10.0f);
+    for (float dy = -reach; dy <= reach; dy += stp)
+      for (float dx = -reach; dx <= reach; dx += stp) {
+        // Gentle prior: prefer boxes near the expected place.
+        const double s =
+            boxSum(cx0 + dx, cy0 + dy) * (1.0 - 0.3 * (dx * dx + dy * dy) / (reach * reach));
+        if (s > best) {
+          best = s;
+          bx = cx0 + dx;
+          by = cy0 + dy;
+        }
+      }
+    const float ear_conf = conf * (best > 1.3 * base ? 0.35f : 0.2f);
+    put(profileId("ear_center"), Vec2f(bx, by), ear_conf);
+    put(left_side ? fdpId(10, 1) : fdpId(10, 2), Vec2f(bx, by - eh / 2), ear_conf);
+    put(left_side ? fdpId(10, 3) : fdpId(10, 4), Vec2f(bx - ew / 2, by), ear_conf);
+    put(left_side ? fdpId(10, 5) : fdpId(10, 6), Vec2f(bx, by + eh / 2), ear_conf);
+    put(left_side ? fdpId(10, 9) : fdpId(10, 10), Vec2f(bx + ew / 2, by - eh / 3), ear_conf);
+    // Jaw angle: below and slightly ahead of the lobe, at mouth-to-chin height.
+    const float yj = stomion >= 0 ? 0.5f * (front[size_t(stomion)].y() + pogp.y()) : by + 0.6f * eh;
+    put(left_side ? fdpId(2, 13) : fdpId(2, 14), Vec2f(bx + 0.35f * ew, yj), conf * 0.15f);
+  }
+
+  ProfileResult result;
+  result.facing_left = facing_left;
+  result.segmentation_confidence = seg_conf;
+  result.head_height_px = head_h;
+  auto toPhoto = [&](Vec2f p) {
+    if (facing_left) p.x() = float(W) - p.x();
+    return p;
+  };
+  for (Landmark2D& l : lm) l.position = toPhoto(l.position);
+  result.landmarks = std::move(lm);
+  const int i_end = nf >= 0 ? nf : int(front.size()) - 1;
+  for (int i = 0; i <= i_end; ++i) result.outline.push_back(toPhoto(front[size_t(i)]));
+  result.mask = Raster<uint8_t>(W, H);
+  std::copy(mask.datastart, mask.dataend, result.mask.data.begin());
+  return result;
+}
+
+std::string profileResultJson(const ProfileResult& r, bool include_outline) {
+  nlohmann::json j;
+  j["view"] = "profile";
+  j["facing"] = r.facing_left ? "left" : "right";
+  j["segmentation_confidence"] = r.segmentation_confidence;
+  j["head_height_px"] = r.head_height_px;
+  j["landmarks"] = nlohmann::json::object();
+  for (const Landmark2D& l : r.landmarks)
+    j["landmarks"][l.id] = {
+        {"x", l.position.x()}, {"y", l.position.y()}, {"confidence", l.confidence}};
+  if (include_outline) {
+    nlohmann::json o = nlohmann::json::array();
+    for (const Vec2f& p : r.outline) o.push_back({p.x(), p.y()});
+    j["outline"] = o;
+  }
+  return j.dump(2);
+}
+
+}  // namespace ph

@@ -1,0 +1,67 @@
+#pragma once
+// Profile photo (yaw about 90 degrees): head silhouette and profile feature points.
+//
+// The person's facing direction is decided first and the work is done on a canonical copy
+// whose face points to +x; results are mapped back to the photo's own pixels. The head, hair
+// and neck are segmented with GrabCut seeded by skin colour (and the profile-face cascade when
+// it fires), then refined at full resolution in a band around the edge. Feature points are
+// read from the front part of the outline (extrema and deepest points between them, with the
+// same anatomical definitions as synth/synth.h's ground truth); points that have no silhouette
+// signature (mouth corner, jaw angle, ear) come from local appearance with anthropometric
+// priors, and carry low confidences.
+//
+// Landmark ids (positions are photo pixels: x along the person's z axis, y down):
+//   fdp.11.4 top of skull, fdp.11.1 hairline (only where a skin/hair change is seen),
+//   profile.forehead, profile.glabella, profile.nasion, fdp.9.3 nose tip, profile.subnasale,
+//   fdp.8.1 / fdp.8.2 upper / lower lip midpoints, profile.stomion, fdp.2.10 chin,
+//   fdp.2.1 menton, fdp.11.6 back of skull, profile.neck_front, profile.neck_back,
+//   and on the visible side (left: the face points to the image's left, as seen from the
+//   person's left; right otherwise): mouth corner fdp.8.3 / 8.4, jaw angle fdp.2.13 / 2.14,
+//   ear fdp.10.1 / 10.2 (top), 10.3 / 10.4 (back), 10.5 / 10.6 (lobe bottom),
+//   10.9 / 10.10 (upper contact with the face), and profile.ear_center.
+
+#include <string>
+#include <vector>
+
+#include "core/error.h"
+#include "core/image.h"
+#include "core/landmarks.h"
+#include "core/types.h"
+
+namespace ph {
+
+struct ProfileOptions {
+  int work_height = 320;           // rows of the coarse segmentation image (aspect kept)
+  int grabcut_iterations = 4;      // coarse GrabCut iterations
+  bool refine_edges = true;        // full-resolution GrabCut in a band around the edge
+  int refine_band_px = 4;          // half-width of that band, full-resolution pixels
+  bool use_cascade = true;         // seed with models/haarcascades/haarcascade_profileface.xml
+  float min_head_fraction = 0.2f;  // head height / image height below which: NO_HEAD
+  float min_confidence = 0.15f;    // segmentation confidence below which: NO_HEAD
+  float max_symmetry = 0.93f;      // mirror-IoU of the head above which: WRONG_VIEW (a front view)
+  float min_nose_protrusion =
+      0.035f;              // nose tip ahead of the face line / head height, else WRONG_VIEW
+  int crop_margin_px = 1;  // head pixels this close to the top/left/right edge: HEAD_CROPPED
+
+  Status check() const;
+};
+
+struct ProfileResult {
+  Landmarks2D landmarks;                 // photo pixels, ids above
+  Raster<uint8_t> mask;                  // photo size; 255 on head, hair and neck
+  bool facing_left = true;               // the face points to the photo's left (-x)
+  float segmentation_confidence = 0.0f;  // 0..1
+  float head_height_px = 0.0f;           // top of skull to menton
+  std::vector<Vec2f>
+      outline;  // photo pixels: the front outline from the top of the head to the neck
+};
+
+// The result as JSON text: {"view":"profile","facing":"left"|"right","segmentation_confidence",
+// "head_height_px","landmarks":{id:{x,y,confidence}},"outline":[[x,y]...]}.
+std::string profileResultJson(const ProfileResult& result, bool include_outline = true);
+
+// Errors: INVALID_ARGUMENT (options or an empty image), NO_HEAD, WRONG_VIEW, HEAD_CROPPED,
+// ASSET_MISSING only when use_cascade is set and the cascade is not installed.
+Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& options = {});
+
+}  // namespace ph

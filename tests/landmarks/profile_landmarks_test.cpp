@@ -1,0 +1,161 @@
+// detectProfile on committed synthetic renders (tests/landmarks/profile_data, made by
+// profile_make_fixtures.sh from the template): ground-truth points and mask, facing, and
+// every error code.
+#include "landmarks/profile_landmarks.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/image.h"
+
+namespace ph {
+namespace {
+
+const std::filesystem::path kData =
+    std::filesystem::path(PHOTOHEAD_SOURCE_DIR) / "tests/landmarks/profile_data";
+
+Image load(const std::string& name, int channels = 3) {
+  ImageReadOptions o;
+  o.channels = channels;
+  auto img = readImage(kData / name, o);
+  EXPECT_TRUE(img.ok()) << name;
+  return img.ok() ? *img : Image();
+}
+
+struct Truth {
+  Landmarks2D landmarks;
+  float head_height_px = 0;
+};
+
+Truth truth(const std::string& name) {
+  std::ifstream in(kData / name);
+  const nlohmann::json j = nlohmann::json::parse(in);
+  Truth t;
+  t.head_height_px = j.at("head_height_px").get<float>();
+  for (const auto& l : j.at("landmarks"))
+    t.landmarks.push_back(
+        {l.at("id"), Vec2f(l.at("x").get<float>(), l.at("y").get<float>()), 1.0f});
+  return t;
+}
+
+float iou(const Raster<uint8_t>& a, const Image& b) {
+  double inter = 0, uni = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    const bool x = a.data[i] >= 128, y = b.pixels[i] >= 128;
+    inter += x && y;
+    uni += x || y;
+  }
+  return uni > 0 ? float(inter / uni) : 0.0f;
+}
+
+// Error in % of head height of each outline id present in both.
+std::vector<float> errors(const ProfileResult& r, const Truth& t) {
+  std::vector<float> e;
+  for (const char* id : {"fdp.11.4", "profile.nasion", "fdp.9.3", "profile.subnasale", "fdp.8.1",
+                         "fdp.8.2", "fdp.2.10", "fdp.2.1", "fdp.11.6"}) {
+    const Landmark2D* g = findLandmark(t.landmarks, id);
+    const Landmark2D* d = findLandmark(r.landmarks, id);
+    if (!g) continue;
+    EXPECT_NE(d, nullptr) << id;
+    if (d) e.push_back(100.0f * (d->position - g->position).norm() / t.head_height_px);
+  }
+  return e;
+}
+
+float median(std::vector<float> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 1e9f : v[v.size() / 2];
+}
+
+TEST(ProfileLandmarksTest, PlainBackgroundMatchesGroundTruth) {
+  auto r = detectProfile(load("profile_plain.png"));
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  EXPECT_TRUE(r->facing_left);  // yaw +90 renders face the image's left
+  const Truth t = truth("profile_plain.json");
+  const std::vector<float> e = errors(*r, t);
+  EXPECT_GE(e.size(), 8u);
+  EXPECT_LT(median(e), 2.5f);
+  const Landmark2D* tip = findLandmark(r->landmarks, "fdp.9.3");
+  ASSERT_NE(tip, nullptr);
+  EXPECT_LT((tip->position - findLandmark(t.landmarks, "fdp.9.3")->position).norm(),
+            0.02f * t.head_height_px);
+  EXPECT_GT(iou(r->mask, load("profile_plain_mask.png", 1)), 0.95f);
+  EXPECT_GT(r->segmentation_confidence, 0.3f);
+  EXPECT_NEAR(r->head_height_px, t.head_height_px, 0.05f * t.head_height_px);
+  for (const Landmark2D& l : r->landmarks) {
+    EXPECT_GE(l.confidence, 0.0f);
+    EXPECT_LE(l.confidence, 1.0f);
+  }
+  // The visible side is the person's left.
+  EXPECT_NE(findLandmark(r->landmarks, "fdp.8.3"), nullptr);
+  EXPECT_NE(findLandmark(r->landmarks, "fdp.10.1"), nullptr);
+  EXPECT_EQ(findLandmark(r->landmarks, "fdp.10.2"), nullptr);
+}
+
+TEST(ProfileLandmarksTest, ClutteredBackgroundWithHair) {
+  auto r = detectProfile(load("profile_clutter.png"));
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  const Truth t = truth("profile_clutter.json");
+  EXPECT_LT(median(errors(*r, t)), 4.0f);
+  EXPECT_GT(iou(r->mask, load("profile_clutter_mask.png", 1)), 0.9f);
+}
+
+TEST(ProfileLandmarksTest, MirroredPhotoFacesRight) {
+  Image img = load("profile_plain.png");
+  Image flipped = img;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      std::copy_n(img.pixel(img.width - 1 - x, y), 3, flipped.pixel(x, y));
+  auto a = detectProfile(img);
+  auto b = detectProfile(flipped);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_FALSE(b->facing_left);
+  const Landmark2D* ta = findLandmark(a->landmarks, "fdp.9.3");
+  const Landmark2D* tb = findLandmark(b->landmarks, "fdp.9.3");
+  ASSERT_TRUE(ta && tb);
+  EXPECT_NEAR(tb->position.x(), float(img.width) - ta->position.x(), 1.5f);
+  EXPECT_NEAR(tb->position.y(), ta->position.y(), 1.5f);
+  EXPECT_NE(findLandmark(b->landmarks, "fdp.8.4"), nullptr);  // the person's right side
+}
+
+TEST(ProfileLandmarksTest, FrontPhotoIsWrongView) {
+  auto r = detectProfile(load("profile_front.png"));
+  EXPECT_EQ(r.code(), ErrorCode::kWrongView)
+      << (r.ok() ? "detected a profile" : r.error().toString());
+}
+
+TEST(ProfileLandmarksTest, CroppedHeadIsHeadCropped) {
+  auto r = detectProfile(load("profile_cropped.png"));
+  EXPECT_EQ(r.code(), ErrorCode::kHeadCropped) << (r.ok() ? "accepted" : r.error().toString());
+}
+
+TEST(ProfileLandmarksTest, EmptyPhotoIsNoHead) {
+  auto r = detectProfile(load("profile_empty.png"));
+  EXPECT_EQ(r.code(), ErrorCode::kNoHead) << (r.ok() ? "found a head" : r.error().toString());
+  auto blank = detectProfile(Image(200, 250, 3, 180));
+  EXPECT_EQ(blank.code(), ErrorCode::kNoHead);
+}
+
+TEST(ProfileLandmarksTest, JsonCarriesEveryLandmark) {
+  auto r = detectProfile(load("profile_plain.png"));
+  ASSERT_TRUE(r.ok());
+  const nlohmann::json j = nlohmann::json::parse(profileResultJson(*r));
+  EXPECT_EQ(j.at("facing"), "left");
+  EXPECT_EQ(j.at("landmarks").size(), r->landmarks.size());
+  EXPECT_FLOAT_EQ(j.at("landmarks").at("fdp.9.3").at("x").get<float>(),
+                  findLandmark(r->landmarks, "fdp.9.3")->position.x());
+}
+
+TEST(ProfileLandmarksTest, RejectsBadOptionsAndImages) {
+  ProfileOptions o;
+  o.work_height = 1;
+  EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
+  EXPECT_EQ(detectProfile(Image(), ProfileOptions{}).code(), ErrorCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace ph
