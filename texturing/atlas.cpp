@@ -2,9 +2,12 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
+#include <bitset>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <numeric>
+#include <span>
 
 namespace ph {
 namespace {
@@ -129,11 +132,101 @@ bool skylinePack(const std::vector<Vec2f>& sizes, float width, float height, boo
   return true;
 }
 
+// Turns island-local points (box [0,w] x [0,h]) by `quarter` quarter turns, keeping them in
+// the turned box's positive quadrant.
+Vec2f turn(const Vec2f& p, const Vec2f& e, int quarter) {
+  switch (quarter & 3) {
+    case 1:
+      return Vec2f(e.y() - p.y(), p.x());
+    case 2:
+      return Vec2f(e.x() - p.x(), e.y() - p.y());
+    case 3:
+      return Vec2f(p.y(), e.x() - p.x());
+    default:
+      return p;
+  }
+}
+
+using Row = std::bitset<256>;
+
+// Occupancy of an island on a grid of `cell`-texel cells: every cell a triangle's box touches,
+// grown by one cell (the gutter). Cell (0,0) is one cell left/below the island's origin.
+std::vector<Row> islandMask(const std::vector<Vec2f>& pts, const Vec2f& extent, float scale,
+                            int quarter, float cell, int* w, int* h) {
+  const Vec2f e = extent * scale;
+  const Vec2f te = (quarter & 1) ? Vec2f(e.y(), e.x()) : e;
+  *w = int(std::floor(te.x() / cell)) + 3;
+  *h = int(std::floor(te.y() / cell)) + 3;
+  if (*w > 256 || *h > 256) return {};
+  std::vector<Row> core(*h), out(*h);
+  for (size_t t = 0; t + 2 < pts.size(); t += 3) {
+    Eigen::AlignedBox2f b;
+    for (int k = 0; k < 3; ++k) b.extend(turn(pts[t + k] * scale, e, quarter));
+    const int x0 = int(std::floor(b.min().x() / cell)) + 1,
+              x1 = int(std::floor(b.max().x() / cell)) + 1;
+    const int y0 = int(std::floor(b.min().y() / cell)) + 1,
+              y1 = int(std::floor(b.max().y() / cell)) + 1;
+    for (int y = std::max(0, y0); y <= std::min(*h - 1, y1); ++y)
+      for (int x = std::max(0, x0); x <= std::min(*w - 1, x1); ++x) core[y].set(x);
+  }
+  for (int y = 0; y < *h; ++y) {
+    Row r = core[y] | (core[y] << 1) | (core[y] >> 1);
+    if (y > 0) r |= core[y - 1] | (core[y - 1] << 1) | (core[y - 1] >> 1);
+    if (y + 1 < *h) r |= core[y + 1] | (core[y + 1] << 1) | (core[y + 1] >> 1);
+    out[y] = r;
+  }
+  return out;
+}
+
+// Bottom-left placement of the islands' occupancy masks on a grid x grid board; islands nest
+// into each other's concavities, which boxes cannot. pos receives each island's origin in
+// texels, quarter its turn.
+bool bitmapPack(const std::vector<std::vector<Vec2f>>& local, const std::vector<Vec2f>& extents,
+                const std::vector<float>& areas, float scale, int grid, float cell,
+                bool allow_rotation, std::vector<Vec2f>* pos, std::vector<int>* quarter) {
+  std::vector<int> order(local.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](int a, int b) { return areas[a] > areas[b]; });
+  std::vector<Row> board(grid);
+  pos->assign(local.size(), Vec2f::Zero());
+  quarter->assign(local.size(), 0);
+  for (int i : order) {
+    int best_top = INT32_MAX, best_x = 0, best_y = 0, best_q = -1, bw = 0, bh = 0;
+    std::vector<Row> best_mask;
+    for (int q = 0; q < (allow_rotation ? 4 : 1); ++q) {
+      int w, h;
+      std::vector<Row> mask = islandMask(local[i], extents[i], scale, q, cell, &w, &h);
+      if (mask.empty() || w > grid || h > grid) continue;
+      bool found = false;
+      for (int y = 0; y + h <= grid && !found && y + h < best_top; ++y)
+        for (int x = 0; x + w <= grid; ++x) {
+          bool clash = false;
+          for (int r = 0; r < h && !clash; ++r) clash = ((mask[r] << x) & board[y + r]).any();
+          if (clash) continue;
+          if (y + h < best_top || (y + h == best_top && x < best_x)) {
+            best_top = y + h, best_x = x, best_y = y, best_q = q, bw = w, bh = h;
+            best_mask = mask;
+          }
+          found = true;
+          break;
+        }
+    }
+    if (best_q < 0) return false;
+    for (int r = 0; r < bh; ++r) board[best_y + r] |= best_mask[r] << best_x;
+    (void)bw;
+    (*pos)[i] = Vec2f((best_x + 1) * cell, (best_y + 1) * cell);
+    (*quarter)[i] = best_q;
+  }
+  return true;
+}
+
 }  // namespace
 
 Status AtlasOptions::check() const {
   if (size != 1024 && size != 2048 && size != 4096)
     return makeError(ErrorCode::kInvalidArgument, "atlas size must be 1024, 2048 or 4096");
+  if (!(back_cut_deg == 0.0f || (back_cut_deg >= 60.0f && back_cut_deg < 180.0f)))
+    return makeError(ErrorCode::kInvalidArgument, "atlas back_cut_deg must be 0 or in [60, 180)");
   if (gutter_px < 0 || gutter_px > size / 16)
     return makeError(ErrorCode::kInvalidArgument, "atlas gutter_px must be in 0..size/16");
   for (const auto& [name, d] : part_density)
@@ -143,7 +236,7 @@ Status AtlasOptions::check() const {
   return {};
 }
 
-std::vector<std::vector<int>> uvIslands(const Mesh& mesh) {
+std::vector<std::vector<int>> uvIslands(const Mesh& mesh, std::span<const int> face_zone) {
   const auto tris = mesh.triangles();
   const auto uvs = mesh.cornerUvs();
   const auto parts = mesh.faceParts();
@@ -166,6 +259,7 @@ std::vector<std::vector<int>> uvIslands(const Mesh& mesh) {
       for (size_t j = i + 1; j < users.size(); ++j) {
         const int f = users[i].first, g = users[j].first;
         if (parts[f] != parts[g]) continue;
+        if (!face_zone.empty() && face_zone[f] != face_zone[g]) continue;
         if ((cornerUv(f, edge.first) - cornerUv(g, edge.first)).norm() < 1e-6f &&
             (cornerUv(f, edge.second) - cornerUv(g, edge.second)).norm() < 1e-6f)
           uf.join(f, g);
@@ -195,7 +289,23 @@ Expected<Atlas> buildAtlas(const Mesh& mesh, const AtlasOptions& options) {
   // Per island: local 2D coordinates (#faces*3, scaled to metres), oriented to a minimal box.
   std::vector<std::vector<Vec2f>> local;
   std::vector<Vec2f> extents;
-  for (auto& faces : uvIslands(mesh)) {
+  // Extra cuts behind the ears: the back of the head becomes two islands of its own, which
+  // makes the remaining head island narrow enough to pack well. Seams stay in the hair.
+  std::vector<int> zone;
+  if (options.back_cut_deg > 0.0f) {
+    Eigen::AlignedBox3f box;
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) box.extend(pos[tris[f][k]]);
+    const Vec3f c = box.center();
+    const float cut = options.back_cut_deg * float(M_PI) / 180.0f;
+    zone.assign(nf, 0);
+    for (int f = 0; f < nf; ++f) {
+      const Vec3f p = (pos[tris[f][0]] + pos[tris[f][1]] + pos[tris[f][2]]) / 3.0f;
+      const float azimuth = std::atan2(p.x() - c.x(), p.z() - c.z());
+      zone[f] = azimuth > cut ? 1 : azimuth < -cut ? 2 : 0;
+    }
+  }
+  for (auto& faces : uvIslands(mesh, zone)) {
     AtlasIsland island;
     island.part = parts[faces[0]];
     float uv_area = 0.0f;
@@ -272,23 +382,55 @@ Expected<Atlas> buildAtlas(const Mesh& mesh, const AtlasOptions& options) {
   }
   if (best_pos.empty())
     return makeError(ErrorCode::kInvalidMesh, "buildAtlas: the islands cannot be packed");
-  atlas.texels_per_metre = lo;
+  // Box packing as the baseline; origins in texels (lower-left corner of the island's box).
+  std::vector<Vec2f> origin(extents.size());
+  std::vector<int> quarter(extents.size());
+  for (size_t i = 0; i < extents.size(); ++i) {
+    origin[i] = best_pos[i] + Vec2f::Constant(gutter);
+    quarter[i] = best_rot[i] ? 1 : 0;
+  }
+  float scale = lo;
+  // Occupancy-mask packing on a grid of gutter-sized cells usually does better for the
+  // irregular head islands; keep it when it allows a larger scale.
+  if (options.use_mask_packing) {
+    const int grid = std::min(256, int(n / gutter));
+    const float cell = n / float(grid);
+    std::vector<float> areas(local.size(), 0.0f);
+    for (size_t i = 0; i < local.size(); ++i)
+      for (size_t t = 0; t + 2 < local[i].size(); t += 3)
+        areas[i] +=
+            0.5f * std::abs(cross2(local[i][t + 1] - local[i][t], local[i][t + 2] - local[i][t]));
+    float total_area = 0.0f;
+    for (float a : areas) total_area += a;
+    float mlo = 0.9f * lo, mhi = n / std::sqrt(std::max(total_area, 1e-12f));
+    std::vector<Vec2f> mpos, best_mpos;
+    std::vector<int> mq, best_mq;
+    float best_scale = 0.0f;
+    for (int it = 0; it < 14 && mhi > mlo * 1.002f; ++it) {
+      const float mid = 0.5f * (mlo + mhi);
+      if (bitmapPack(local, extents, areas, mid, grid, cell, options.allow_rotation, &mpos, &mq)) {
+        mlo = mid, best_scale = mid, best_mpos = mpos, best_mq = mq;
+      } else {
+        mhi = mid;
+      }
+    }
+    if (best_scale > scale) scale = best_scale, origin = best_mpos, quarter = best_mq;
+  }
+  atlas.texels_per_metre = scale;
 
   double covered = 0.0;
   for (size_t i = 0; i < atlas.islands.size(); ++i) {
     AtlasIsland& island = atlas.islands[i];
-    island.rotated = best_rot[i];
-    const Vec2f origin = best_pos[i] + Vec2f::Constant(gutter);  // lower-left, texels from v=0
-    const Vec2f e = extents[i] * lo;
-    island.box = Eigen::AlignedBox2f(origin, origin + (island.rotated ? Vec2f(e.y(), e.x()) : e));
+    island.rotated = quarter[i] & 1;
+    const Vec2f e = extents[i] * scale;
+    island.box =
+        Eigen::AlignedBox2f(origin[i], origin[i] + (island.rotated ? Vec2f(e.y(), e.x()) : e));
     for (size_t j = 0; j < island.faces.size(); ++j) {
       const int f = island.faces[j];
       atlas.face_island[f] = int(i);
-      for (int k = 0; k < 3; ++k) {
-        Vec2f p = local[i][3 * j + k] * lo;
-        if (island.rotated) p = Vec2f(e.y() - p.y(), p.x());  // 90 degrees, still inside the box
-        atlas.corner_uvs[3 * f + k] = (origin + p) / n;
-      }
+      for (int k = 0; k < 3; ++k)
+        atlas.corner_uvs[3 * f + k] =
+            (origin[i] + turn(local[i][3 * j + k] * scale, e, quarter[i])) / n;
       const Vec2f* c = &atlas.corner_uvs[3 * f];
       covered += 0.5 * std::abs(cross2(c[1] - c[0], c[2] - c[0]));
     }

@@ -3,6 +3,7 @@
 // them, so seams stay where MakeHuman put them: behind the ears, under the chin, at the back of
 // the head), rescaled to one texel density and re-packed to fill [0,1]^2.
 
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -17,6 +18,13 @@ struct AtlasOptions {
   int size = 2048;             // texture side in texels: 1024, 2048 or 4096
   int gutter_px = 0;           // empty texels between islands; 0 = size / 128 (16 at 2048)
   bool allow_rotation = true;  // islands may turn 90 degrees and to their minimum-area box
+  // Pack islands by their occupancy masks (they nest into each other's concavities) when that
+  // beats packing their bounding boxes; false packs boxes only.
+  bool use_mask_packing = true;
+  // Cuts the back of the head off the main island where the azimuth about the vertical axis
+  // (0 = straight ahead) exceeds this, on both sides; 0 disables. The cuts run through the
+  // hair behind the ears, so the face keeps no new seam.
+  float back_cut_deg = 115.0f;
   // Relative texel density (linear) per part name; parts not listed get 1. The mouth interior
   // is procedural and mostly hidden, so it needs few texels.
   std::vector<std::pair<std::string, float>> part_density = {
@@ -49,6 +57,7 @@ struct Atlas {
 Expected<Atlas> buildAtlas(const Mesh& mesh, const AtlasOptions& options = {});
 
 // Islands as found in the source UVs (before packing), for tests and QA.
-std::vector<std::vector<int>> uvIslands(const Mesh& mesh);
+// face_zone (#F, optional): faces of different zones are never joined, which adds cuts.
+std::vector<std::vector<int>> uvIslands(const Mesh& mesh, std::span<const int> face_zone = {});
 
 }  // namespace ph

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "texturing/uv_raster.h"
 
 namespace ph {
@@ -50,6 +52,7 @@ TEST(Atlas, RepacksIslandsWithUniformDensityAndNoOverlap) {
   const Mesh mesh = b.mesh();
   AtlasOptions opt;
   opt.size = 1024;
+  opt.back_cut_deg = 0.0f;  // packing only: no extra cuts in these flat quads
   auto atlas = buildAtlas(mesh, opt);
   ASSERT_TRUE(atlas.ok());
   EXPECT_EQ(atlas->islands.size(), 4u);
@@ -62,17 +65,17 @@ TEST(Atlas, RepacksIslandsWithUniformDensityAndNoOverlap) {
   EXPECT_NEAR(uvArea(*atlas, mid) / (0.5f * 0.10f * 0.06f), d_big, 1e-3f * d_big);
   EXPECT_NEAR(uvArea(*atlas, small) / (0.5f * 0.04f * 0.03f), d_big, 1e-3f * d_big);
   EXPECT_NEAR(uvArea(*atlas, mouth) / (0.5f * 0.05f * 0.05f), 0.35f * 0.35f * d_big, 1e-3f * d_big);
-  // Islands keep the gutter between their boxes.
-  const float g = float(opt.gutter());
-  for (size_t i = 0; i < atlas->islands.size(); ++i)
-    for (size_t j = i + 1; j < atlas->islands.size(); ++j) {
-      const auto& p = atlas->islands[i].box;
-      const auto& q = atlas->islands[j].box;
-      const bool apart =
-          p.max().x() + g <= q.min().x() + 1e-2f || q.max().x() + g <= p.min().x() + 1e-2f ||
-          p.max().y() + g <= q.min().y() + 1e-2f || q.max().y() + g <= p.min().y() + 1e-2f;
-      EXPECT_TRUE(apart) << i << " vs " << j;
-    }
+  // Islands keep the gutter: grown by just under half of it, no two islands touch a texel.
+  const int g = opt.gutter();
+  Raster<uint8_t> owners(1024, 1024, 0);
+  for (const AtlasIsland& island : atlas->islands) {
+    std::vector<Vec2f> uvs;
+    for (int f : island.faces)
+      for (int k = 0; k < 3; ++k) uvs.push_back(atlas->corner_uvs[3 * f + k]);
+    const TexelMap one = rasterizeUv(uvs, 1024, 1024, g / 2 - 1);
+    for (size_t i = 0; i < one.face.data.size(); ++i) owners.data[i] += one.face.data[i] >= 0;
+  }
+  EXPECT_LE(*std::max_element(owners.data.begin(), owners.data.end()), 1);
   // Fill: rectangles are the best case, most of the square must be used.
   EXPECT_GT(atlas->fill, 0.6f);
   // Rasterised, no texel is claimed by two islands' triangles at once.
