@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <iostream>
+#include <map>
 
 #include "render/renderer.h"
 #include "synthetic_head.h"
@@ -194,6 +195,97 @@ TEST(TextureBuilder, RejectsBadInputs) {
   auto other = Mesh::create({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}});
   const Camera ok_cam = Camera::orbitOrthographic(0, 0, Vec3f::Zero(), 300.0f, 64, 64);
   EXPECT_EQ(b->build(*other, {&img, ok_cam}, {&img, ok_cam}).code(), ErrorCode::kInvalidMesh);
+}
+
+}  // namespace
+}  // namespace ph
+
+namespace ph {
+namespace {
+
+// De-lighting: photos with strong directional shading; dividing the fitted shading out brings
+// the texture closer to the unlit truth.
+TEST(TextureBuilder, DelightingReducesBakedShading) {
+  const SyntheticHead s = testing::makeSyntheticHead();
+  Photos p;
+  p.front_cam = Camera::orbitOrthographic(0, 0, Vec3f::Zero(), 1000.0f, 256, 256);
+  p.profile_cam = Camera::orbitOrthographic(90, 0, Vec3f::Zero(), 1000.0f, 256, 256);
+  RenderOptions ro;
+  ro.light.ambient = 0.45f;
+  ro.light.diffuse = 0.55f;
+  ro.light.direction = Vec3f(0.2f, 0.9f, 0.4f).normalized();  // from above: top bright, chin dark
+  ro.default_material.texture = &s.truth;
+  p.front = renderMesh(s.head.mesh, p.front_cam, ro)->color;
+  p.profile = renderMesh(s.head.mesh, p.profile_cam, ro)->color;
+  TextureBuilderOptions off = smallOptions(), on = smallOptions();
+  on.delight = true;
+  auto b_off = TextureBuilder::create(s.head, off);
+  auto b_on = TextureBuilder::create(s.head, on);
+  ASSERT_TRUE(b_off.ok() && b_on.ok());
+  auto r_off = b_off->build(s.head.mesh, {&p.front, p.front_cam}, {&p.profile, p.profile_cam});
+  auto r_on = b_on->build(s.head.mesh, {&p.front, p.front_cam}, {&p.profile, p.profile_cam});
+  ASSERT_TRUE(r_off.ok() && r_on.ok());
+  EXPECT_GT(r_on->stats.delight_front_strength, 0.2f);
+  EXPECT_EQ(r_off->stats.delight_front_strength, 0.0f);
+  // Compare after removing each texture's mean gain: de-lighting fixes shading, not exposure.
+  auto relativeError = [&](const TextureBuilder& b, const TextureResult& r) {
+    std::vector<double> ratio;
+    double sum_t = 0, sum_r = 0;
+    std::vector<std::pair<double, double>> pairs;
+    for (size_t i = 0; i < r.source.data.size(); ++i) {
+      const auto src = TexelSource(r.source.data[i]);
+      if ((src != TexelSource::kFront && src != TexelSource::kSide) || !b.texels().inside.data[i])
+        continue;
+      const double t = truthAt(b, s, i).mean(), v = texel(r.texture, i).mean();
+      pairs.push_back({t, v});
+      sum_t += t, sum_r += v;
+    }
+    const double gain = sum_t / sum_r;
+    double err = 0;
+    for (const auto& [t, v] : pairs) err += std::abs(t - gain * v);
+    return err / pairs.size();
+  };
+  const double e_off = relativeError(*b_off, *r_off), e_on = relativeError(*b_on, *r_on);
+  std::cout << "delight error off " << e_off << " on " << e_on << "\n";
+  EXPECT_LT(e_on, 0.75 * e_off);
+}
+
+// The real template (skipped when the derived template is not installed).
+TEST(TemplateAtlas, FillsSquareAndKeepsSeamsOffTheFace) {
+  auto head = loadTemplateHead();
+  if (!head) GTEST_SKIP() << "template head not installed: " << head.error().toString();
+  TextureBuilderOptions opt;
+  opt.atlas.size = 1024;
+  auto b = TextureBuilder::create(*head, opt);
+  ASSERT_TRUE(b.ok()) << b.error().toString();
+  EXPECT_GT(b->atlas().fill, 0.5f);
+  // No UV seam edge joins two vertices of the nose, lips or brows. (The source model's eye
+  // socket islands meet the face at the lid margins, a natural crease; the seam and fill solves
+  // link across it.)
+  std::vector<uint8_t> face(head->mesh.numVertices(), 0);
+  for (const char* r : {"nose", "lips_upper", "lips_lower", "brow_l", "brow_r"}) {
+    auto it = head->regions.find(r);
+    if (it != head->regions.end())
+      for (int v : it->second) face[v] = 1;
+  }
+  const auto tris = head->mesh.triangles();
+  const int skin = head->mesh.partIndex("skin");
+  std::map<std::pair<int, int>, std::vector<int>> edges;
+  for (int f = 0; f < head->mesh.numFaces(); ++f)
+    if (head->mesh.faceParts()[f] == skin)
+      for (int k = 0; k < 3; ++k) {
+        const int a = tris[f][k], c = tris[f][(k + 1) % 3];
+        edges[{std::min(a, c), std::max(a, c)}].push_back(f);
+      }
+  int face_seams = 0, seams = 0;
+  for (const auto& [e, fs] : edges) {
+    if (fs.size() != 2) continue;
+    if (b->atlas().face_island[fs[0]] == b->atlas().face_island[fs[1]]) continue;
+    ++seams;
+    face_seams += face[e.first] && face[e.second];
+  }
+  EXPECT_GT(seams, 0);
+  EXPECT_EQ(face_seams, 0);
 }
 
 }  // namespace
