@@ -221,3 +221,119 @@ Expected<MeshFromGltf> meshFromGltf(const GltfMesh& mesh, std::span<const GltfMa
 }
 
 }  // namespace ph
+
+namespace ph {
+
+namespace {
+
+Eigen::Affine3f nodeLocal(const GltfNode& n) {
+  Eigen::Affine3f t = Eigen::Affine3f::Identity();
+  t.translate(n.translation);
+  t.rotate(n.rotation);
+  t.scale(n.scale);
+  return t;
+}
+
+}  // namespace
+
+Expected<FlatScene> flattenScene(const GltfScene& scene, bool apply_default_weights) {
+  FlatScene out;
+  ImageReadOptions read;
+  read.min_dimension = 1;
+  read.channels = 3;
+  for (const GltfImage& im : scene.images) {
+    auto decoded = decodeImage(im.bytes, read);
+    if (!decoded.ok()) return decoded.error();
+    out.images.push_back(std::move(decoded).value());
+  }
+  // (mesh, world transform, node) instances.
+  struct Instance {
+    int mesh;
+    Eigen::Affine3f world;
+    const GltfNode* node;
+  };
+  std::vector<Instance> instances;
+  const int nn = int(scene.nodes.size());
+  std::vector<int> roots = scene.roots;
+  if (roots.empty()) {
+    std::vector<bool> child(nn, false);
+    for (const GltfNode& n : scene.nodes)
+      for (int c : n.children)
+        if (c >= 0 && c < nn) child[c] = true;
+    for (int i = 0; i < nn; ++i)
+      if (!child[i]) roots.push_back(i);
+  }
+  std::vector<std::pair<int, Eigen::Affine3f>> stack;
+  for (int r : roots)
+    if (r >= 0 && r < nn) stack.emplace_back(r, Eigen::Affine3f::Identity());
+  int visited = 0;
+  while (!stack.empty() && visited <= nn) {  // the bound stops malformed cycles
+    auto [i, parent] = stack.back();
+    stack.pop_back();
+    ++visited;
+    const GltfNode& n = scene.nodes[i];
+    const Eigen::Affine3f world = parent * nodeLocal(n);
+    if (n.mesh >= 0 && n.mesh < int(scene.meshes.size())) instances.push_back({n.mesh, world, &n});
+    for (int c : n.children)
+      if (c >= 0 && c < nn) stack.emplace_back(c, world);
+  }
+  if (scene.nodes.empty())
+    for (int m = 0; m < int(scene.meshes.size()); ++m) instances.push_back({m, Eigen::Affine3f::Identity(), nullptr});
+
+  std::vector<Vec3f> positions;
+  std::vector<Vec3i> tris;
+  std::vector<Vec2f> uvs;
+  std::vector<std::string> names;
+  std::vector<int> face_parts;
+  for (const Instance& inst : instances) {
+    const GltfMesh& mesh = scene.meshes[inst.mesh];
+    std::vector<float> weights = mesh.weights;
+    if (inst.node && !inst.node->weights.empty()) weights = inst.node->weights;
+    for (const GltfPrimitive& p : mesh.primitives) {
+      const int base = int(positions.size());
+      for (size_t v = 0; v < p.positions.size(); ++v) {
+        Vec3f q = p.positions[v];
+        if (apply_default_weights)
+          for (size_t t = 0; t < p.targets.size() && t < weights.size(); ++t)
+            if (weights[t] != 0) q += weights[t] * p.targets[t].position_deltas[v];
+        positions.push_back(inst.world * q);
+      }
+      const int part = int(names.size());
+      std::string name;
+      if (p.extras.is_object() && p.extras.contains("part") && p.extras["part"].is_string())
+        name = p.extras["part"].get<std::string>();
+      else if (p.material >= 0 && p.material < int(scene.materials.size()))
+        name = scene.materials[p.material].name;
+      if (name.empty()) name = "prim" + std::to_string(part);
+      names.push_back(name);
+      int image = -1;
+      Vec3f color(0.8f, 0.8f, 0.8f);
+      if (p.material >= 0 && p.material < int(scene.materials.size())) {
+        const GltfMaterial& m = scene.materials[p.material];
+        image = m.base_color_image;
+        color = m.base_color_factor.head<3>();
+      }
+      if (p.uvs.empty()) image = -1;
+      out.part_image.push_back(image);
+      out.part_color.push_back(color);
+      for (size_t i = 0; i + 2 < p.indices.size(); i += 3) {
+        const Vec3i t(base + int(p.indices[i]), base + int(p.indices[i + 1]), base + int(p.indices[i + 2]));
+        if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
+        tris.push_back(t);
+        face_parts.push_back(part);
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t v = p.indices[i + k];
+          uvs.push_back(p.uvs.empty() ? Vec2f(0, 0) : Vec2f(p.uvs[v].x(), 1.0f - p.uvs[v].y()));
+        }
+      }
+    }
+  }
+  if (tris.empty()) return meshError("the glTF scene has no triangles to render");
+  auto created = Mesh::create(std::move(positions), std::move(tris), std::move(uvs));
+  if (!created.ok()) return created.error();
+  out.mesh = std::move(created).value();
+  out.mesh.setFaceParts(std::move(names), std::move(face_parts));
+  return out;
+}
+
+}  // namespace ph

@@ -57,3 +57,19 @@ Expected<MeshFromGltf> meshFromGltf(const GltfMesh& mesh,
                                     std::span<const GltfMaterial> materials = {});
 
 }  // namespace ph
+
+namespace ph {
+
+// A scene flattened for rendering: every node's mesh instance in world space (default morph
+// weights applied), one part per primitive instance, materials resolved.
+struct FlatScene {
+  Mesh mesh;                     // parts named by extras.part, else material name, else "prim<i>"
+  std::vector<Image> images;     // decoded GltfScene::images (RGB)
+  std::vector<int> part_image;   // per part: index into images, -1 for none
+  std::vector<Vec3f> part_color;  // per part: base colour factor (linear RGB)
+};
+
+// Errors: INVALID_MESH (no geometry), NOT_AN_IMAGE / TRUNCATED_IMAGE (bad embedded image).
+Expected<FlatScene> flattenScene(const GltfScene& scene, bool apply_default_weights = true);
+
+}  // namespace ph

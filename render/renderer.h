@@ -3,9 +3,9 @@
 // Edge-function rasteriser on a 1/256-sample fixed-point grid with the top-left fill rule: a
 // closed mesh renders without cracks and no sample is covered twice by one surface.
 // Shading is deferred (only the visible sample is shaded) and done in linear light: texels
-// are decoded from sRGB, the result is encoded back to sRGB. A frontal surface under the
-// default light (ambient + diffuse = 1) reproduces its texel colour. Lighting is ambient +
-// Lambert evaluated at the vertices with the mesh's vertex normals and interpolated (Gouraud),
+// are decoded from sRGB, the result is encoded back to sRGB. A surface facing the light with
+// ambient + diffuse = 1 (or ambient 1, diffuse 0) reproduces its texel colour. Lighting is ambient
+// + Lambert evaluated at the vertices with the mesh's vertex normals and interpolated (Gouraud),
 // two-sided (a back face seen through an opening is lit as if its normal were flipped).
 // UV convention (as in OBJ/Collada and core's OBJ reader): (0,0) is the texture image's
 // bottom-left corner, v grows upwards; coordinates outside [0,1] repeat.
