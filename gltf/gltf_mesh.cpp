@@ -278,7 +278,8 @@ Expected<FlatScene> flattenScene(const GltfScene& scene, bool apply_default_weig
       if (c >= 0 && c < nn) stack.emplace_back(c, world);
   }
   if (scene.nodes.empty())
-    for (int m = 0; m < int(scene.meshes.size()); ++m) instances.push_back({m, Eigen::Affine3f::Identity(), nullptr});
+    for (int m = 0; m < int(scene.meshes.size()); ++m)
+      instances.push_back({m, Eigen::Affine3f::Identity(), nullptr});
 
   std::vector<Vec3f> positions;
   std::vector<Vec3i> tris;
@@ -317,7 +318,8 @@ Expected<FlatScene> flattenScene(const GltfScene& scene, bool apply_default_weig
       out.part_image.push_back(image);
       out.part_color.push_back(color);
       for (size_t i = 0; i + 2 < p.indices.size(); i += 3) {
-        const Vec3i t(base + int(p.indices[i]), base + int(p.indices[i + 1]), base + int(p.indices[i + 2]));
+        const Vec3i t(base + int(p.indices[i]), base + int(p.indices[i + 1]),
+                      base + int(p.indices[i + 2]));
         if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2]) continue;
         tris.push_back(t);
         face_parts.push_back(part);

@@ -63,9 +63,9 @@ namespace ph {
 // A scene flattened for rendering: every node's mesh instance in world space (default morph
 // weights applied), one part per primitive instance, materials resolved.
 struct FlatScene {
-  Mesh mesh;                     // parts named by extras.part, else material name, else "prim<i>"
-  std::vector<Image> images;     // decoded GltfScene::images (RGB)
-  std::vector<int> part_image;   // per part: index into images, -1 for none
+  Mesh mesh;                      // parts named by extras.part, else material name, else "prim<i>"
+  std::vector<Image> images;      // decoded GltfScene::images (RGB)
+  std::vector<int> part_image;    // per part: index into images, -1 for none
   std::vector<Vec3f> part_color;  // per part: base colour factor (linear RGB)
 };
 
