@@ -64,7 +64,7 @@ struct FitOptions {
   int global_contour_rounds = 2;       // ICP rounds with silhouettes in the global fit, 0..10
   float global_contour_weight = 0.5f;  // contour vs landmark weight in the global fit, >= 0
   // Non-rigid fit.
-  int icp_rounds = 3;                  // contour re-finding rounds (0: global fit only), 0..20
+  int icp_rounds = 2;                  // contour re-finding rounds (0: global fit only), 0..20
   ArapOptions arap;                    // iterations per round
   float contour_max_distance = 0.08f;  // correspondences farther than this * face height are
                                        // dropped (face height: eye line to chin), > 0

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -246,7 +247,7 @@ int main(int argc, char** argv) {
       tmpl_lmk_features[size_t(*n)] = int(f);
 
   Stats stage[3];
-  std::vector<double> fit_ms;
+  std::vector<double> fit_ms, fit_cpu_ms;  // wall clock and this thread's CPU time
   int done = 0;
   for (int h = 0; h < heads; ++h) {
     std::mt19937 rng(20260000u + unsigned(h));
@@ -275,9 +276,14 @@ int main(int argc, char** argv) {
     in.front.mask = rasterise(person, ict_tris, front);
     in.profile.mask = rasterise(person, ict_tris, profile);
 
+    timespec c0, c1;
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
     const auto t0 = std::chrono::steady_clock::now();
     auto fit = fitHead(tmpl, in, options);
     const auto t1 = std::chrono::steady_clock::now();
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+    fit_cpu_ms.push_back(1e3 * double(c1.tv_sec - c0.tv_sec) +
+                         1e-6 * double(c1.tv_nsec - c0.tv_nsec));
     if (!fit) {
       std::cerr << "head " << h << ": " << fit.error().toString() << "\n";
       continue;
@@ -348,6 +354,9 @@ int main(int argc, char** argv) {
   out["full_mean_mm"] = stage[2].mean();
   out["full_vs_unfitted"] = stage[2].median() / stage[0].median();
   out["fit_ms"] = ms_mean;
+  double cpu_mean = 0;
+  for (double t : fit_cpu_ms) cpu_mean += t / double(fit_cpu_ms.size());
+  out["fit_cpu_ms"] = cpu_mean;
   out["fit_ms_median"] = fit_ms[fit_ms.size() / 2];
   std::cout << out.dump() << "\n";
   return 0;
