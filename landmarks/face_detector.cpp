@@ -5,6 +5,7 @@
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
+#include <optional>
 
 #include "core/assets.h"
 #include "landmarks/internal/cv_image.h"
@@ -77,17 +78,43 @@ std::vector<FaceDetection> weightedNms(std::vector<FaceDetection> dets, float th
   return out;
 }
 
-// Runs one BlazeFace model on the image letterboxed (centred, black bars) into its square input.
-std::vector<FaceDetection> runBlaze(BlazeModel& m, const cv::Mat& rgb, float threshold) {
-  const int side = std::max(rgb.cols, rgb.rows);
-  const float scale = float(m.size) / float(side);  // input pixels per image pixel
-  const int w = std::max(1, int(std::lround(rgb.cols * scale))),
-            h = std::max(1, int(std::lround(rgb.rows * scale)));
+// The photo letterboxed (centred, black bars) into a square model input.
+struct Letterbox {
+  cv::Mat square;
+  float scale = 1.0f;    // input pixels per image pixel
+  float ox = 0, oy = 0;  // input position of the image's top-left corner
+};
+
+Letterbox letterbox(const cv::Mat& rgb, int size) {
+  Letterbox l;
+  l.scale = float(size) / float(std::max(rgb.cols, rgb.rows));
+  const int w = std::max(1, int(std::lround(rgb.cols * l.scale))),
+            h = std::max(1, int(std::lround(rgb.rows * l.scale)));
   cv::Mat resized;
   cv::resize(rgb, resized, cv::Size(w, h), 0, 0, cv::INTER_AREA);
-  cv::Mat square(m.size, m.size, CV_8UC3, cv::Scalar::all(0));
-  const int ox = (m.size - w) / 2, oy = (m.size - h) / 2;
-  resized.copyTo(square(cv::Rect(ox, oy, w, h)));
+  l.square = cv::Mat(size, size, CV_8UC3, cv::Scalar::all(0));
+  const int ox = (size - w) / 2, oy = (size - h) / 2;
+  resized.copyTo(l.square(cv::Rect(ox, oy, w, h)));
+  l.ox = float(ox);
+  l.oy = float(oy);
+  return l;
+}
+
+// Halves a letterbox (the 128 model's input from the 256 one's: one pass over the photo).
+Letterbox halve(const Letterbox& l) {
+  Letterbox h;
+  cv::resize(l.square, h.square, cv::Size(l.square.cols / 2, l.square.rows / 2), 0, 0,
+             cv::INTER_AREA);
+  h.scale = 0.5f * l.scale;
+  h.ox = 0.5f * l.ox;
+  h.oy = 0.5f * l.oy;
+  return h;
+}
+
+// Runs one BlazeFace model on its letterboxed input.
+std::vector<FaceDetection> runBlaze(BlazeModel& m, const Letterbox& lb, float threshold) {
+  const cv::Mat& square = lb.square;
+  const float scale = lb.scale, ox = lb.ox, oy = lb.oy;
   // MediaPipe's face detectors take RGB in [-1, 1]; the ONNX export keeps TF's NHWC input.
   cv::Mat input;
   square.convertTo(input, CV_32FC3, 2.0 / 255.0, -1.0);
@@ -221,8 +248,14 @@ std::vector<FaceDetection> FaceDetector::detect(const Image& image) {
   const cv::Mat rgb = internal::toRgbMat(image);
   std::vector<FaceDetection> all;
   const float side = float(std::max(image.width, image.height));
+  std::optional<Letterbox> lb256, lb128;
+  if (!impl_->blaze.empty()) {
+    lb256 = letterbox(rgb, 256);
+    lb128 = halve(*lb256);
+  }
   for (BlazeModel& m : impl_->blaze) {
-    for (const FaceDetection& d : runBlaze(m, rgb, options_.score_threshold)) {
+    for (const FaceDetection& d :
+         runBlaze(m, m.size == 128 ? *lb128 : *lb256, options_.score_threshold)) {
       // Each model is reliable only for its range of face sizes: the 128 "front" model for
       // close-ups (it reports distant faces with inflated boxes), the 256 "back" model for
       // faces up to about half the frame.

@@ -243,15 +243,32 @@ Landmarks2D fdpFromIbug(const cv::Mat& rgb, const std::vector<Vec2f>& pts,
   direct(9, 1, 35);   // left nostril border
   direct(9, 2, 31);
   direct(9, 3, 30);  // nose tip
+  // Gray copy of the eye region only (the photo may have 12 megapixels).
   cv::Mat gray;
-  if (find_pupils) cv::cvtColor(rgb, gray, cv::COLOR_RGB2GRAY);
+  Vec2f gray_origin = Vec2f::Zero();
+  if (find_pupils) {
+    std::vector<cv::Point2f> eyes_pts;
+    for (int i = 36; i < 48; ++i) eyes_pts.push_back(cvp(pts[i]));
+    const cv::Rect2f bb = cv::boundingRect(eyes_pts);
+    const float pad = 0.3f * bb.width + 4;
+    const cv::Rect roi = cv::Rect(cv::Point(int(bb.x - pad), int(bb.y - pad)),
+                                  cv::Point(int(bb.br().x + pad), int(bb.br().y + pad))) &
+                         cv::Rect(0, 0, rgb.cols, rgb.rows);
+    if (roi.area() > 0) {
+      cv::cvtColor(rgb(roi), gray, cv::COLOR_RGB2GRAY);
+      gray_origin = Vec2f(float(roi.x), float(roi.y));
+    } else {
+      find_pupils = false;
+    }
+  }
   const int eyes[2][2] = {{5, 42}, {6, 36}};  // fdp 3.5 = left pupil (ibug 42..47)
   for (const auto& e : eyes) {
     std::vector<Vec2f> eye(pts.begin() + e[1], pts.begin() + e[1] + 6);
     float c = 0.3f;
     Vec2f p = Vec2f::Zero();
     if (find_pupils) {
-      p = findPupil(gray, eye, &c);
+      for (Vec2f& q : eye) q -= gray_origin;
+      p = findPupil(gray, eye, &c) + gray_origin;
     } else {
       for (const Vec2f& q : eye) p += q / 6.0f;
     }

@@ -430,6 +430,17 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   int top_i = 0;
   for (int i = 0; i < n; ++i)
     if (contour[size_t(i)].y < contour[size_t(top_i)].y) top_i = i;
+  {
+    // The middle of the flat run at the top (a flat crown has no single highest pixel).
+    const int ymin = contour[size_t(top_i)].y;
+    const int tol = std::max(1, int(0.004f * hb));
+    std::vector<int> run;
+    for (int i = 0; i < n; ++i)
+      if (contour[size_t(i)].y <= ymin + tol) run.push_back(i);
+    std::sort(run.begin(), run.end(),
+              [&](int a, int b) { return contour[size_t(a)].x < contour[size_t(b)].x; });
+    top_i = run[run.size() / 2];
+  }
   // Walk both ways from the top; the front chain is the one that moves to +x.
   auto walk = [&](int dir) {
     std::vector<Vec2f> c;
@@ -466,17 +477,13 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   const Vec2f tipp = front[size_t(tip)];
   int i_up_lo = 0;
   for (int i = tip; i >= 0; --i)
-    if (front[size_t(i)].y() <= tipp.y() - 0.25f * hb) {
+    if (front[size_t(i)].y() <= tipp.y() - 0.3f * hb) {
       i_up_lo = i;
       break;
     }
-  int i_up_hi = tip;
-  for (int i = tip; i >= 0; --i)
-    if (front[size_t(i)].y() <= tipp.y() - 0.06f * hb) {
-      i_up_hi = i;
-      break;
-    }
-  const int nasion = argBest(front, i_up_lo, i_up_hi, [](const Vec2f& p) { return -p.x(); });
+  // Deepest point under the chord from the forehead to the tip: a receding forehead cannot
+  // pull it upwards the way a plain minimum of x would.
+  const int nasion = deepest(front, i_up_lo, tip);
   int glabella = -1;
   if (nasion >= 0) {
     int i_g = 0;
@@ -550,13 +557,13 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   const int stomion = deepest(front, ul, ll);
   const float c25 = std::cos(25.0f * kPi / 180.0f), s25 = std::sin(25.0f * kPi / 180.0f);
   const Vec2f pogp = front[size_t(pog)];
-  const int i_men_hi = firstWithY(front, pog, pogp.y() + 0.2f * hb);
+  const int i_men_hi = firstWithY(front, pog, pogp.y() + 0.15f * hb);
   int menton = -1;
   {
     float bs = -INFINITY;
     for (int i = pog; i <= i_men_hi; ++i) {
       const Vec2f& p = front[size_t(i)];
-      if (p.x() < pogp.x() - 0.25f * hb) continue;
+      if (p.x() < pogp.x() - 0.15f * hb) break;  // reached the neck
       const float s = p.y() * c25 + p.x() * s25;
       if (s > bs) {
         bs = s;

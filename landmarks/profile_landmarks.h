@@ -39,8 +39,8 @@ struct ProfileOptions {
   float min_head_fraction = 0.2f;  // head height / image height below which: NO_HEAD
   float min_confidence = 0.15f;    // segmentation confidence below which: NO_HEAD
   float max_symmetry = 0.93f;      // mirror-IoU of the head above which: WRONG_VIEW (a front view)
-  float min_nose_protrusion =
-      0.035f;              // nose tip ahead of the face line / head height, else WRONG_VIEW
+  // Nose tip ahead of its smoothed outline / head height; less means WRONG_VIEW.
+  float min_nose_protrusion = 0.02f;
   int crop_margin_px = 1;  // head pixels this close to the top/left/right edge: HEAD_CROPPED
 
   Status check() const;

@@ -16,3 +16,5 @@ endif()
 # Profile view (landmarks/profile_*), on committed synthetic renders.
 photohead_add_test(profile_landmarks_test SOURCES profile_landmarks_test.cpp
   LIBS photohead_landmarks nlohmann_json::nlohmann_json)
+target_compile_definitions(landmarks_bench PRIVATE PHOTOHEAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  PHOTOHEAD_NPM_DIR="${PROJECT_SOURCE_DIR}/.cache/npm")

@@ -1,9 +1,13 @@
 // Measurement program behind bench/landmarks.sh (not a test). Modes:
 //   landmarks_bench timing IMAGE [REPEAT]      decode / detect / landmarks ms on one thread
 //   landmarks_bench draw IMAGE OUT.png          the pipeline's result drawn on the photo
-//   landmarks_bench crops OUTDIR IMAGE...       face-box crops (112x112 raw RGB) + C++ predictions
+//   landmarks_bench equivalence IMAGE...        C++ net vs face-api (Node) on face crops, mean px
+//   landmarks_bench make-12mp IN OUT.jpg        a 4000x3000 JPEG for the timing
+//   landmarks_bench synthetic COUNT SHARED_DIR  NME per refinement on synthetic renders
+//   landmarks_bench make-test-images OUTDIR     the committed images of tests/landmarks/data
 #include <chrono>
 #include <cstdio>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -16,6 +20,8 @@
 #include "landmarks/front_landmarks.h"
 #include "landmarks/internal/cv_image.h"
 #include "landmarks/internal/facemark_face_api.h"
+#include "landmarks/landmark68_net.h"
+#include "tests/landmarks/reference_runner.h"
 #ifdef PHOTOHEAD_HAVE_SYNTH
 #include "head/template_head.h"
 #include "synth/synth.h"
@@ -25,6 +31,12 @@ namespace ph {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+// Process CPU time: on a shared machine it is the steadier figure (the run is one thread).
+double cpuMs() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
 double msSince(Clock::time_point t) {
   return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
 }
@@ -40,16 +52,30 @@ int timing(const std::string& path, int repeat) {
   auto lm = FrontLandmarker::load(opt);
   if (!lm) return std::fprintf(stderr, "%s\n", lm.error().toString().c_str()), 1;
   double det = 1e30, land = 1e30;  // best of `repeat`: the machine is shared
+  double run_cpu = 1e30;
   for (int i = 0; i < repeat; ++i) {
+    const double c0 = cpuMs();
     auto r = lm->run(*img);
+    run_cpu = std::min(run_cpu, cpuMs() - c0);
     if (!r) return std::fprintf(stderr, "%s\n", r.error().toString().c_str()), 1;
     det = std::min(det, r->detect_ms);
     land = std::min(land, r->landmarks_ms);
   }
+  // The net alone, on one 112x112 crop.
+  auto net = Landmark68Net::load();
+  std::vector<uint8_t> crop(112 * 112 * 3, 128);
+  double net_ms = 1e30, net_cpu = 1e30;
+  for (int i = 0; i < 5 * repeat; ++i) {
+    t = Clock::now();
+    const double c0 = cpuMs();
+    net->predict(crop.data());
+    net_cpu = std::min(net_cpu, cpuMs() - c0);
+    net_ms = std::min(net_ms, msSince(t));
+  }
   std::printf(
       "{\"width\": %d, \"height\": %d, \"decode_ms\": %.1f, \"detect_ms\": %.1f, \"landmarks_ms\": "
-      "%.1f}\n",
-      img->width, img->height, decode_ms, det, land);
+      "%.1f, \"net_ms\": %.2f, \"net_cpu_ms\": %.2f, \"run_cpu_ms\": %.1f}\n",
+      img->width, img->height, decode_ms, det, land, net_ms, net_cpu, run_cpu);
   return 0;
 }
 
@@ -94,6 +120,57 @@ int draw(const std::string& path, const std::string& out, const std::string& gt_
       r->pose.yaw_deg, r->pose.pitch_deg, r->pose.roll_deg, r->quality.overall,
       r->quality.size_score, r->quality.blur_score, r->quality.sharpness, r->quality.exposure_score,
       r->quality.pose_score);
+  return 0;
+}
+
+// C++ net vs face-api in Node on face crops (detector box, squared) from the given photos.
+int equivalence(const std::vector<std::string>& paths) {
+  auto net = Landmark68Net::load();
+  auto det = FaceDetector::load();
+  if (!net || !det) return std::fprintf(stderr, "model load failed\n"), 1;
+  std::vector<std::vector<uint8_t>> crops;
+  for (const std::string& path : paths) {
+    auto img = readImage(path);
+    if (!img) continue;
+    const auto faces = det->detect(*img);
+    const cv::Mat rgb = internal::toRgbMat(*img);
+    for (size_t f = 0; f < std::min<size_t>(3, faces.size()); ++f) {
+      const float side = std::max(faces[f].size().x(), faces[f].size().y());
+      cv::Mat crop = internal::cropSquare(
+          rgb, cv::Point2f(faces[f].center().x(), faces[f].center().y()), side, 112);
+      crops.emplace_back(crop.data, crop.data + crop.total() * 3);
+    }
+  }
+  std::string why;
+  auto ref = testing::runFaceApiReference(PHOTOHEAD_SOURCE_DIR, PHOTOHEAD_NPM_DIR, crops, &why);
+  if (ref.empty()) return std::fprintf(stderr, "%s\n", why.c_str()), 1;
+  double sum = 0, worst = 0;
+  for (size_t i = 0; i < crops.size(); ++i) {
+    const auto pts = net->predict(crops[i].data());
+    double e = 0;
+    for (int k = 0; k < 68; ++k)
+      e += (pts[k] - Vec2f(ref[i][2 * k], ref[i][2 * k + 1])).norm() / 68;
+    sum += e;
+    worst = std::max(worst, e);
+  }
+  std::printf("{\"crops\": %zu, \"mean_px\": %.6f, \"worst_crop_mean_px\": %.6f}\n", crops.size(),
+              sum / crops.size(), worst);
+  return 0;
+}
+
+// A 12-megapixel (4000 x 3000) JPEG from any photo: scaled to cover, centre-cropped.
+int make12mp(const std::string& in, const std::string& out) {
+  auto img = readImage(in);
+  if (!img) return std::fprintf(stderr, "%s\n", img.error().toString().c_str()), 1;
+  const cv::Mat rgb = internal::toRgbMat(*img);
+  const double s = std::max(4000.0 / rgb.cols, 3000.0 / rgb.rows);
+  cv::Mat big;
+  cv::resize(rgb, big, cv::Size(), s, s, cv::INTER_CUBIC);
+  cv::Mat crop = big(cv::Rect((big.cols - 4000) / 2, (big.rows - 3000) / 2, 4000, 3000)).clone();
+  Image o(4000, 3000, 3);
+  std::copy(crop.data, crop.data + crop.total() * 3, o.pixels.begin());
+  auto st = writeImage(o, out, 92);
+  if (!st) return std::fprintf(stderr, "%s\n", st.error().toString().c_str()), 1;
   return 0;
 }
 
@@ -283,9 +360,16 @@ int main(int argc, char** argv) {
   if (mode == "draw" && argc >= 4)
     return ph::draw(argv[2], argv[3], argc > 4 ? argv[4] : "", argc > 5);
 #ifdef PHOTOHEAD_HAVE_SYNTH
+  if (mode == "equivalence" && argc >= 3)
+    return ph::equivalence(std::vector<std::string>(argv + 2, argv + argc));
+  if (mode == "make-12mp" && argc == 4) return ph::make12mp(argv[2], argv[3]);
   if (mode == "make-test-images" && argc == 3) return ph::makeTestImages(argv[2]);
   if (mode == "synthetic" && argc == 4) return ph::synthetic(std::atoi(argv[2]), argv[3]);
 #endif
-  std::fprintf(stderr, "usage: landmarks_bench timing IMAGE [REPEAT] | draw IMAGE OUT.png\n");
+  std::fprintf(
+      stderr,
+      "usage: landmarks_bench timing IMAGE [REPEAT] | draw IMAGE OUT.png [GT.json [jaw]] |\n"
+      "       equivalence IMAGE... | make-12mp IN OUT.jpg | synthetic COUNT SHARED_DIR |\n"
+      "       make-test-images OUTDIR\n");
   return 2;
 }
