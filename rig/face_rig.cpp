@@ -290,19 +290,20 @@ std::vector<float> jawWeights(const Ctx& c, bool* ok) {
     const auto pv = c.templ.mesh.partVertices(part);
     core.insert(core.end(), pv.begin(), pv.end());
   }
-  // Lip corners that the annotation puts in both lips stay with the upper lip.
-  if (const auto* ul = c.region("lips_upper")) {
-    const auto upper = maskOf(c.p.size(), *ul);
-    core.erase(
-        std::remove_if(core.begin(), core.end(), [&](int v) { return upper[size_t(v)] != 0; }),
-        core.end());
-  }
   // The floor of the mouth cavity goes with the jaw; its roof stays.
   Vec3f t, b;
   if (c.pointOf("2.2", &t) && c.pointOf("2.3", &b)) {
     const float mouth_y = 0.5f * (t.y() + b.y());
     for (int v : c.templ.mesh.partVertices("mouth_cavity"))
       if (c.p[size_t(v)].y() < mouth_y) core.push_back(v);
+  }
+  // Vertices of the upper lip (corners the annotation puts in both lips, inner-lip vertices of
+  // the mouth cavity) stay with the upper lip.
+  if (const auto* ul = c.region("lips_upper")) {
+    const auto upper = maskOf(c.p.size(), *ul);
+    core.erase(
+        std::remove_if(core.begin(), core.end(), [&](int v) { return upper[size_t(v)] != 0; }),
+        core.end());
   }
   std::vector<uint8_t> allowed =
       skinExcept(c, {"lips_upper", "nose", "eyelid_upper_l", "eyelid_upper_r", "eyelid_lower_l",
@@ -313,6 +314,9 @@ std::vector<float> jawWeights(const Ctx& c, bool* ok) {
     const auto m = mirrored(c, w);
     for (size_t v = 0; v < w.size(); ++v) w[v] = 0.5f * (w[v] + m[v]);
   }
+  // Region annotations need not be exactly symmetric: the upper lip stays put regardless.
+  if (const auto* ul = c.region("lips_upper"))
+    for (int v : *ul) w[size_t(v)] = 0.0f;
   return w;
 }
 
@@ -380,7 +384,15 @@ void buildLid(Ctx& c, int fap, bool upper, bool left) {
   // Rotating about the eyeball centre keeps the lid on the eyeball as it closes.
   float angle = angleForDrop(at, centre, drop);
   if (!upper) angle = -angleForDrop(Vec3f(at.x(), 2 * centre.y() - at.y(), at.z()), centre, drop);
-  addTarget(c, fap, amp, RigMesh::kFace, rotate(c, w, centre, Vec3f::UnitX(), angle));
+  auto d = rotate(c, w, centre, Vec3f::UnitX(), angle);
+  // Partly weighted vertices turn by less and would cut the chord into the eyeball: keep every
+  // lid vertex at its own distance from the eyeball centre.
+  for (size_t v = 0; v < d.size(); ++v) {
+    if (d[v].isZero()) continue;
+    const Vec3f p0 = c.p[v] - centre, p1 = p0 + d[v];
+    if (p1.norm() > 1e-9f) d[v] = p1 * (p0.norm() / p1.norm()) - p0;
+  }
+  addTarget(c, fap, amp, RigMesh::kFace, d);
 }
 
 void buildPupil(Ctx& c, int fap, bool left) {

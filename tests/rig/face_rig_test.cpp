@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <map>
+#include <memory>
 #include <set>
 
 #include "tests/rig/synthetic_head.h"
@@ -9,24 +11,34 @@
 namespace ph::rig {
 namespace {
 
-class FaceRigTest : public ::testing::Test {
+// Runs on the synthetic head (always) and on the derived template (when installed).
+struct Case {
+  TemplateHead head;
+  FaceRig rig;
+};
+
+class FaceRigTest : public ::testing::TestWithParam<std::string> {
  protected:
-  static void SetUpTestSuite() {
-    head_ = new TemplateHead(testing::syntheticHead());
-    auto r = buildRig(*head_, head_->mesh);
-    ASSERT_TRUE(r.ok()) << r.error().toString();
-    rig_ = new FaceRig(std::move(*r));
-  }
-  static void TearDownTestSuite() {
-    delete rig_;
-    delete head_;
+  void SetUp() override {
+    static std::map<std::string, std::unique_ptr<Case>> cache;
+    auto& c = cache[GetParam()];
+    if (!c) {
+      Expected<TemplateHead> h =
+          GetParam() == "template" ? loadTemplateHead() : testing::syntheticHead();
+      if (!h) GTEST_SKIP() << "template head not installed: " << h.error().toString();
+      auto r = buildRig(*h, h->mesh);
+      ASSERT_TRUE(r.ok()) << r.error().toString();
+      c = std::make_unique<Case>(Case{std::move(*h), std::move(*r)});
+    }
+    head_ = &c->head;
+    rig_ = &c->rig;
   }
   static Vec3f delta(const MorphTarget& t, int v) {
     auto it = std::lower_bound(t.vertices.begin(), t.vertices.end(), v);
     return it != t.vertices.end() && *it == v ? t.deltas[size_t(it - t.vertices.begin())]
                                               : Vec3f::Zero();
   }
-  static Vec3f fdpDelta(int fap, const std::string& fdp) {
+  Vec3f fdpDelta(int fap, const std::string& fdp) const {
     const MorphTarget* t = rig_->target(fap);
     EXPECT_TRUE(t) << fap;
     if (!t) return Vec3f::Zero();
@@ -37,30 +49,32 @@ class FaceRigTest : public ::testing::Test {
       if (f->point.vertices[k] >= 0) d += f->point.weights[k] * delta(*t, f->point.vertices[k]);
     return d;
   }
-  static std::set<int> regionSet(const std::string& name) {
+  std::set<int> regionSet(const std::string& name) const {
     const auto& r = head_->region(name);
     return {r.begin(), r.end()};
   }
-  static TemplateHead* head_;
-  static FaceRig* rig_;
+  bool synthetic() const { return GetParam() == "synthetic"; }
+  TemplateHead* head_ = nullptr;
+  FaceRig* rig_ = nullptr;
 };
-TemplateHead* FaceRigTest::head_ = nullptr;
-FaceRig* FaceRigTest::rig_ = nullptr;
 
-TEST_F(FaceRigTest, EveryDeformableFapHasATarget) {
+TEST_P(FaceRigTest, EveryDeformableFapHasATarget) {
   for (int fap = 3; fap <= 68; ++fap) {
     const auto real = fapInfo(fap).realisation;
     const bool morph = real == FapRealisation::kMorph || real == FapRealisation::kJawRotation ||
                        real == FapRealisation::kLidRotation;
-    if (morph)
+    const bool tongue = fap >= 43 && fap <= 47;
+    if (morph && !(tongue && head_->mesh.partIndex("tongue") < 0))
       EXPECT_TRUE(rig_->target(fap)) << fapInfo(fap).name;
-    else
+    else if (!morph)
       EXPECT_TRUE(rig_->channel(fap)) << fapInfo(fap).name;
   }
-  for (const auto& [fap, why] : rig_->skipped) ADD_FAILURE() << fapInfo(fap).name << ": " << why;
+  // Only the tongue may be missing (the derived template has none).
+  for (const auto& [fap, why] : rig_->skipped)
+    if (synthetic() || fap < 43 || fap > 47) ADD_FAILURE() << fapInfo(fap).name << ": " << why;
 }
 
-TEST_F(FaceRigTest, TranslationsMoveTheirFdpPointByOneReferenceDistance) {
+TEST_P(FaceRigTest, TranslationsMoveTheirFdpPointByOneReferenceDistance) {
   for (const MorphTarget& t : rig_->targets) {
     const FapInfo& info = fapInfo(t.fap);
     if (info.realisation != FapRealisation::kMorph || directionVector(info.direction).isZero())
@@ -69,11 +83,14 @@ TEST_F(FaceRigTest, TranslationsMoveTheirFdpPointByOneReferenceDistance) {
     if (t.fap >= 65) continue;                 // ears move as a region
     const Vec3f d = fdpDelta(t.fap, std::string(info.fdp));
     const float expect = rig_->fapu.amount(t.fap, t.amplitude);
-    EXPECT_NEAR(d.dot(directionVector(info.direction)), expect, 0.02f * expect) << info.name;
+    // Template FDP points sit inside triangles whose corners have weights a little below 1.
+    EXPECT_NEAR(d.dot(directionVector(info.direction)), expect,
+                (synthetic() ? 0.02f : 0.1f) * expect)
+        << info.name;
   }
 }
 
-TEST_F(FaceRigTest, CloseTopLeftEyelidMovesTheUpperLeftLidDownOverTheEye) {
+TEST_P(FaceRigTest, CloseTopLeftEyelidMovesTheUpperLeftLidDownOverTheEye) {
   const Vec3f d = fdpDelta(19, "3.1");
   EXPECT_LT(d.y(), 0);
   EXPECT_NEAR(-d.y(), rig_->fapu.irisd0, 0.05f * rig_->fapu.irisd0);
@@ -89,15 +106,17 @@ TEST_F(FaceRigTest, CloseTopLeftEyelidMovesTheUpperLeftLidDownOverTheEye) {
     // Closing rotates about the eyeball centre: the lid slides over the eyeball, never into it.
     const Vec3f p0 = head_->mesh.positions()[size_t(v)] - rig_->eye_center_l;
     const Vec3f p1 = p0 + t.deltas[k];
-    EXPECT_GT(p1.norm(), rig_->eye_radius);
-    if (p0.norm() < 1.5f * rig_->eye_radius) EXPECT_GT(p1.norm(), 0.9f * p0.norm());
+    EXPECT_GT(p1.norm(), std::min(p0.norm(), rig_->eye_radius) - 1e-5f);
+    if (p0.norm() < 1.5f * rig_->eye_radius) {
+      EXPECT_GT(p1.norm(), 0.9f * p0.norm());
+    }
   }
   EXPECT_GT(in_lid, 3);
   // The bottom lid closes upwards.
   EXPECT_GT(fdpDelta(21, "3.3").y(), 0);
 }
 
-TEST_F(FaceRigTest, OpenJawLowersTheChinTeethAndTongue) {
+TEST_P(FaceRigTest, OpenJawLowersTheChinTeethAndTongue) {
   const Vec3f d = fdpDelta(3, "2.1");
   EXPECT_LT(d.y(), 0);
   EXPECT_NEAR(-d.y(), rig_->fapu.mns0, 0.02f * rig_->fapu.mns0);
@@ -109,13 +128,13 @@ TEST_F(FaceRigTest, OpenJawLowersTheChinTeethAndTongue) {
   EXPECT_LT(fdpDelta(3, "2.3").y(), 0);  // the lower lip goes with the jaw
 }
 
-TEST_F(FaceRigTest, StretchLeftCornerMovesOuterCornerOutward) {
+TEST_P(FaceRigTest, StretchLeftCornerMovesOuterCornerOutward) {
   EXPECT_GT(fdpDelta(6, "2.4").x(), 0);
   EXPECT_GT(fdpDelta(6, "8.3").x(), 0);
   EXPECT_LT(fdpDelta(7, "8.4").x(), 0);  // the right corner outward is -X
 }
 
-TEST_F(FaceRigTest, LipsStaySeparate) {
+TEST_P(FaceRigTest, LipsStaySeparate) {
   const auto upper = regionSet("lips_upper"), lower = regionSet("lips_lower");
   for (int fap : {4, 8, 9, 17, 51, 55, 56})
     for (int v : rig_->target(fap)->vertices) EXPECT_FALSE(lower.count(v)) << fapInfo(fap).name;
@@ -125,7 +144,7 @@ TEST_F(FaceRigTest, LipsStaySeparate) {
   EXPECT_GT(fdpDelta(5, "2.3").y(), 0);
 }
 
-TEST_F(FaceRigTest, TargetsAreRegionLimited) {
+TEST_P(FaceRigTest, TargetsAreRegionLimited) {
   // Skin FAPs never move the eyeballs, and no target moves more than a quarter of the head.
   const int nv = head_->mesh.numVertices();
   const auto eye_l = head_->mesh.partVertices("eye_l");
@@ -142,10 +161,12 @@ TEST_F(FaceRigTest, TargetsAreRegionLimited) {
   const auto tongue = head_->mesh.partVertices("tongue");
   const std::set<int> ts(tongue.begin(), tongue.end());
   for (int fap = 43; fap <= 47; ++fap)
-    for (int v : rig_->target(fap)->vertices) EXPECT_TRUE(ts.count(v)) << fap;
+    if (const MorphTarget* t = rig_->target(fap)) {
+      for (int v : t->vertices) EXPECT_TRUE(ts.count(v)) << fap;
+    }
 }
 
-TEST_F(FaceRigTest, LeftRightPairsAreMirrorImages) {
+TEST_P(FaceRigTest, LeftRightPairsAreMirrorImages) {
   int pairs = 0;
   for (const MorphTarget& l : rig_->targets) {
     std::string name = l.name;
@@ -162,13 +183,15 @@ TEST_F(FaceRigTest, LeftRightPairsAreMirrorImages) {
     for (size_t k = 0; k < l.vertices.size(); ++k) {
       const Vec3f m = delta(*r, head_->symmetry[size_t(l.vertices[k])]);
       const Vec3f want(-l.deltas[k].x(), l.deltas[k].y(), l.deltas[k].z());
-      EXPECT_LT((m - want).norm(), 1e-5f + 1e-3f * want.norm()) << l.name << " v" << l.vertices[k];
+      // The template's mirrored vertices agree to about 0.1 mm; the synthetic head's exactly.
+      const float tol = synthetic() ? 1e-5f + 1e-3f * want.norm() : 2e-4f + 2e-2f * want.norm();
+      EXPECT_LT((m - want).norm(), tol) << l.name << " v" << l.vertices[k];
     }
   }
   EXPECT_EQ(pairs, 20);  // every left/right morph pair (16 *_l_*, 4 *_lm*)
 }
 
-TEST_F(FaceRigTest, PoseAppliesMorphsAndNodes) {
+TEST_P(FaceRigTest, PoseAppliesMorphsAndNodes) {
   const auto p0 = head_->mesh.positions();
   FapVector f;
   f[3] = 512;  // half a jaw opening
@@ -196,6 +219,8 @@ TEST_F(FaceRigTest, PoseAppliesMorphsAndNodes) {
   pitch[48] = 20000;
   EXPECT_LT(posePositions(*rig_, p0, pitch)[size_t(nose)].y(), p0[size_t(nose)].y() - 0.005f);
 }
+
+INSTANTIATE_TEST_SUITE_P(Heads, FaceRigTest, ::testing::Values("synthetic", "template"));
 
 TEST(FaceRig, RejectsOtherTopology) {
   TemplateHead h = testing::syntheticHead();
