@@ -449,9 +449,71 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
   std::vector<float> corr_count(cells, 0.0f);
   const float tol = m.options.depth_tolerance;
   const float min_cos = m.options.min_view_cos;
-  // De-lighting accumulators: normal equations of luma ~ [1 n] . coeffs per photo.
-  Eigen::Matrix4d ata[2] = {Eigen::Matrix4d::Zero(), Eigen::Matrix4d::Zero()};
-  Eigen::Vector4d atb[2] = {Eigen::Vector4d::Zero(), Eigen::Vector4d::Zero()};
+  // Optional de-lighting, fitted before the main pass so that every later stage (seam
+  // statistics included) sees de-lit colours: per photo, luma ~ a + b . n over a subsample of
+  // the texels it textures.
+  std::vector<std::pair<Vec3f, float>> shade_samples[2];
+  Eigen::Vector4d coef[2] = {Eigen::Vector4d(1, 0, 0, 0), Eigen::Vector4d(1, 0, 0, 0)};
+  float gain_mean[2] = {1, 1};
+  if (m.options.delight) {
+    for (int y = 0; y < n; y += 2)
+      for (int x = 0; x < n; x += 2) {
+        const int f = m.texels.face.at(x, y);
+        if (f < 0 || m.face_kind[f] != PartKind::kSkin) continue;
+        const Vec3f& w = m.texels.barycentric.at(x, y);
+        const Vec3i& tri = m.tris[f];
+        if (!m.side_region[f]) {
+          const Sample sf = sampleView(vf, tri.data(), w, tol, m.ear_face, min_cos);
+          if (sf.valid)
+            shade_samples[0].push_back(
+                {w[0] * normals[tri[0]] + w[1] * normals[tri[1]] + w[2] * normals[tri[2]],
+                 luma(sf.color)});
+        } else {
+          int sv[3] = {tri[0], tri[1], tri[2]};
+          if (m.face_x[f] * profile_side < 0.0f)
+            for (int k = 0; k < 3; ++k) sv[k] = m.symmetry[sv[k]];
+          const Sample ss = sampleView(vs, sv, w, tol, m.ear_face, min_cos);
+          // Normal as the profile camera saw it (mirrored side: the mirror normal).
+          if (ss.valid)
+            shade_samples[1].push_back(
+                {w[0] * normals[sv[0]] + w[1] * normals[sv[1]] + w[2] * normals[sv[2]],
+                 luma(ss.color)});
+        }
+      }
+    for (int p = 0; p < 2; ++p) {
+      coef[p] = Eigen::Vector4d(1, 0, 0, 0);
+      // Iteratively reweighted: texels far from the fit (hair, brows, lips: other albedos)
+      // drop out, so the fit follows the skin's shading only.
+      for (int iter = 0; iter < 4; ++iter) {
+        Eigen::Matrix4d ata = Eigen::Matrix4d::Zero();
+        Eigen::Vector4d atb = Eigen::Vector4d::Zero();
+        for (const auto& [nn, l] : shade_samples[p]) {
+          const Eigen::Vector4d a(1, nn.x(), nn.y(), nn.z());
+          if (iter > 0) {
+            const double pred = coef[p].dot(a);
+            if (pred <= 1e-3 || std::abs(l / pred - 1.0) > (iter == 1 ? 0.35 : 0.2)) continue;
+          }
+          ata += a * a.transpose();
+          atb += a * double(l);
+        }
+        if (ata(0, 0) < 100) break;
+        coef[p] = ata.ldlt().solve(atb);
+      }
+      const double a = coef[p][0];
+      const float strength = a > 1e-6 ? float(coef[p].tail<3>().norm() / a) : 0.0f;
+      (p == 0 ? st.delight_front_strength : st.delight_profile_strength) = strength;
+      // Reference: the mean fitted shading over the samples, so the overall exposure stays.
+      double mean_shading = 0.0;
+      for (const auto& [nn, l] : shade_samples[p])
+        mean_shading += coef[p][0] + coef[p].tail<3>().dot(nn.cast<double>());
+      gain_mean[p] =
+          shade_samples[p].empty() ? 1.0f : float(mean_shading / shade_samples[p].size());
+    }
+  }
+  auto delightGain = [&](int p, const Vec3f& nn) {
+    const double shading = coef[p][0] + coef[p].tail<3>().dot(nn.cast<double>());
+    return std::clamp(float(gain_mean[p] / std::max(shading, 1e-3)), 0.67f, 1.5f);
+  };
 
   int counted = 0;
   for (int y = 0; y < n; ++y)
@@ -501,19 +563,12 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
         if (!sf.valid || ((x | y) & 1) == 0) ss = sampleView(vs, sv, w, tol, m.ear_face, min_cos);
       }
       if (m.options.delight) {
-        const Vec3f nf = w[0] * normals[tri[0]] + w[1] * normals[tri[1]] + w[2] * normals[tri[2]];
-        if (sf.valid && !m.side_region[f]) {
-          Eigen::Vector4d a(1, nf.x(), nf.y(), nf.z());
-          ata[0] += a * a.transpose();
-          atb[0] += a * luma(sf.color);
-        }
-        if (ss.valid && m.side_region[f]) {
-          // Normal as the profile camera saw it (mirrored side: the mirror normal).
-          Vec3f nn = w[0] * normals[sv[0]] + w[1] * normals[sv[1]] + w[2] * normals[sv[2]];
-          Eigen::Vector4d a(1, nn.x(), nn.y(), nn.z());
-          ata[1] += a * a.transpose();
-          atb[1] += a * luma(ss.color);
-        }
+        if (sf.valid)
+          sf.color *= delightGain(
+              0, w[0] * normals[tri[0]] + w[1] * normals[tri[1]] + w[2] * normals[tri[2]]);
+        if (ss.valid)
+          ss.color *=
+              delightGain(1, w[0] * normals[sv[0]] + w[1] * normals[sv[1]] + w[2] * normals[sv[2]]);
       }
       TexelSource src = TexelSource::kFilled;
       Vec3f c = Vec3f::Zero();
@@ -547,34 +602,6 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
       if (src == TexelSource::kFront || src == TexelSource::kSide) store(i, c);
     }
   st.ms_projection = threadCpuMs() - cpu_t;
-
-  // Optional de-lighting: divide each photo's fitted low-order shading out of its texels.
-  if (m.options.delight) {
-    float gain_mean[2] = {1, 1};
-    Eigen::Vector4d coef[2];
-    for (int p = 0; p < 2; ++p) {
-      coef[p] = Eigen::Vector4d(1, 0, 0, 0);
-      if (ata[p](0, 0) > 100) coef[p] = ata[p].ldlt().solve(atb[p]);
-      const double a = coef[p][0];
-      const float strength = a > 1e-6 ? float(coef[p].tail<3>().norm() / a) : 0.0f;
-      (p == 0 ? st.delight_front_strength : st.delight_profile_strength) = strength;
-      gain_mean[p] = float(a);
-    }
-    for (size_t i = 0; i < nt; ++i) {
-      const uint8_t s = result.source.data[i];
-      if (s != uint8_t(TexelSource::kFront) && s != uint8_t(TexelSource::kSide)) continue;
-      const int p = s == uint8_t(TexelSource::kFront) ? 0 : 1;
-      const int f = m.texels.face.data[i];
-      const Vec3f& w = m.texels.barycentric.data[i];
-      int vv[3] = {m.tris[f][0], m.tris[f][1], m.tris[f][2]};
-      if (p == 1 && m.face_x[f] * profile_side < 0.0f)
-        for (int k = 0; k < 3; ++k) vv[k] = m.symmetry[vv[k]];
-      const Vec3f nn = w[0] * normals[vv[0]] + w[1] * normals[vv[1]] + w[2] * normals[vv[2]];
-      const double shading = coef[p][0] + coef[p].tail<3>().dot(nn.cast<double>());
-      const float gain = std::clamp(float(gain_mean[p] / std::max(shading, 1e-3)), 0.5f, 2.0f);
-      store(i, load(i) * gain);
-    }
-  }
 
   // Texel pairs straddling the front/side boundary inside one island.
   std::vector<std::pair<int32_t, int32_t>> seam_pairs;

@@ -361,6 +361,39 @@ int main(int argc, char** argv) {
     std::printf("view -45 deg (mirrored side): PSNR %.2f dB\n", p_far);
   }
 
+  // Harder variant: photos with directional shading baked in (each its own lamp), rebuilt
+  // without and with de-lighting, compared at 45 degrees with the unlit truth.
+  double p45_lit = 0, p45_lit_delight = 0;
+  {
+    RenderOptions lit;
+    lit.default_material.texture = &truth;
+    lit.supersample = 2;
+    lit.light.ambient = 0.6f;
+    lit.light.diffuse = 0.4f;
+    lit.light.direction = Vec3f(-0.3f, 0.5f, 1.0f).normalized();
+    const Image front_lit = renderMesh(atlas_mesh, front_cam, lit)->color;
+    lit.light.direction = Vec3f(1.0f, 0.3f, 0.3f).normalized();
+    const Image profile_lit = renderMesh(atlas_mesh, profile_cam, lit)->color;
+    const Camera cam = Camera::orbitPinhole(45, 0, centre, distance, view_focal, view, view);
+    const RenderResult rt = render(atlas_mesh, cam, truth);
+    std::vector<uint8_t> mask(size_t(view) * view, 0);
+    for (size_t i = 0; i < mask.size(); ++i) {
+      const int f = rt.triangle_id.data[i];
+      mask[i] = f >= 0 && face[f] && rt.mask.data[i] == 255;
+    }
+    for (bool delight : {false, true}) {
+      TextureBuilderOptions o = opt;
+      o.delight = delight;
+      auto b = TextureBuilder::create(head, o);
+      auto r = b->build(mesh, {&front_lit, front_cam}, {&profile_lit, profile_cam});
+      const double v = psnr(rt.color, render(rebuilt_mesh, cam, r->texture).color, mask);
+      (delight ? p45_lit_delight : p45_lit) = v;
+      std::printf("shaded photos, 45 deg, delight %s: PSNR %.2f dB (seam dE %.2f -> %.2f)\n",
+                  delight ? "on " : "off", v, r->stats.seam_delta_e_before,
+                  r->stats.seam_delta_e_after);
+    }
+  }
+
   if (!docs.empty()) {
     std::filesystem::create_directories(docs);
     // Seam: 45-degree renders without and with the Poisson levelling.
@@ -405,14 +438,15 @@ int main(int argc, char** argv) {
 
   std::printf(
       "{\"psnr_0_db\": %.2f, \"psnr_45_db\": %.2f, \"psnr_90_db\": %.2f, \"ssim_0\": %.4f, "
-      "\"ssim_45\": %.4f, \"ssim_90\": %.4f, \"psnr_minus45_db\": %.2f, \"seam_delta_e_before\": "
+      "\"ssim_45\": %.4f, \"ssim_90\": %.4f, \"psnr_minus45_db\": %.2f, \"psnr_45_shaded_db\": "
+      "%.2f, \"psnr_45_shaded_delight_db\": %.2f, \"seam_delta_e_before\": "
       "%.3f, "
       "\"seam_delta_e_after\": %.3f, \"seam_pairs\": %d, \"texture_ms\": %.1f, "
       "\"texture_wall_ms\": %.1f, "
       "\"texture_size\": %d, \"atlas_fill\": %.3f, \"false_ear_texels\": %d, \"coverage_filled\": "
       "%.3f}\n",
-      p[0], p[1], p[2], s[0], s[1], s[2], p_far, st.seam_delta_e_before, st.seam_delta_e_after,
-      st.seam_pairs, best_cpu, best_wall, size, st.atlas_fill, st.false_ear_texels,
-      st.coverage_filled);
+      p[0], p[1], p[2], s[0], s[1], s[2], p_far, p45_lit, p45_lit_delight, st.seam_delta_e_before,
+      st.seam_delta_e_after, st.seam_pairs, best_cpu, best_wall, size, st.atlas_fill,
+      st.false_ear_texels, st.coverage_filled);
   return 0;
 }
