@@ -83,6 +83,7 @@ struct TextureResult {
 // The template-only part (atlas, texel map, partition, seam graph) is computed once.
 class TextureBuilder {
  public:
+  // `head` must outlive the builder (its eye texture is sampled on every build).
   // Errors: INVALID_ARGUMENT (options), INVALID_MESH (template without UVs).
   static Expected<TextureBuilder> create(const TemplateHead& head,
                                          const TextureBuilderOptions& options = {});
