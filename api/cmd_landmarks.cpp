@@ -9,6 +9,7 @@
 #include "api/command.h"
 #include "core/image.h"
 #include "landmarks/front_landmarks.h"
+#include "landmarks/profile_landmarks.h"
 
 namespace ph::cli {
 namespace {
@@ -90,9 +91,18 @@ int runLandmarks(const Args& args) {
   const std::string path = parsed->positionals()[0];
   const std::string view = parsed->getOr("--view", "front");
   if (view == "profile") {
-    // ---- PROFILE VIEW: owned by the profile helper (landmarks/profile_*). Replace this return
-    // with a call to its detectProfile...() entry point and its JSON printer. ----
-    return reportError(makeError(ErrorCode::kInvalidArgument, "profile view not available"));
+    // ---- PROFILE VIEW: owned by the profile helper (landmarks/profile_*). ----
+    auto image = readImage(path);
+    if (!image) return reportError(image.error());
+    auto profile = detectProfile(*image, ProfileOptions{});
+    if (!profile) return reportError(profile.error());
+    if (parsed->has("--json")) {
+      std::cout << profileResultJson(*profile) << "\n";
+    } else {
+      for (const Landmark2D& l : profile->landmarks)
+        std::cout << l.id << " " << l.position.x() << " " << l.position.y() << " " << l.confidence << "\n";
+    }
+    return 0;
   }
   if (view != "front")
     return reportError(makeError(ErrorCode::kInvalidArgument, "--view must be front or profile"));

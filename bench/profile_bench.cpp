@@ -1,0 +1,201 @@
+// Profile benchmark: detectProfile on 90-degree renders of the deformed template and of
+// ICT-FaceKit identities over plain and cluttered backgrounds, some with hair strands and
+// half of them mirrored. Prints per-id errors and, last, one JSON line.
+//
+// usage: profile_bench [--ict-dir DIR] [--template N] [--ict N] [--width W] [--height H]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <opencv2/core.hpp>
+#include <string>
+#include <vector>
+
+#include "head/template_head.h"
+#include "landmarks/profile_landmarks.h"
+#include "synth/synth.h"
+
+namespace {
+
+float median(std::vector<float> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5f * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+// The ids whose ground truth the synthesiser defines and the detector reports.
+bool evaluated(const std::string& id) {
+  static const char* ids[] = {
+      "fdp.11.4", "profile.glabella",   "profile.nasion",    "fdp.9.3",  "profile.subnasale",
+      "fdp.8.1",  "profile.stomion",    "fdp.8.2",           "fdp.2.10", "fdp.2.1",
+      "fdp.11.6", "profile.neck_front", "profile.neck_back", "fdp.8.3",  "fdp.8.4",
+      "fdp.11.1", "fdp.2.13",           "fdp.2.14",          "fdp.10.1", "fdp.10.2",
+      "fdp.10.3", "fdp.10.4",           "fdp.10.5",          "fdp.10.6"};
+  for (const char* s : ids)
+    if (id == s) return true;
+  return false;
+}
+
+// Silhouette points (a secondary median); the headline median is over every evaluated id,
+// appearance-only points (mouth corner, ear, jaw angle, hairline) included.
+bool outlinePoint(const std::string& id) {
+  return id.rfind("fdp.10.", 0) != 0 && id != "fdp.2.13" && id != "fdp.2.14" && id != "fdp.8.3" &&
+         id != "fdp.8.4" && id != "fdp.11.1";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace ph;
+  std::string ict_dir;
+  int n_template = 8, n_ict = 8, width = 480, height = 600;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    const std::string a = argv[i];
+    if (a == "--ict-dir") ict_dir = argv[i + 1];
+    if (a == "--template") n_template = std::atoi(argv[i + 1]);
+    if (a == "--ict") n_ict = std::atoi(argv[i + 1]);
+    if (a == "--width") width = std::atoi(argv[i + 1]);
+    if (a == "--height") height = std::atoi(argv[i + 1]);
+  }
+  cv::setNumThreads(1);
+
+  std::vector<synth::SynthHead> heads;
+  auto tmpl = loadTemplateHead();
+  if (tmpl && tmpl->ibug.size() == 68) {
+    for (int s = 0; s < n_template; ++s) {
+      synth::DeformOptions d;
+      d.seed = uint64_t(100 + s);
+      auto h = synth::makeTemplateHead(*tmpl, d);
+      if (h)
+        heads.push_back(std::move(*h));
+      else
+        std::fprintf(stderr, "template seed %d: %s\n", s, h.error().toString().c_str());
+    }
+  } else {
+    std::fprintf(stderr, "template head not available (%s); template renders skipped\n",
+                 tmpl ? "no 68 iBUG annotations" : tmpl.error().toString().c_str());
+    n_template = 0;
+  }
+  if (!ict_dir.empty() && std::filesystem::exists(ict_dir) && n_ict > 0) {
+    auto model = synth::loadIctModel(ict_dir, 30);
+    if (!model) {
+      std::fprintf(stderr, "ICT: %s\n", model.error().toString().c_str());
+      return 1;
+    }
+    for (int s = 0; s < n_ict; ++s) {
+      synth::IctOptions io;
+      io.seed = uint64_t(200 + s);
+      auto h = synth::makeIctHead(*model, io);
+      if (h)
+        heads.push_back(std::move(*h));
+      else
+        std::fprintf(stderr, "ict seed %d: %s\n", s, h.error().toString().c_str());
+    }
+  } else {
+    std::fprintf(stderr, "no ICT-FaceKit directory; ICT renders skipped\n");
+    n_ict = 0;
+  }
+  if (heads.empty()) {
+    std::fprintf(stderr, "no heads to render\n");
+    return 1;
+  }
+
+  std::map<std::string, std::vector<float>> per_id;
+  std::vector<float> errs_outline, errs_all, ious, ms;
+  std::map<std::string, int> failures;
+  int photos = 0, facing_wrong = 0;
+  for (size_t h = 0; h < heads.size(); ++h) {
+    for (int variant = 0; variant < 4; ++variant) {
+      synth::PhotoOptions po;
+      po.width = width;
+      po.height = height;
+      po.yaw_deg = 90;
+      po.seed = uint64_t(1000 + 10 * h + variant);
+      po.background = variant % 2 ? synth::Background::kCluttered : synth::Background::kPlain;
+      po.hair_strands = variant >= 2 ? 40 : 0;
+      auto photo = synth::renderPhoto(heads[h], po);
+      if (!photo) {
+        std::fprintf(stderr, "render: %s\n", photo.error().toString().c_str());
+        continue;
+      }
+      // Mirror every other photo: the detector must find the facing direction itself.
+      const bool mirror = (h + size_t(variant)) % 2 == 1;
+      Image img = photo->image;
+      Raster<uint8_t> gt_mask = photo->mask;
+      Landmarks2D gt = photo->landmarks;
+      if (mirror) {
+        for (int y = 0; y < img.height; ++y)
+          for (int x = 0; x < img.width / 2; ++x) {
+            std::swap_ranges(img.pixel(x, y), img.pixel(x, y) + 3, img.pixel(img.width - 1 - x, y));
+            std::swap(gt_mask.at(x, y), gt_mask.at(img.width - 1 - x, y));
+          }
+        for (Landmark2D& l : gt) {
+          l.position.x() = float(img.width) - l.position.x();
+          // The visible side stays the person's left; a mirrored photo shows it as a right side.
+          if (l.id == "fdp.8.3")
+            l.id = "fdp.8.4";
+          else if (l.id == "fdp.2.13")
+            l.id = "fdp.2.14";
+          else if (l.id.rfind("fdp.10.", 0) == 0) {
+            const int k = std::atoi(l.id.c_str() + 7);
+            if (k % 2 == 1) l.id = "fdp.10." + std::to_string(k + 1);
+          }
+        }
+      }
+      ++photos;
+      const auto t0 = std::chrono::steady_clock::now();
+      auto res = detectProfile(img);
+      const auto t1 = std::chrono::steady_clock::now();
+      ms.push_back(std::chrono::duration<float, std::milli>(t1 - t0).count());
+      if (!res) {
+        failures[std::string(errorCodeName(res.code()))]++;
+        std::fprintf(stderr, "head %zu variant %d: %s\n", h, variant,
+                     res.error().toString().c_str());
+        continue;
+      }
+      if (res->facing_left == mirror) {
+        ++facing_wrong;
+        std::fprintf(stderr, "head %zu variant %d: wrong facing\n", h, variant);
+      }
+      double inter = 0, uni = 0;
+      for (size_t i = 0; i < gt_mask.data.size(); ++i) {
+        const bool a = gt_mask.data[i] >= 128, b = res->mask.data[i] >= 128;
+        inter += a && b;
+        uni += a || b;
+      }
+      ious.push_back(uni > 0 ? float(inter / uni) : 0.0f);
+      for (const Landmark2D& l : gt) {
+        if (!evaluated(l.id)) continue;
+        const Landmark2D* d = findLandmark(res->landmarks, l.id);
+        if (!d) {
+          failures["missing " + l.id]++;
+          continue;
+        }
+        const float e = 100.0f * (d->position - l.position).norm() / photo->head_height_px;
+        per_id[l.id].push_back(e);
+        errs_all.push_back(e);
+        if (outlinePoint(l.id)) errs_outline.push_back(e);
+      }
+    }
+  }
+  std::printf("%-20s %6s %8s %8s\n", "id", "n", "median%", "p90%");
+  for (auto& [id, v] : per_id) {
+    std::vector<float> s = v;
+    std::sort(s.begin(), s.end());
+    std::printf("%-20s %6zu %8.2f %8.2f\n", id.c_str(), v.size(), median(v),
+                s[size_t(0.9 * double(s.size() - 1))]);
+  }
+  for (auto& [what, n] : failures) std::printf("failure %-28s %d\n", what.c_str(), n);
+  std::printf(
+      "{\"photos\": %d, \"template_heads\": %d, \"ict_heads\": %d, \"median_err_pct_head_height\": "
+      "%.3f, "
+      "\"median_err_pct_outline_points\": %.3f, \"silhouette_iou\": %.4f, \"silhouette_iou_min\": "
+      "%.4f, "
+      "\"facing_errors\": %d, \"failed_photos\": %d, \"ms_per_photo\": %.1f}\n",
+      photos, n_template, n_ict, median(errs_all), median(errs_outline), median(ious),
+      ious.empty() ? 0.0f : *std::min_element(ious.begin(), ious.end()), facing_wrong,
+      photos - int(ious.size()), median(ms));
+  return 0;
+}
