@@ -74,7 +74,7 @@ struct FitOptions {
   int contour_stride = 1;  // use every k-th contour vertex, >= 1
   // Graded falloff: each feature handle drags its neighbours within this radius
   // (* face height) with weight (1 - (d/r)^2)^2; 0 gives single-vertex handles.
-  float feature_patch_radius = 0.12f;
+  float feature_patch_radius = 0.05f;
   float symmetry_weight = 0.3f;      // weight of the mirrored observations, 0 (off) .. 1
   bool use_outline_features = true;  // constrain FitTemplate::outline_features in the front
   // Region of the silhouettes: front contours are used above this fraction of the chin-to-eye
