@@ -1,0 +1,23 @@
+#pragma once
+// Pipeline options shared by `build`, `batch` and `demo`.
+
+#include "api/args.h"
+#include "services/pipeline.h"
+
+namespace ph::cli {
+
+inline Expected<PipelineOptions> pipelineOptionsFrom(const ParsedArgs& args) {
+  PipelineOptions o;
+  auto tex = args.getInt("--texture-size", o.texture_size);
+  if (!tex) return tex.error();
+  auto threads = args.getInt("--threads", o.threads);
+  if (!threads) return threads.error();
+  o.texture_size = *tex;
+  o.threads = *threads;
+  o.pick_largest_face = args.has("--largest-face");
+  o.thumbnails = !args.has("--no-thumbnails");
+  PH_RETURN_IF_ERROR(o.check());
+  return o;
+}
+
+}  // namespace ph::cli

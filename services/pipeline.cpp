@@ -1,0 +1,352 @@
+#include "services/pipeline.h"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include "core/image.h"
+#include "gltf/gltf_scene.h"
+#include "head/template_head.h"
+#include "landmarks/profile_landmarks.h"
+#include "render/renderer.h"
+#include "rig/rig_gltf.h"
+
+namespace ph {
+
+namespace fs = std::filesystem;
+using Json = nlohmann::json;
+
+Status PipelineOptions::check() const {
+  if (texture_size != 1024 && texture_size != 2048 && texture_size != 4096)
+    return makeError(ErrorCode::kInvalidArgument, "--texture-size must be 1024, 2048 or 4096");
+  if (threads < 1 || threads > 64) return makeError(ErrorCode::kInvalidArgument, "--threads must be 1..64");
+  if (decode_dimension < 0) return makeError(ErrorCode::kInvalidArgument, "decode_dimension must be >= 0");
+  if (max_pixels <= 0) return makeError(ErrorCode::kInvalidArgument, "max_pixels must be positive");
+  if (thumbnail_size < 32 || thumbnail_size > 4096)
+    return makeError(ErrorCode::kInvalidArgument, "thumbnail_size must be 32..4096");
+  if (jpeg_quality < 1 || jpeg_quality > 100) return makeError(ErrorCode::kInvalidArgument, "jpeg_quality must be 1..100");
+  PH_RETURN_IF_ERROR(front.check());
+  PH_RETURN_IF_ERROR(profile.check());
+  PH_RETURN_IF_ERROR(fit.check());
+  PH_RETURN_IF_ERROR(rig.check());
+  return {};
+}
+
+std::string PipelineOptions::fingerprint() const {
+  // Only what changes the GLB and report; threads and thumbnails' presence do not.
+  std::ostringstream s;
+  s << "v1 tex=" << texture_size << " largest=" << pick_largest_face << " decode=" << decodeDimension()
+    << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails << "x" << thumbnail_size
+    << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop << " mirror=" << front.mirror_average
+    << " icp=" << fit.icp_rounds << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight;
+  return s.str();
+}
+
+struct Pipeline::Impl {
+  PipelineOptions options;
+  TemplateHead head;
+  FitTemplate fit_template;
+  std::unique_ptr<FrontLandmarker> landmarker;
+  std::unique_ptr<TextureBuilder> texture_builder;
+};
+
+Pipeline::Pipeline() : impl_(std::make_unique<Impl>()) {}
+Pipeline::Pipeline(Pipeline&&) noexcept = default;
+Pipeline& Pipeline::operator=(Pipeline&&) noexcept = default;
+Pipeline::~Pipeline() = default;
+const PipelineOptions& Pipeline::options() const { return impl_->options; }
+
+Expected<Pipeline> Pipeline::create(const PipelineOptions& options) {
+  PH_RETURN_IF_ERROR(options.check());
+  // One head runs on `threads` threads; OpenCV's pool follows (0 disables it).
+  cv::setNumThreads(options.threads == 1 ? 0 : options.threads);
+  Pipeline p;
+  p.impl_->options = options;
+  auto head = loadTemplateHead();
+  if (!head) return head.error();
+  p.impl_->head = std::move(*head);
+  p.impl_->fit_template = makeFitTemplate(p.impl_->head);
+  FrontLandmarksOptions front = options.front;
+  front.pick_largest_face = options.pick_largest_face;
+  auto lm = FrontLandmarker::load(front);
+  if (!lm) return lm.error();
+  p.impl_->landmarker = std::make_unique<FrontLandmarker>(std::move(*lm));
+  TextureBuilderOptions tex;
+  tex.atlas.size = options.texture_size;
+  auto builder = TextureBuilder::create(p.impl_->head, tex);
+  if (!builder) return builder.error();
+  p.impl_->texture_builder = std::make_unique<TextureBuilder>(std::move(*builder));
+  return p;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+
+Error inStage(const Error& e, const std::string& stage) { return Error{e.code, stage + ": " + e.message}; }
+
+Json landmarksJson(const Landmarks2D& l) {
+  Json out = Json::array();
+  for (const auto& p : l) out.push_back(Json{{"id", p.id}, {"x", p.position.x()}, {"y", p.position.y()}, {"confidence", p.confidence}});
+  return out;
+}
+
+Json cameraJson(const Camera& c) {
+  Json r = Json::array();
+  for (int i = 0; i < 3; ++i) r.push_back({c.rotation(i, 0), c.rotation(i, 1), c.rotation(i, 2)});
+  return {{"projection", c.projection == Projection::kOrthographic ? "orthographic" : "pinhole"},
+          {"rotation", r}, {"translation", {c.translation.x(), c.translation.y(), c.translation.z()}},
+          {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width}, {"height", c.height}};
+}
+
+// Intrinsics from EXIF: pinhole when a 35 mm-equivalent focal length is known.
+Camera intrinsicsFor(const Image& img, const ImageInfo& info) {
+  Camera cam;
+  cam.width = img.width;
+  cam.height = img.height;
+  cam.cx = img.width * 0.5f;
+  cam.cy = img.height * 0.5f;
+  if (info.focal_length_35mm > 0) {
+    cam.projection = Projection::kPinhole;
+    cam.fx = cam.fy = Camera::focalPixelsFrom35mm(info.focal_length_35mm, img.width, img.height);
+  }
+  return cam;
+}
+
+double iou(const Raster<uint8_t>& a, const Raster<uint8_t>& b) {
+  if (a.width != b.width || a.height != b.height || a.empty()) return -1.0;
+  size_t inter = 0, uni = 0;
+  for (size_t i = 0; i < a.data.size(); ++i) {
+    const bool x = a.data[i] >= 128, y = b.data[i] >= 128;
+    inter += x && y;
+    uni += x || y;
+  }
+  return uni ? double(inter) / double(uni) : -1.0;
+}
+
+// The textured head as a reviewer sees it, framed on the mesh bounds.
+Expected<Image> thumbnail(const Mesh& mesh, const Image& skin, const Image& eyes, float yaw_deg, int size) {
+  const Eigen::AlignedBox3f box = mesh.bounds();
+  const float extent = box.sizes().maxCoeff();
+  Camera cam = Camera::orbitOrthographic(yaw_deg, 0, box.center(), 0.9f * size / extent, size, size);
+  RenderOptions ro;
+  ro.background = Vec3f(0.92f, 0.92f, 0.94f);
+  ro.supersample = 2;
+  ro.part_materials.resize(mesh.partNames().size());
+  for (size_t i = 0; i < mesh.partNames().size(); ++i) {
+    const std::string& n = mesh.partNames()[i];
+    if (n == "skin") ro.part_materials[i].texture = &skin;
+    else if (n == "eye_l" || n == "eye_r") ro.part_materials[i].texture = &eyes;
+    else if (n == "mouth_cavity") ro.part_materials[i].color = Vec3f(0.25f, 0.06f, 0.06f);
+  }
+  auto r = renderMesh(mesh, cam, ro);
+  if (!r) return r.error();
+  return std::move(r->color);
+}
+
+}  // namespace
+
+Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::path& profile_path,
+                                       const PipelineOutputs& outputs, Json* report_out,
+                                       Mesh* fitted_mesh) {
+  Impl& m = *impl_;
+  const auto t_start = Clock::now();
+  Json report;
+  report["schema"] = "photohead.report/1";
+  report["inputs"] = {{"front", front_path.string()}, {"profile", profile_path.string()}};
+  Json& timings = report["timings_ms"];
+
+  // Decode only the resolution the texture needs.
+  auto t = Clock::now();
+  ImageReadOptions read;
+  read.max_pixels = m.options.max_pixels;
+  read.max_needed_dimension = m.options.decodeDimension();
+  ImageInfo front_info, profile_info;
+  auto front = readImage(front_path, read, &front_info);
+  if (!front) return inStage(front.error(), "front photo");
+  auto profile = readImage(profile_path, read, &profile_info);
+  if (!profile) return inStage(profile.error(), "profile photo");
+  timings["decode"] = msSince(t);
+  report["photos"] = {{"front", {{"width", front_info.width}, {"height", front_info.height},
+                                 {"decoded_width", front->width}, {"decode_scale", front_info.decode_scale},
+                                 {"focal_35mm", front_info.focal_length_35mm}}},
+                      {"profile", {{"width", profile_info.width}, {"height", profile_info.height},
+                                   {"decoded_width", profile->width}, {"decode_scale", profile_info.decode_scale},
+                                   {"focal_35mm", profile_info.focal_length_35mm}}}};
+
+  // Front landmarks.
+  t = Clock::now();
+  auto lm = m.landmarker->run(*front);
+  if (!lm) return inStage(lm.error(), "front landmarks");
+  timings["front_landmarks"] = msSince(t);
+  report["front"] = {{"faces_found", lm->faces_found}, {"face_index", lm->face_index},
+                     {"detector", lm->face.detector},
+                     {"face_box", {lm->face.min.x(), lm->face.min.y(), lm->face.max.x(), lm->face.max.y()}},
+                     {"pose_deg", {{"yaw", lm->pose.yaw_deg}, {"pitch", lm->pose.pitch_deg}, {"roll", lm->pose.roll_deg}}},
+                     {"quality", {{"overall", lm->quality.overall}, {"size", lm->quality.size_score},
+                                  {"blur", lm->quality.blur_score}, {"exposure", lm->quality.exposure_score},
+                                  {"pose", lm->quality.pose_score}}},
+                     {"ibug", landmarksJson(lm->ibug)}, {"fdp", landmarksJson(lm->fdp)}};
+
+  // Profile landmarks and head silhouette.
+  t = Clock::now();
+  auto prof = detectProfile(*profile, m.options.profile);
+  if (!prof) return inStage(prof.error(), "profile landmarks");
+  timings["profile_landmarks"] = msSince(t);
+  report["profile"] = {{"facing_left", prof->facing_left}, {"segmentation_confidence", prof->segmentation_confidence},
+                       {"head_height_px", prof->head_height_px}, {"landmarks", landmarksJson(prof->landmarks)}};
+
+  // Fit.
+  t = Clock::now();
+  FitInputs inputs;
+  inputs.front.camera = intrinsicsFor(*front, front_info);
+  inputs.front.landmarks = lm->ibug;
+  inputs.front.landmarks.insert(inputs.front.landmarks.end(), lm->fdp.begin(), lm->fdp.end());
+  inputs.profile.camera = intrinsicsFor(*profile, profile_info);
+  inputs.profile.landmarks = prof->landmarks;
+  inputs.profile.mask = prof->mask;
+  auto fit = fitHead(m.fit_template, inputs, m.options.fit);
+  if (!fit) return inStage(fit.error(), "fitting");
+  timings["fit"] = msSince(t);
+
+  // Texture.
+  t = Clock::now();
+  TexturePhoto front_photo{&*front, fit->front_camera, nullptr};
+  TexturePhoto profile_photo{&*profile, fit->profile_camera, &prof->mask};
+  if (!fit->has_profile) profile_photo = front_photo;  // no profile registration: front only
+  auto tex = m.texture_builder->build(fit->mesh, front_photo, profile_photo);
+  if (!tex) return inStage(tex.error(), "texturing");
+  timings["texture"] = msSince(t);
+
+  // Rig.
+  t = Clock::now();
+  auto face_rig = rig::buildRig(m.head, fit->mesh, m.options.rig);
+  if (!face_rig) return inStage(face_rig.error(), "rig");
+  timings["rig"] = msSince(t);
+
+  // GLB: skin faces take the atlas; the eyes keep the template's UVs into the stock eye texture.
+  t = Clock::now();
+  Mesh out_mesh = fit->mesh;
+  std::vector<Vec2f> uvs = tex->corner_uvs;
+  const auto template_uvs = m.head.mesh.cornerUvs();
+  const auto parts = out_mesh.faceParts();
+  for (int f = 0; f < out_mesh.numFaces(); ++f) {
+    const std::string& part = out_mesh.partNames()[size_t(parts[size_t(f)])];
+    if ((part == "eye_l" || part == "eye_r") && !template_uvs.empty())
+      for (int k = 0; k < 3; ++k) uvs[size_t(3 * f + k)] = template_uvs[size_t(3 * f + k)];
+  }
+  out_mesh.setCornerUvs(uvs);
+  rig::RigGltfOptions gopt;
+  gopt.jpeg_quality = m.options.jpeg_quality;
+  auto scene = rig::rigToGltf(out_mesh, *face_rig, &tex->texture, &m.head.eye_texture, gopt);
+  if (!scene) return inStage(scene.error(), "glTF");
+  auto glb = writeGlb(*scene);
+  if (!glb) return inStage(glb.error(), "glTF");
+  {
+    std::error_code ec;
+    if (outputs.glb.has_parent_path()) fs::create_directories(outputs.glb.parent_path(), ec);
+    // Write to a temporary name first so an interrupted build never leaves a half GLB.
+    const fs::path tmp = outputs.glb.string() + ".part";
+    std::ofstream f(tmp, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(glb->data()), std::streamsize(glb->size()));
+    f.close();
+    if (!f) return makeError(ErrorCode::kIoError, "cannot write " + outputs.glb.string());
+    fs::rename(tmp, outputs.glb, ec);
+    if (ec) return makeError(ErrorCode::kIoError, "cannot write " + outputs.glb.string() + ": " + ec.message());
+  }
+  timings["glb"] = msSince(t);
+
+  // QA.
+  t = Clock::now();
+  Json qa;
+  const float face_width = std::max(1.0f, lm->quality.face_width_px);
+  qa["landmark_rms_px"] = {fit->landmark_rms_px[0], fit->landmark_rms_px[1]};
+  qa["landmark_rms_rel_face_width"] = fit->landmark_rms_px[0] / face_width;
+  qa["contour_rms_px"] = {fit->contour_rms_px[0], fit->contour_rms_px[1]};
+  qa["contour_matches"] = {fit->contour_matches[0], fit->contour_matches[1]};
+  qa["seam_delta_e_before"] = tex->stats.seam_delta_e_before;
+  qa["seam_delta_e_after"] = tex->stats.seam_delta_e_after;
+  qa["texture_coverage"] = {{"front", tex->stats.coverage_front}, {"side", tex->stats.coverage_side},
+                            {"filled", tex->stats.coverage_filled}, {"false_ear", tex->stats.coverage_false_ear},
+                            {"stock", tex->stats.coverage_stock}};
+  Json residuals = Json::array();
+  for (const auto& r : fit->landmark_residuals) residuals.push_back(Json{{"id", r.id}, {"view", r.view}, {"px", r.pixels}});
+  qa["fit_residuals"] = residuals;
+  qa["has_profile_registration"] = fit->has_profile;
+  // Silhouette IoU: the fitted head rendered in the photo's camera against the photo's head
+  // mask. The front photo has no head mask yet, so it reports null.
+  double profile_iou = -1.0;
+  if (fit->has_profile) {
+    auto r = renderMesh(fit->mesh, fit->profile_camera);
+    if (r) profile_iou = iou(r->mask, prof->mask);
+  }
+  qa["silhouette_iou"] = {nullptr, profile_iou >= 0 ? Json(profile_iou) : Json(nullptr)};
+
+  // Overall score: the weakest component, with a reason for each weak one.
+  Json reasons = Json::array();
+  double score = 1.0;
+  const auto component = [&](const std::string& name, double value, const std::string& why) {
+    value = std::clamp(value, 0.0, 1.0);
+    qa["scores"][name] = value;
+    score = std::min(score, value);
+    if (value < 0.6) reasons.push_back(name + ": " + why);
+  };
+  component("face_quality", lm->quality.overall, "the front photo's face is small, blurred, badly exposed or turned");
+  component("landmark_fit", 1.0 - (fit->landmark_rms_px[0] / face_width) / 0.04,
+            "the fitted head misses the front landmarks by more than 2% of the face width");
+  component("seam", 1.0 - (tex->stats.seam_delta_e_after - 2.0) / 6.0, "visible colour step at the front/side seam");
+  // The photo mask includes hair and neck, which the bald template lacks: 0.75 is already good.
+  if (profile_iou >= 0)
+    component("silhouette", (profile_iou - 0.5) / 0.25, "the fitted head's profile silhouette departs from the photo's");
+  if (!fit->has_profile) component("profile", 0.3, "the profile photo was not registered: depth comes from the template");
+  qa["quality"] = score;
+  qa["reasons"] = reasons;
+  report["qa"] = qa;
+  report["fdp_model"] = Json::array();
+  for (const auto& p : face_rig->fdp)
+    report["fdp_model"].push_back(Json{{"id", p.id}, {"x", p.position.x()}, {"y", p.position.y()}, {"z", p.position.z()}});
+  // Reference distances in metres; one FAPU is the distance / 1024 (AU is 1e-5 rad).
+  report["fapu_reference_m"] = {{"ES0", face_rig->fapu.es0}, {"IRISD0", face_rig->fapu.irisd0}, {"ENS0", face_rig->fapu.ens0},
+                                {"MNS0", face_rig->fapu.mns0}, {"MW0", face_rig->fapu.mw0}};
+  report["fit"] = {{"front_camera", cameraJson(fit->front_camera)}, {"profile_camera", cameraJson(fit->profile_camera)},
+                   {"axis_scale", {fit->axis_scale.x(), fit->axis_scale.y(), fit->axis_scale.z()}},
+                   {"front_roll_deg", fit->front_roll_deg}, {"front_yaw_deg", fit->front_yaw_deg},
+                   {"profile_pitch_deg", fit->profile_pitch_deg}};
+  timings["qa"] = msSince(t);
+
+  if (m.options.thumbnails && !outputs.thumbnail_dir.empty()) {
+    t = Clock::now();
+    std::error_code ec;
+    fs::create_directories(outputs.thumbnail_dir, ec);
+    const std::pair<float, const char*> views[] = {{0.0f, "front.png"}, {45.0f, "45.png"}, {90.0f, "side.png"}};
+    for (const auto& [yaw, name] : views) {
+      auto img = thumbnail(out_mesh, tex->texture, m.head.eye_texture, yaw, m.options.thumbnail_size);
+      if (!img) return inStage(img.error(), "thumbnails");
+      PH_RETURN_IF_ERROR(writeImage(*img, outputs.thumbnail_dir / name));
+    }
+    timings["thumbnails"] = msSince(t);
+  }
+
+  BuildSummary summary;
+  summary.quality = score;
+  summary.glb_bytes = glb->size();
+  summary.wall_ms = msSince(t_start);
+  timings["total"] = summary.wall_ms;
+  report["output"] = Json{{"glb", outputs.glb.string()}, {"glb_bytes", glb->size()},
+                      {"morph_targets", face_rig->targets.size()}};
+  if (!outputs.report.empty()) {
+    std::ofstream f(outputs.report);
+    f << report.dump(2) << "\n";
+    if (!f) return makeError(ErrorCode::kIoError, "cannot write " + outputs.report.string());
+  }
+  if (report_out) *report_out = std::move(report);
+  if (fitted_mesh) *fitted_mesh = std::move(out_mesh);
+  return summary;
+}
+
+}  // namespace ph

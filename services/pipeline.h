@@ -1,0 +1,76 @@
+#pragma once
+// Two photos in, a rigged, textured, validated GLB out: decode -> front landmarks -> profile
+// landmarks -> fit -> texture -> rig -> GLB, with a QA report (docs/report.md) and thumbnails.
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <nlohmann/json_fwd.hpp>
+
+#include "core/error.h"
+#include "fitting/fit.h"
+#include "landmarks/front_landmarks.h"
+#include "landmarks/profile_landmarks.h"
+#include "rig/face_rig.h"
+#include "texturing/texture_builder.h"
+
+namespace ph {
+
+struct PipelineOptions {
+  int texture_size = 2048;     // 1024, 2048 or 4096
+  int threads = 1;             // OpenCV/worker threads for one head, >= 1
+  bool pick_largest_face = false;  // else MULTIPLE_FACES when two comparable faces are found
+  // Photos are decoded at the smallest JPEG scale whose longer side reaches this; 0 picks
+  // 3/4 of the texture size (the face covers well under half of the atlas).
+  int decode_dimension = 0;
+  int64_t max_pixels = 120'000'000;  // larger photos fail with IMAGE_TOO_LARGE
+  bool thumbnails = true;            // front, 45 degree and side renders next to the GLB
+  int thumbnail_size = 384;
+  int jpeg_quality = 90;             // embedded skin texture
+  FrontLandmarksOptions front;
+  ProfileOptions profile;
+  FitOptions fit;
+  rig::RigOptions rig;
+
+  Status check() const;
+  int decodeDimension() const { return decode_dimension > 0 ? decode_dimension : texture_size * 3 / 4; }
+  // Identifies everything that changes the output; the batch rebuilds a head when it changes.
+  std::string fingerprint() const;
+};
+
+struct PipelineOutputs {
+  std::filesystem::path glb;            // required
+  std::filesystem::path report;         // optional JSON report
+  std::filesystem::path thumbnail_dir;  // optional; front.png, 45.png, side.png
+};
+
+struct BuildSummary {
+  double quality = 0.0;     // overall QA score, 0..1
+  double wall_ms = 0.0;
+  size_t glb_bytes = 0;
+};
+
+class Pipeline {
+ public:
+  // Loads the template, the landmark models and the texture atlas once.
+  // Errors: INVALID_ARGUMENT, ASSET_MISSING, ASSET_CORRUPT.
+  static Expected<Pipeline> create(const PipelineOptions& options = {});
+  Pipeline(Pipeline&&) noexcept;
+  Pipeline& operator=(Pipeline&&) noexcept;
+  ~Pipeline();
+
+  // Every stage's error code comes through unchanged; the message names the stage and photo.
+  Expected<BuildSummary> build(const std::filesystem::path& front, const std::filesystem::path& profile,
+                               const PipelineOutputs& outputs, nlohmann::json* report = nullptr,
+                               Mesh* fitted_mesh = nullptr);
+
+  const PipelineOptions& options() const;
+
+ private:
+  Pipeline();
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace ph
