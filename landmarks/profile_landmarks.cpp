@@ -383,13 +383,20 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     right[size_t(y)] = hi >= 0 ? float(hi) : right[size_t(std::max(y0, y - 1))];
   }
   const float sigma = std::max(2.0f, 0.08f * hb);
-  const float prot_left = protrusion(left, y0 + int(0.3f * hb), y1, sigma);
-  const float prot_right = protrusion(right, y0 + int(0.3f * hb), y1, sigma);
+  // Only the nose band: background blobs joined to the crown must not outvote the nose.
+  const int band0 = y0 + int(0.4f * hb), band1 = std::min(y1, y0 + int(0.8f * hb));
+  const float prot_left = protrusion(left, band0, std::max(band0 + 1, band1), sigma);
+  const float prot_right = protrusion(right, band0, std::max(band0 + 1, band1), sigma);
   int vote = 0;  // cascade: > 0 favours facing left
   if (faces_a.size() != faces_b.size()) vote = faces_a.size() > faces_b.size() ? 1 : -1;
   (void)vote;  // geometry decides; the cascade orientation convention is not relied on
   const bool facing_left = prot_left >= prot_right;
-  const float prot = std::max(prot_left, prot_right);
+  // The view check looks at the whole face side (a nose outside the band still counts).
+  const float prot =
+      std::max(prot_left, prot_right) > 0
+          ? std::max({prot_left, prot_right, protrusion(left, y0 + int(0.3f * hb), y1, sigma),
+                      protrusion(right, y0 + int(0.3f * hb), y1, sigma)})
+          : 0.0f;
 
   // Symmetry about the centre column over the head rows: a front view is nearly symmetric.
   double inter = 0, uni = 0;
