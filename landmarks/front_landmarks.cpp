@@ -214,6 +214,19 @@ Expected<FrontLandmarks> FrontLandmarker::run(const Image& image) {
   if (opt.refine_jaw) internal::refineJaw(rgb, pts, conf);
 
   out.pose = estimateHeadPose(pts, image.width, image.height);
+  // The net regresses turned faces towards frontal shapes, so the pose fit underestimates
+  // large yaw (a 70 degree render measures ~20-45). The nose tip's offset from the middle of
+  // the face outline is a second cue: with the nose ~0.7 half-face-widths in front of the
+  // outline, offset / width ~ 0.35 tan(yaw).
+  const float outline_w = pts[16].x() - pts[0].x();
+  const float nose_offset =
+      outline_w > 1 ? (pts[30].x() - 0.5f * (pts[0].x() + pts[16].x())) / outline_w : 0.0f;
+  const float max_offset =
+      opt.max_yaw_deg >= 89.0f ? 1e9f : 0.35f * std::tan(opt.max_yaw_deg * float(M_PI) / 180.0f);
+  if (std::abs(nose_offset) > max_offset)
+    return makeError(ErrorCode::kWrongView,
+                     "head turned (nose " + std::to_string(int(std::lround(100 * nose_offset))) +
+                         "% of the face width off centre): give a front photo for the front view");
   if (std::abs(out.pose.yaw_deg) > opt.max_yaw_deg)
     return makeError(ErrorCode::kWrongView, "head turned " +
                                                 std::to_string(int(std::lround(out.pose.yaw_deg))) +
