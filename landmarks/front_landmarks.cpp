@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/face.hpp>
 #include <opencv2/imgproc.hpp>
@@ -90,12 +91,23 @@ WorkImage makeWorkImage(const cv::Mat& rgb, const FaceDetection& face) {
 struct FrontLandmarker::Impl {
   FrontLandmarksOptions options;
   std::optional<FaceDetector> detector;
-  cv::Ptr<internal::FacemarkFaceApi> facemark;
+  cv::Ptr<internal::FacemarkFaceApi> facemark;  // the default model, with sub-pixel crops
+  cv::Ptr<cv::face::Facemark> other;            // any other Facemark (options.facemark_lbf_model)
+
+  Pts fitSquare(const cv::Mat& rgb, cv::Point2f c, float side) const {
+    if (!other) return facemark->fitSquare(rgb, c, side);
+    const std::vector<cv::Rect> faces{cv::Rect(int(std::lround(c.x - 0.5f * side)),
+                                               int(std::lround(c.y - 0.5f * side)),
+                                               int(std::lround(side)), int(std::lround(side)))};
+    std::vector<std::vector<cv::Point2f>> found;
+    if (!other->fit(rgb, faces, found) || found.empty() || found[0].size() != 68) return Pts(68, c);
+    return found[0];
+  }
 
   Pts fitOnce(const WorkImage& w, bool mirrored, cv::Point2f c, float side) const {
-    if (!mirrored) return facemark->fitSquare(w.rgb, c, side);
+    if (!mirrored) return fitSquare(w.rgb, c, side);
     const float width = float(w.rgb.cols);
-    Pts m = facemark->fitSquare(w.rgb_mirrored, cv::Point2f(width - c.x, c.y), side);
+    Pts m = fitSquare(w.rgb_mirrored, cv::Point2f(width - c.x, c.y), side);
     Pts out(m.size());
     for (size_t i = 0; i < m.size(); ++i)
       out[size_t(ibugMirror(int(i)))] = cv::Point2f(width - m[i].x, m[i].y);
@@ -140,9 +152,22 @@ Expected<FrontLandmarker> FrontLandmarker::load(const FrontLandmarksOptions& opt
   auto det = FaceDetector::load(options.detector);
   if (!det) return det.error();
   impl->detector = std::move(*det);
-  auto net = Landmark68Net::load();
-  if (!net) return net.error();
-  impl->facemark = cv::makePtr<internal::FacemarkFaceApi>(std::move(*net));
+  if (!options.facemark_lbf_model.empty()) {
+    if (!std::filesystem::exists(options.facemark_lbf_model))
+      return makeError(ErrorCode::kAssetMissing,
+                       "Facemark LBF model not found: " + options.facemark_lbf_model);
+    try {
+      auto lbf = cv::face::createFacemarkLBF();
+      lbf->loadModel(options.facemark_lbf_model);
+      impl->other = lbf;
+    } catch (const cv::Exception& e) {
+      return makeError(ErrorCode::kAssetCorrupt, options.facemark_lbf_model + ": " + e.what());
+    }
+  } else {
+    auto net = Landmark68Net::load();
+    if (!net) return net.error();
+    impl->facemark = cv::makePtr<internal::FacemarkFaceApi>(std::move(*net));
+  }
   FrontLandmarker l;
   l.impl_ = std::move(impl);
   return l;

@@ -47,6 +47,10 @@ struct FrontLandmarksOptions {
   // |yaw| above this (degrees) gives WRONG_VIEW: the photo is not a front view.
   float max_yaw_deg = 30.0f;
 
+  // Empty: photohead's FaceLandmark68Net. Else a cv::face::FacemarkLBF model file (e.g. a
+  // user-supplied lbfmodel.yaml, 68 iBUG points) driven through the same Facemark interface.
+  std::string facemark_lbf_model;
+
   // Refinements (see bench/landmarks.sh for what each buys).
   float crop_scale = 1.0f;      // first crop side / detector box side
   bool recrop = true;           // second pass on a crop placed from the first estimate

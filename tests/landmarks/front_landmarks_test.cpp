@@ -58,6 +58,12 @@ TEST(FrontLandmarksOptions, RejectsOutOfRangeValues) {
   EXPECT_EQ(FrontLandmarker::load(o).code(), ErrorCode::kInvalidArgument);
 }
 
+TEST(FrontLandmarksOptions, MissingLbfModelIsAssetMissing) {
+  FrontLandmarksOptions o;
+  o.facemark_lbf_model = "/nonexistent/lbfmodel.yaml";
+  EXPECT_EQ(FrontLandmarker::load(o).code(), ErrorCode::kAssetMissing);
+}
+
 TEST(FrontLandmarks, SyntheticFrontMatchesGroundTruth) {
   const Image img = load("front.jpg");
   std::ifstream in(kData + "front_landmarks.json");
