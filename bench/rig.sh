@@ -27,7 +27,7 @@ t2=$(date +%s.%N)
 validate() {
   if command -v node > /dev/null && [ -f "$root/.cache/npm/node_modules/gltf-validator/package.json" ]; then
     node "$root/tests/gltf/validate_glb.js" "$root/.cache/npm/node_modules" "$1" |
-      python3 -c 'import json,sys; r=json.load(sys.stdin); print(f"{r[\"errors\"]} {r[\"warnings\"]}")'
+      python3 -c 'import json,sys; r=json.load(sys.stdin); print(r["errors"], r["warnings"])'
   else
     echo "-1 -1"
   fi
