@@ -21,6 +21,7 @@ namespace {
 
 constexpr const char* kUsage =
     "usage: photohead animate HEAD.glb STREAM.fap -o ANIMATED.glb [--name fap]\n"
+    "       photohead animate HEAD.glb --text TEXT -o ANIMATED.glb [--write-stream OUT.fap]\n"
     "       photohead animate --template STREAM.fap -o ANIMATED.glb\n"
     "  HEAD.glb is a photohead head (its scene extras carry the FAP rig). STREAM.fap is an\n"
     "  MPEG-4 FAP text stream ('2.1 NAME FPS FRAMES', then per frame a 68-value mask line and a\n"
