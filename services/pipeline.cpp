@@ -118,14 +118,21 @@ Camera intrinsicsFor(const Image& img, const ImageInfo& info) {
   return cam;
 }
 
-double iou(const Raster<uint8_t>& a, const Raster<uint8_t>& b) {
-  if (a.width != b.width || a.height != b.height || a.empty()) return -1.0;
+// IoU of the rendered head `model` with the photo's head mask, over the rows the model
+// reaches: the photo shows more neck than the template, which ends at its neck cut.
+double iou(const Raster<uint8_t>& model, const Raster<uint8_t>& photo) {
+  if (model.width != photo.width || model.height != photo.height || model.empty()) return -1.0;
+  int last_row = -1;
+  for (int y = 0; y < model.height; ++y)
+    for (int x = 0; x < model.width; ++x)
+      if (model.at(x, y) >= 128) last_row = y;
   size_t inter = 0, uni = 0;
-  for (size_t i = 0; i < a.data.size(); ++i) {
-    const bool x = a.data[i] >= 128, y = b.data[i] >= 128;
-    inter += x && y;
-    uni += x || y;
-  }
+  for (int y = 0; y <= last_row; ++y)
+    for (int x = 0; x < model.width; ++x) {
+      const bool a = model.at(x, y) >= 128, b = photo.at(x, y) >= 128;
+      inter += a && b;
+      uni += a || b;
+    }
   return uni ? double(inter) / double(uni) : -1.0;
 }
 
@@ -208,7 +215,11 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   inputs.front.landmarks = lm->ibug;
   inputs.front.landmarks.insert(inputs.front.landmarks.end(), lm->fdp.begin(), lm->fdp.end());
   inputs.profile.camera = intrinsicsFor(*profile, profile_info);
-  inputs.profile.landmarks = prof->landmarks;
+  // Appearance-only profile points (ear, jaw angle, mouth corner) are priors with low
+  // confidence; as hard fitting handles they distort the skull, so only the outline points
+  // the detector is sure of constrain the fit.
+  for (const Landmark2D& l : prof->landmarks)
+    if (l.confidence >= m.options.min_profile_confidence) inputs.profile.landmarks.push_back(l);
   inputs.profile.mask = prof->mask;
   auto fit = fitHead(m.fit_template, inputs, m.options.fit);
   if (!fit) return inStage(fit.error(), "fitting");

@@ -1,0 +1,143 @@
+// End to end on synthetic photos of a deformed template head: the pipeline must produce a
+// valid rigged GLB and a report, and reach each input error with its code.
+#include "services/pipeline.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "gltf/gltf_scene.h"
+#include "head/template_head.h"
+#include "synth/synth.h"
+#include "tests/gltf/validator.h"
+
+namespace ph {
+namespace {
+
+namespace fs = std::filesystem;
+
+class PipelineTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    auto head = loadTemplateHead();
+    if (!head) {
+      skip_ = head.error().toString();
+      return;
+    }
+    dir_ = fs::temp_directory_path() / ("ph_pipeline_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    synth::DeformOptions deform;
+    deform.seed = 3;
+    auto synth_head = synth::makeTemplateHead(*head, deform);
+    ASSERT_TRUE(synth_head.ok()) << synth_head.error().toString();
+    for (const auto& [yaw, stem] : {std::pair{0.0f, "front"}, std::pair{90.0f, "profile"}}) {
+      synth::PhotoOptions po;
+      po.yaw_deg = yaw;
+      po.width = 600;
+      po.height = 750;
+      auto photo = synth::renderPhoto(*synth_head, po);
+      ASSERT_TRUE(photo.ok());
+      ASSERT_TRUE(synth::writePhoto(*photo, dir_, stem, "jpg", "template").ok());
+    }
+    synth::PhotoOptions empty;
+    auto bg = synth::renderBackground(empty);
+    ASSERT_TRUE(bg.ok());
+    ASSERT_TRUE(writeImage(*bg, dir_ / "empty.jpg").ok());
+    std::ofstream(dir_ / "notes.jpg") << "this is not a photo";
+    std::ifstream in(dir_ / "front.jpg", std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ofstream(dir_ / "truncated.jpg", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+
+    PipelineOptions options;
+    options.texture_size = 1024;
+    options.thumbnail_size = 128;
+    auto p = Pipeline::create(options);
+    ASSERT_TRUE(p.ok()) << p.error().toString();
+    pipeline_ = new Pipeline(std::move(*p));
+  }
+  static void TearDownTestSuite() {
+    delete pipeline_;
+    pipeline_ = nullptr;
+    if (!dir_.empty()) fs::remove_all(dir_);
+  }
+  void SetUp() override {
+    if (!skip_.empty()) GTEST_SKIP() << "template head not installed: " << skip_;
+  }
+
+  static ErrorCode buildCode(const std::string& front, const std::string& profile) {
+    PipelineOutputs out{dir_ / "err.glb", {}, {}};
+    auto r = pipeline_->build(dir_ / front, dir_ / profile, out);
+    return r.ok() ? ErrorCode::kOk : r.error().code;
+  }
+
+  static inline std::string skip_;
+  static inline fs::path dir_;
+  static inline Pipeline* pipeline_ = nullptr;
+};
+
+TEST_F(PipelineTest, BuildsAValidRiggedGlbWithAReport) {
+  PipelineOutputs out{dir_ / "head.glb", dir_ / "report.json", dir_ / "thumbs"};
+  nlohmann::json report;
+  Mesh fitted;
+  auto r = pipeline_->build(dir_ / "front.jpg", dir_ / "profile.jpg", out, &report, &fitted);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  EXPECT_GT(r->quality, 0.0);
+  EXPECT_LE(r->quality, 1.0);
+
+  // The fitted head keeps the template's topology and sits where the landmarks say.
+  auto head = loadTemplateHead();
+  EXPECT_EQ(fitted.numVertices(), head->mesh.numVertices());
+  EXPECT_EQ(fitted.numFaces(), head->mesh.numFaces());
+  EXPECT_TRUE(report["qa"]["has_profile_registration"].get<bool>());
+  EXPECT_LT(report["qa"]["landmark_rms_rel_face_width"].get<double>(), 0.05);
+  EXPECT_GT(report["qa"]["silhouette_iou"][1].get<double>(), 0.8);
+  EXPECT_EQ(report["front"]["ibug"].size(), 68u);
+  EXPECT_GT(report["fdp_model"].size(), 30u);
+  for (const char* stage : {"decode", "front_landmarks", "profile_landmarks", "fit", "texture", "rig", "glb", "total"})
+    EXPECT_TRUE(report["timings_ms"].contains(stage)) << stage;
+  for (const char* thumb : {"front.png", "45.png", "side.png"}) EXPECT_TRUE(fs::exists(out.thumbnail_dir / thumb));
+
+  // The GLB reads back with the rig and passes the Khronos validator.
+  std::ifstream f(out.glb, std::ios::binary);
+  std::vector<uint8_t> glb((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  auto scene = readGlb(glb);
+  ASSERT_TRUE(scene.ok()) << scene.error().toString();
+  size_t targets = 0;
+  for (const auto& m : scene->meshes) targets = std::max(targets, m.target_names.size());
+  EXPECT_GT(targets, 40u);
+  if (const std::string why = testing::validatorUnavailable(); !why.empty()) {
+    GTEST_SKIP() << why;
+  }
+  const auto v = testing::validateGlb(glb, "pipeline");
+  EXPECT_EQ(v.value("errors", -1), 0) << v.dump();
+  EXPECT_EQ(v.value("warnings", -1), 0) << v.dump();
+}
+
+TEST_F(PipelineTest, InputErrorsKeepTheirCodes) {
+  EXPECT_EQ(buildCode("notes.jpg", "profile.jpg"), ErrorCode::kNotAnImage);
+  EXPECT_EQ(buildCode("truncated.jpg", "profile.jpg"), ErrorCode::kTruncatedImage);
+  EXPECT_EQ(buildCode("missing.jpg", "profile.jpg"), ErrorCode::kIoError);
+  EXPECT_EQ(buildCode("empty.jpg", "profile.jpg"), ErrorCode::kNoFace);
+  EXPECT_EQ(buildCode("front.jpg", "empty.jpg"), ErrorCode::kNoHead);
+  EXPECT_EQ(buildCode("front.jpg", "front.jpg"), ErrorCode::kWrongView);
+  EXPECT_FALSE(fs::exists(dir_ / "err.glb"));  // no partial output on failure
+}
+
+TEST(PipelineOptions, Checked) {
+  PipelineOptions o;
+  EXPECT_TRUE(o.check().ok());
+  o.texture_size = 1000;
+  EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
+  o.texture_size = 1024;
+  o.threads = 0;
+  EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
+  PipelineOptions a, b;
+  b.texture_size = 4096;
+  EXPECT_NE(a.fingerprint(), b.fingerprint());
+  EXPECT_EQ(a.fingerprint(), PipelineOptions{}.fingerprint());
+}
+
+}  // namespace
+}  // namespace ph
