@@ -49,6 +49,7 @@ int timing(const std::string& path, int repeat) {
   if (!img) return std::fprintf(stderr, "%s\n", img.error().toString().c_str()), 1;
   FrontLandmarksOptions opt;
   opt.pick_largest_face = true;
+  opt.max_yaw_deg = 90;  // speed, not acceptance: the demo face is turned ~20 degrees
   auto lm = FrontLandmarker::load(opt);
   if (!lm) return std::fprintf(stderr, "%s\n", lm.error().toString().c_str()), 1;
   double det = 1e30, land = 1e30;  // best of `repeat`: the machine is shared
