@@ -7,3 +7,7 @@ if(TARGET photohead_synth AND TARGET photohead_landmarks AND EXISTS ${PROJECT_SO
   add_executable(profile_bench profile_bench.cpp)
   target_link_libraries(profile_bench PRIVATE photohead_flags photohead_synth photohead_landmarks photohead_head photohead_opencv)
 endif()
+# bench/e2e.sh: end-to-end accuracy on ICT-FaceKit renders (services/, synth/).
+if(TARGET photohead_services AND TARGET photohead_synth)
+  add_subdirectory(e2e)
+endif()

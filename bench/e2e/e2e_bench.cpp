@@ -1,0 +1,160 @@
+// End-to-end accuracy: ICT-FaceKit people rendered as front and profile JPEGs, built by the
+// whole pipeline with detected landmarks, and compared with the true surface. After a
+// similarity alignment on the landmarks 17..67, the distance from each true point of ICT's
+// narrow face area to the fitted skin, in mm, over the points within 100 mm and 60 mm of the
+// true nose tip. Last line: JSON.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "head/template_head.h"
+#include "services/pipeline.h"
+#include "synth/synth.h"
+
+namespace {
+
+using namespace ph;
+namespace fs = std::filesystem;
+
+constexpr int kNarrowFaceLast = 6705;
+
+float pointTriangleDistance2(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
+  // Ericson, Real-Time Collision Detection, 5.1.5 (closest point on triangle).
+  const Vec3f ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
+  const Vec3f bp = p - b;
+  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return bp.squaredNorm();
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + ab * (d1 / (d1 - d3)))).squaredNorm();
+  const Vec3f cp = p - c;
+  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return cp.squaredNorm();
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + ac * (d2 / (d2 - d6)))).squaredNorm();
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).squaredNorm();
+  const float denom = 1.0f / (va + vb + vc);
+  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).squaredNorm();
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return -1;
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int heads = 10;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--heads") heads = std::atoi(argv[i + 1]);
+  const char* shared = std::getenv("PHOTOHEAD_SHARED_DIR");
+  const fs::path ict_dir = fs::path(shared ? shared : "../shared") / "datasets/ict-facekit";
+  if (!fs::exists(ict_dir / "generic_neutral_mesh.obj")) {
+    std::cout << "SKIP: " << ict_dir << " not found\n{\"skipped\": true}\n";
+    return 0;
+  }
+  auto model = synth::loadIctModel(ict_dir, 30);
+  auto tmpl = loadTemplateHead();
+  if (!model || !tmpl) {
+    std::cerr << (model ? tmpl.error() : model.error()).toString() << "\n";
+    return 1;
+  }
+  PipelineOptions options;
+  options.texture_size = 1024;
+  options.thumbnails = false;
+  auto pipeline = Pipeline::create(options);
+  if (!pipeline) {
+    std::cerr << pipeline.error().toString() << "\n";
+    return 1;
+  }
+  std::vector<int> tmpl_ibug(68, -1);
+  for (size_t f = 0; f < tmpl->ibug.size(); ++f)
+    if (auto n = ibugIndex(tmpl->ibug[f].id)) tmpl_ibug[size_t(*n)] = int(f);
+  const std::vector<int> skin_faces = tmpl->mesh.partFaces("skin");
+
+  const fs::path work = fs::temp_directory_path() / ("photohead_e2e_" + std::to_string(::getpid()));
+  std::vector<double> all100, all60, per_head100;
+  nlohmann::json failures = nlohmann::json::object();
+  int built = 0;
+  for (int h = 0; h < heads; ++h) {
+    synth::IctOptions io;
+    io.seed = 20261000u + unsigned(h);
+    auto head = synth::makeIctHead(*model, io);
+    if (!head) continue;
+    const fs::path dir = work / std::to_string(h);
+    for (const auto& [yaw, stem] : {std::pair{0.0f, "front"}, std::pair{90.0f, "profile"}}) {
+      synth::PhotoOptions po;
+      po.width = 960;
+      po.height = 1200;
+      po.yaw_deg = yaw;
+      po.seed = io.seed;
+      auto photo = synth::renderPhoto(*head, po);
+      if (photo) (void)synth::writePhoto(*photo, dir, stem, "jpg", "ict");
+    }
+    Mesh fitted;
+    auto r = pipeline->build(dir / "front.jpg", dir / "profile.jpg", {dir / "head.glb", {}, {}}, nullptr, &fitted);
+    if (!r) {
+      failures[std::string(errorCodeName(r.error().code))] = failures.value(std::string(errorCodeName(r.error().code)), 0) + 1;
+      std::cerr << "head " << h << ": " << r.error().toString() << "\n";
+      continue;
+    }
+    ++built;
+    // Similarity alignment of the fitted head onto the truth on the landmarks 17..67.
+    const auto fpos = fitted.positions();
+    const auto& tpos = head->mesh.positions();
+    Eigen::Matrix3Xf src(3, 51), dst(3, 51);
+    for (int i = 17; i < 68; ++i) {
+      src.col(i - 17) = tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point.position(fitted);
+      dst.col(i - 17) = tpos[size_t(model->ibug_vertices[size_t(i)])];
+    }
+    const Eigen::Matrix4f T = Eigen::umeyama(src, dst, true);
+    std::vector<Vec3f> aligned(fpos.size());
+    for (size_t i = 0; i < fpos.size(); ++i) aligned[i] = T.block<3, 3>(0, 0) * fpos[i] + T.block<3, 1>(0, 3);
+    struct Tri { Vec3f a, b, c, lo, hi; };
+    std::vector<Tri> tris;
+    for (int f : skin_faces) {
+      const Vec3i t = fitted.triangles()[size_t(f)];
+      Tri tr{aligned[size_t(t[0])], aligned[size_t(t[1])], aligned[size_t(t[2])], {}, {}};
+      tr.lo = tr.a.cwiseMin(tr.b).cwiseMin(tr.c);
+      tr.hi = tr.a.cwiseMax(tr.b).cwiseMax(tr.c);
+      tris.push_back(tr);
+    }
+    const Vec3f nose = tpos[size_t(model->ibug_vertices[30])];
+    std::vector<double> d100;
+    for (int v = 0; v <= kNarrowFaceLast; ++v) {
+      const Vec3f p = tpos[size_t(v)];
+      const float r_nose = (p - nose).norm();
+      if (r_nose > 0.1f) continue;
+      float best = 1e9f;
+      for (const Tri& t : tris) {
+        const Vec3f q = p.cwiseMax(t.lo).cwiseMin(t.hi);
+        if ((q - p).squaredNorm() >= best) continue;
+        best = std::min(best, pointTriangleDistance2(p, t.a, t.b, t.c));
+      }
+      const double mm = 1000.0 * std::sqrt(best);
+      d100.push_back(mm);
+      all100.push_back(mm);
+      if (r_nose <= 0.06f) all60.push_back(mm);
+    }
+    per_head100.push_back(median(d100));
+    std::fprintf(stderr, "head %d: median %.3f mm within 100 mm of the nose tip, quality %.2f\n", h,
+                 per_head100.back(), r->quality);
+  }
+  std::error_code ec;
+  fs::remove_all(work, ec);
+  nlohmann::json out = {{"e2e_heads", heads}, {"e2e_built", built}, {"e2e_failed_by_code", failures},
+                        {"e2e_median_mm", median(all100)}, {"e2e_median_mm_60", median(all60)}};
+  std::cout << out.dump() << "\n";
+  return 0;
+}
