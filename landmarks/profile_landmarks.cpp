@@ -308,6 +308,35 @@ Status ProfileOptions::check() const {
   return {};
 }
 
+Expected<Raster<uint8_t>> segmentHead(const Image& image, const ProfileOptions& o,
+                                      const std::vector<Eigen::AlignedBox2f>& seeds) {
+  PH_RETURN_IF_ERROR(o.check());
+  if (image.empty() || image.width < 32 || image.height < 32 ||
+      (image.channels != 1 && image.channels != 3 && image.channels != 4))
+    return makeError(ErrorCode::kInvalidArgument, "the image is empty or has an unsupported layout");
+  const cv::Mat rgb = toRgb(image);
+  const float scale = std::min(1.0f, float(o.work_height) / float(rgb.rows));
+  cv::Mat small;
+  cv::resize(rgb, small,
+             cv::Size(std::max(1, int(std::lround(rgb.cols * scale))),
+                      std::max(1, int(std::lround(rgb.rows * scale)))),
+             0, 0, cv::INTER_AREA);
+  std::vector<cv::Rect> faces;
+  for (const auto& b : seeds)
+    faces.emplace_back(int(b.min().x() * scale), int(b.min().y() * scale),
+                       std::max(1, int(b.sizes().x() * scale)), std::max(1, int(b.sizes().y() * scale)));
+  cv::Mat coarse = segmentCoarse(small, o, faces);
+  if (coarse.empty() || cv::countNonZero(coarse) == 0)
+    return makeError(ErrorCode::kNoHead, "no head-like skin region in the photo");
+  const cv::Mat mask = refineFull(rgb, coarse, o);
+  Raster<uint8_t> out(rgb.cols, rgb.rows, 0);
+  for (int y = 0; y < rgb.rows; ++y) {
+    const uint8_t* row = mask.ptr<uint8_t>(y);
+    for (int x = 0; x < rgb.cols; ++x) out.at(x, y) = row[x] ? 255 : 0;
+  }
+  return out;
+}
+
 Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& o) {
   PH_RETURN_IF_ERROR(o.check());
   if (image.empty() || image.width < 32 || image.height < 32 ||

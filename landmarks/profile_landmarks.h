@@ -64,4 +64,10 @@ std::string profileResultJson(const ProfileResult& result, bool include_outline 
 // ASSET_MISSING only when use_cascade is set and the cascade is not installed.
 Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& options = {});
 
+// The head (with hair and neck) segmented from the background in any view, by the same
+// skin-seeded GrabCut as detectProfile but without its view checks. `seeds` (image pixels, e.g.
+// the front face box) mark where the head is. Errors: INVALID_ARGUMENT, NO_HEAD.
+Expected<Raster<uint8_t>> segmentHead(const Image& image, const ProfileOptions& options,
+                                      const std::vector<Eigen::AlignedBox2f>& seeds);
+
 }  // namespace ph

@@ -208,9 +208,20 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   report["profile"] = {{"facing_left", prof->facing_left}, {"segmentation_confidence", prof->segmentation_confidence},
                        {"head_height_px", prof->head_height_px}, {"landmarks", landmarksJson(prof->landmarks)}};
 
+  // Front head mask: silhouette term for the fit, texture mask and QA. Optional: a photo
+  // whose head cannot be segmented is still built, without the front silhouette.
+  t = Clock::now();
+  Raster<uint8_t> front_mask;
+  if (m.options.front_silhouette) {
+    auto seg = segmentHead(*front, m.options.profile, {Eigen::AlignedBox2f(lm->face.min, lm->face.max)});
+    if (seg) front_mask = std::move(*seg);
+  }
+  timings["front_mask"] = msSince(t);
+
   // Fit.
   t = Clock::now();
   FitInputs inputs;
+  inputs.front.mask = front_mask;
   inputs.front.camera = intrinsicsFor(*front, front_info);
   inputs.front.landmarks = lm->ibug;
   inputs.front.landmarks.insert(inputs.front.landmarks.end(), lm->fdp.begin(), lm->fdp.end());
@@ -227,7 +238,7 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
 
   // Texture.
   t = Clock::now();
-  TexturePhoto front_photo{&*front, fit->front_camera, nullptr};
+  TexturePhoto front_photo{&*front, fit->front_camera, front_mask.empty() ? nullptr : &front_mask};
   TexturePhoto profile_photo{&*profile, fit->profile_camera, &prof->mask};
   if (!fit->has_profile) profile_photo = front_photo;  // no profile registration: front only
   auto tex = m.texture_builder->build(fit->mesh, front_photo, profile_photo);
@@ -290,13 +301,18 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   qa["fit_residuals"] = residuals;
   qa["has_profile_registration"] = fit->has_profile;
   // Silhouette IoU: the fitted head rendered in the photo's camera against the photo's head
-  // mask. The front photo has no head mask yet, so it reports null.
-  double profile_iou = -1.0;
+  // mask (null where the photo could not be segmented).
+  double profile_iou = -1.0, front_iou = -1.0;
+  if (!front_mask.empty()) {
+    auto r = renderMesh(fit->mesh, fit->front_camera);
+    if (r) front_iou = iou(r->mask, front_mask);
+  }
   if (fit->has_profile) {
     auto r = renderMesh(fit->mesh, fit->profile_camera);
     if (r) profile_iou = iou(r->mask, prof->mask);
   }
-  qa["silhouette_iou"] = {nullptr, profile_iou >= 0 ? Json(profile_iou) : Json(nullptr)};
+  qa["silhouette_iou"] = {front_iou >= 0 ? Json(front_iou) : Json(nullptr),
+                          profile_iou >= 0 ? Json(profile_iou) : Json(nullptr)};
 
   // Overall score: the weakest component, with a reason for each weak one.
   Json reasons = Json::array();
