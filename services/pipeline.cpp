@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -25,6 +26,7 @@ Status PipelineOptions::check() const {
     return makeError(ErrorCode::kInvalidArgument, "--texture-size must be 1024, 2048 or 4096");
   if (threads < 1 || threads > 64) return makeError(ErrorCode::kInvalidArgument, "--threads must be 1..64");
   if (decode_dimension < 0) return makeError(ErrorCode::kInvalidArgument, "decode_dimension must be >= 0");
+  if (segmentation_rows < 200) return makeError(ErrorCode::kInvalidArgument, "segmentation_rows must be >= 200");
   if (max_pixels <= 0) return makeError(ErrorCode::kInvalidArgument, "max_pixels must be positive");
   if (thumbnail_size < 32 || thumbnail_size > 4096)
     return makeError(ErrorCode::kInvalidArgument, "thumbnail_size must be 32..4096");
@@ -156,6 +158,38 @@ Expected<Image> thumbnail(const Mesh& mesh, const Image& skin, const Image& eyes
   return std::move(r->color);
 }
 
+// Segmentation (GrabCut) cost grows with the pixel count but its accuracy does not need more
+// than about a thousand rows: it runs on a copy at most `max_rows` high.
+struct Downscaled {
+  Image image;
+  float scale = 1.0f;  // downscaled / original pixels
+};
+Downscaled downscaleForSegmentation(const Image& img, int max_rows) {
+  Downscaled d;
+  if (img.height <= max_rows) {
+    d.image = img;
+    return d;
+  }
+  d.scale = float(max_rows) / float(img.height);
+  const int w = std::max(1, int(std::lround(img.width * d.scale)));
+  d.image = Image(w, max_rows, img.channels);
+  const cv::Mat src(img.height, img.width, CV_8UC(img.channels), const_cast<uint8_t*>(img.pixels.data()));
+  cv::Mat dst(d.image.height, d.image.width, CV_8UC(img.channels), d.image.pixels.data());
+  cv::resize(src, dst, dst.size(), 0, 0, cv::INTER_AREA);
+  return d;
+}
+
+// A mask of the downscaled copy brought back to the photo's size (nearest neighbour).
+Raster<uint8_t> upscaleMask(const Raster<uint8_t>& mask, int width, int height) {
+  if (mask.width == width && mask.height == height) return mask;
+  Raster<uint8_t> out(width, height, 0);
+  const cv::Mat src(mask.height, mask.width, CV_8UC1, const_cast<uint8_t*>(mask.data.data()));
+  cv::Mat dst(height, width, CV_8UC1, out.data.data());
+  cv::resize(src, dst, dst.size(), 0, 0, cv::INTER_LINEAR);
+  cv::threshold(dst, dst, 127, 255, cv::THRESH_BINARY);
+  return out;
+}
+
 }  // namespace
 
 Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::path& profile_path,
@@ -202,8 +236,12 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
 
   // Profile landmarks and head silhouette.
   t = Clock::now();
-  auto prof = detectProfile(*profile, m.options.profile);
+  const Downscaled small_profile = downscaleForSegmentation(*profile, m.options.segmentation_rows);
+  auto prof = detectProfile(small_profile.image, m.options.profile);
   if (!prof) return inStage(prof.error(), "profile landmarks");
+  for (Landmark2D& l : prof->landmarks) l.position /= small_profile.scale;
+  prof->head_height_px /= small_profile.scale;
+  prof->mask = upscaleMask(prof->mask, profile->width, profile->height);
   timings["profile_landmarks"] = msSince(t);
   report["profile"] = {{"facing_left", prof->facing_left}, {"segmentation_confidence", prof->segmentation_confidence},
                        {"head_height_px", prof->head_height_px}, {"landmarks", landmarksJson(prof->landmarks)}};
@@ -213,8 +251,10 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   t = Clock::now();
   Raster<uint8_t> front_mask;
   if (m.options.front_silhouette) {
-    auto seg = segmentHead(*front, m.options.profile, {Eigen::AlignedBox2f(lm->face.min, lm->face.max)});
-    if (seg) front_mask = std::move(*seg);
+    const Downscaled small_front = downscaleForSegmentation(*front, m.options.segmentation_rows);
+    const Eigen::AlignedBox2f seed(lm->face.min * small_front.scale, lm->face.max * small_front.scale);
+    auto seg = segmentHead(small_front.image, m.options.profile, {seed});
+    if (seg) front_mask = upscaleMask(*seg, front->width, front->height);
   }
   timings["front_mask"] = msSince(t);
 

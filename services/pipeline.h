@@ -28,6 +28,7 @@ struct PipelineOptions {
   bool thumbnails = true;            // front, 45 degree and side renders next to the GLB
   int thumbnail_size = 384;
   int jpeg_quality = 90;             // embedded skin texture
+  int segmentation_rows = 800;   // head segmentation and profile points run at most this high
   bool front_silhouette = true;  // segment the head in the front photo for fit, texture and QA
   float min_profile_confidence = 0.5f;  // profile landmarks below this do not constrain the fit
   FrontLandmarksOptions front;
