@@ -1,6 +1,6 @@
 #pragma once
 // Locates installed assets: the npm model files and the derived template head that
-// deploy/setup.sh puts into the asset cache. Never reads ../shared.
+// deploy/setup.sh puts into the asset cache. Never reads the test-only reference data.
 
 #include <filesystem>
 #include <string_view>
