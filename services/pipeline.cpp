@@ -39,7 +39,7 @@ Status PipelineOptions::check() const {
 }
 
 std::string PipelineOptions::fingerprint() const {
-  // Only what changes the GLB and report; threads and thumbnails' presence do not.
+  // Everything that changes the outputs (GLB, report, thumbnails); threads do not.
   std::ostringstream s;
   s << "v1 tex=" << texture_size << " largest=" << pick_largest_face << " decode=" << decodeDimension()
     << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails << "x" << thumbnail_size
