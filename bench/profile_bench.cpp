@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <map>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <string>
 #include <vector>
 
@@ -49,11 +51,12 @@ bool outlinePoint(const std::string& id) {
 
 int main(int argc, char** argv) {
   using namespace ph;
-  std::string ict_dir;
+  std::string ict_dir, dump_dir;  // --dump DIR: overlays and per-point errors for inspection
   int n_template = 8, n_ict = 8, width = 480, height = 600;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--ict-dir") ict_dir = argv[i + 1];
+    if (a == "--dump") dump_dir = argv[i + 1];
     if (a == "--template") n_template = std::atoi(argv[i + 1]);
     if (a == "--ict") n_ict = std::atoi(argv[i + 1]);
     if (a == "--width") width = std::atoi(argv[i + 1]);
@@ -166,6 +169,17 @@ int main(int argc, char** argv) {
         uni += a || b;
       }
       ious.push_back(uni > 0 ? float(inter / uni) : 0.0f);
+      cv::Mat overlay;
+      if (!dump_dir.empty()) {
+        std::filesystem::create_directories(dump_dir);
+        cv::Mat src(img.height, img.width, CV_8UC3, img.pixels.data());
+        cv::cvtColor(src, overlay, cv::COLOR_RGB2BGR);
+        for (int y = 0; y < img.height; ++y)
+          for (int x = 0; x < img.width; ++x)
+            if ((res->mask.at(x, y) >= 128) != (gt_mask.at(x, y) >= 128))
+              overlay.at<cv::Vec3b>(y, x) =
+                  res->mask.at(x, y) >= 128 ? cv::Vec3b(255, 0, 255) : cv::Vec3b(255, 255, 0);
+      }
       for (const Landmark2D& l : gt) {
         if (!evaluated(l.id)) continue;
         const Landmark2D* d = findLandmark(res->landmarks, l.id);
@@ -174,10 +188,27 @@ int main(int argc, char** argv) {
           continue;
         }
         const float e = 100.0f * (d->position - l.position).norm() / photo->head_height_px;
+        if (!dump_dir.empty()) {
+          // Signed error towards the face (+) and down (+), % of head height.
+          const float s = mirror ? 1.0f : -1.0f;
+          std::fprintf(stderr, "pt %zu %d %s %.2f %.2f %.2f %s %.2f %.2f\n", h, variant,
+                       l.id.c_str(),
+                       100.0f * s * (d->position.x() - l.position.x()) / photo->head_height_px,
+                       100.0f * (d->position.y() - l.position.y()) / photo->head_height_px, e,
+                       heads[h].source.c_str(), 100.0f * s * l.position.x() / photo->head_height_px,
+                       100.0f * l.position.y() / photo->head_height_px);
+          cv::circle(overlay, cv::Point(int(l.position.x()), int(l.position.y())), 2, {0, 255, 0},
+                     cv::FILLED);
+          cv::line(overlay, cv::Point(int(l.position.x()), int(l.position.y())),
+                   cv::Point(int(d->position.x()), int(d->position.y())), {0, 0, 255}, 1);
+        }
         per_id[l.id].push_back(e);
         errs_all.push_back(e);
         if (outlinePoint(l.id)) errs_outline.push_back(e);
       }
+      if (!dump_dir.empty())
+        cv::imwrite(dump_dir + "/h" + std::to_string(h) + "_v" + std::to_string(variant) + ".png",
+                    overlay);
     }
   }
   std::printf("%-20s %6s %8s %8s\n", "id", "n", "median%", "p90%");

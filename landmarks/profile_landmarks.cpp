@@ -139,6 +139,26 @@ cv::Mat segmentCoarse(const cv::Mat& small, const ProfileOptions& o,
   return fg;
 }
 
+// Thin structures joined to the head (strands, background lines and bars of a similar colour)
+// are cut off: an opening removes everything thinner than about 3% of the region's height, the
+// largest remaining part is kept, and the original pixels within reach of it are restored so
+// that the nose tip and lips keep their exact outline.
+cv::Mat removeThinLeaks(const cv::Mat& mask) {
+  const cv::Rect box = cv::boundingRect(mask);
+  if (box.area() == 0) return mask;
+  const int r = std::max(2, int(std::lround(0.015 * box.height)));
+  cv::Mat opened;
+  cv::morphologyEx(mask, opened, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+  opened = largestComponent(opened);
+  if (cv::countNonZero(opened) == 0) return mask;
+  cv::Mat reach;
+  cv::dilate(opened, reach, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 3, 2 * r + 3}));
+  cv::Mat out = largestComponent(mask & reach);
+  fillHoles(out);
+  return out;
+}
+
 // Full-resolution GrabCut in a band around the upsampled coarse edge.
 cv::Mat refineFull(const cv::Mat& rgb, const cv::Mat& coarse, const ProfileOptions& o) {
   cv::Mat up;
@@ -168,7 +188,7 @@ cv::Mat refineFull(const cv::Mat& rgb, const cv::Mat& coarse, const ProfileOptio
   fg.copyTo(out(roi));
   out = largestComponent(out, inner);
   fillHoles(out);
-  return out;
+  return removeThinLeaks(out);
 }
 
 // Mean colour contrast across the outline, 0..1.
@@ -286,6 +306,57 @@ int firstWithY(const std::vector<Vec2f>& c, int from, float y) {
   return int(c.size()) - 1;
 }
 
+// Front-most x per row of an outline chain: #rows from y0, -inf where the chain has no point.
+std::vector<float> rowFront(const std::vector<Vec2f>& c, int y0, int rows) {
+  std::vector<float> fx(size_t(std::max(rows, 0)), -INFINITY);
+  for (const Vec2f& p : c) {
+    const int y = int(std::floor(p.y())) - y0;
+    if (y >= 0 && y < rows) fx[size_t(y)] = std::max(fx[size_t(y)], p.x());
+  }
+  // Rows skipped by a steep part of the chain take their upper neighbour's value.
+  for (size_t y = 1; y < fx.size(); ++y)
+    if (!std::isfinite(fx[y])) fx[y] = fx[y - 1];
+  return fx;
+}
+
+// The nose tip (pronasale): the sharpest forward protrusion of the front outline between 30%
+// and 85% of the head height. A bulging forehead or a prominent chin can stand further forward
+// than the nose, so the plain x maximum is not used: the score is the outline's lead over the
+// mean of its neighbours 5% of the head height above and below (the nose's small radius of
+// curvature) and 10% (a spike next to a notch, e.g. at the eye, is not a nose), and the
+// highest candidate scoring at least half the best wins (the chin, the
+// other sharp protrusion, lies below). Within that candidate's neighbourhood the most
+// anterior point is the tip, as in the anthropometric definition. -1 when none.
+int findNoseTip(const std::vector<Vec2f>& front, float top_y, float hb) {
+  const int y0 = int(std::floor(top_y));
+  const int rows = int(hb) + 2;
+  const std::vector<float> fx = rowFront(front, y0, rows);
+  const int d = std::max(2, int(std::lround(0.05f * hb))), d2 = 2 * d;
+  const int lo = std::max(d2, int(0.3f * hb)), hi = std::min(rows - 1 - d2, int(0.85f * hb));
+  if (hi <= lo) return -1;
+  std::vector<float> score(size_t(rows), -INFINITY);
+  float best = -INFINITY;
+  for (int y = lo; y <= hi; ++y) {
+    if (!std::isfinite(fx[size_t(y)]) || !std::isfinite(fx[size_t(y - d2)])) continue;
+    // Both scales must protrude: a notch-and-spike at the eye protrudes only at the small one.
+    const float s1 = fx[size_t(y)] - 0.5f * (fx[size_t(y - d)] + fx[size_t(y + d)]);
+    const float s2 = fx[size_t(y)] - 0.5f * (fx[size_t(y - d2)] + fx[size_t(y + d2)]);
+    score[size_t(y)] = std::min(s1, s2);
+    best = std::max(best, score[size_t(y)]);
+  }
+  if (!(best > 0)) return -1;
+  int pick = -1;
+  for (int y = lo; y <= hi && pick < 0; ++y)
+    if (score[size_t(y)] >= 0.5f * best) {
+      // Climb to this candidate's local score maximum.
+      pick = y;
+      while (pick + 1 <= hi && score[size_t(pick + 1)] >= score[size_t(pick)]) ++pick;
+    }
+  const float ya = float(y0 + pick) - 0.6f * float(d), yb = float(y0 + pick) + 0.6f * float(d);
+  return argBest(front, 0, int(front.size()) - 1,
+                 [&](const Vec2f& p) { return p.y() >= ya && p.y() <= yb ? p.x() : -INFINITY; });
+}
+
 }  // namespace
 
 Status ProfileOptions::check() const {
@@ -313,7 +384,8 @@ Expected<Raster<uint8_t>> segmentHead(const Image& image, const ProfileOptions& 
   PH_RETURN_IF_ERROR(o.check());
   if (image.empty() || image.width < 32 || image.height < 32 ||
       (image.channels != 1 && image.channels != 3 && image.channels != 4))
-    return makeError(ErrorCode::kInvalidArgument, "the image is empty or has an unsupported layout");
+    return makeError(ErrorCode::kInvalidArgument,
+                     "the image is empty or has an unsupported layout");
   const cv::Mat rgb = toRgb(image);
   const float scale = std::min(1.0f, float(o.work_height) / float(rgb.rows));
   cv::Mat small;
@@ -324,7 +396,8 @@ Expected<Raster<uint8_t>> segmentHead(const Image& image, const ProfileOptions& 
   std::vector<cv::Rect> faces;
   for (const auto& b : seeds)
     faces.emplace_back(int(b.min().x() * scale), int(b.min().y() * scale),
-                       std::max(1, int(b.sizes().x() * scale)), std::max(1, int(b.sizes().y() * scale)));
+                       std::max(1, int(b.sizes().x() * scale)),
+                       std::max(1, int(b.sizes().y() * scale)));
   cv::Mat coarse = segmentCoarse(small, o, faces);
   if (coarse.empty() || cv::countNonZero(coarse) == 0)
     return makeError(ErrorCode::kNoHead, "no head-like skin region in the photo");
@@ -506,9 +579,7 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     lm.push_back({id, p, std::clamp(c, 0.0f, 1.0f)});
   };
   // Nose tip, then up (nasion, glabella) and down (lips, chin).
-  const int tip =
-      argBest(front, firstWithY(front, 0, top_yc + 0.35f * hb),
-              firstWithY(front, 0, top_yc + 0.8f * hb), [](const Vec2f& p) { return p.x(); });
+  const int tip = findNoseTip(front, top_yc, hb);
   if (tip < 0) return makeError(ErrorCode::kWrongView, "no nose on the profile outline");
   const Vec2f tipp = front[size_t(tip)];
   int i_up_lo = 0;
