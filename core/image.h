@@ -1,5 +1,6 @@
 #pragma once
-// 8-bit photo and texture images, decoded through OpenImageIO with EXIF orientation applied.
+// 8-bit photo and texture images with EXIF orientation applied. JPEG (TurboJPEG) and PNG
+// (libpng) are read directly; other formats (TIFF, BMP, WebP, EXR ...) through OpenImageIO.
 
 #include <cstdint>
 #include <filesystem>

@@ -1,9 +1,11 @@
 #include "core/image.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 namespace ph {
 namespace {
@@ -38,7 +40,8 @@ TEST(Image, JpegRoundTripIsClose) {
   auto back = decodeImage(*bytes);
   ASSERT_TRUE(back.ok()) << back.error().toString();
   double err = 0;
-  for (size_t i = 0; i < img.pixels.size(); ++i) err += std::abs(int(img.pixels[i]) - int(back->pixels[i]));
+  for (size_t i = 0; i < img.pixels.size(); ++i)
+    err += std::abs(int(img.pixels[i]) - int(back->pixels[i]));
   EXPECT_LT(err / img.pixels.size(), 3.0);
 }
 
@@ -82,10 +85,10 @@ TEST(Image, BadInputsHaveSpecificCodes) {
 
 // Inserts a minimal EXIF APP1 segment holding only Orientation after the JPEG's SOI marker.
 std::vector<uint8_t> withOrientation(std::vector<uint8_t> jpeg, uint8_t orientation) {
-  const std::vector<uint8_t> tiff = {'M', 'M', 0, 42, 0, 0, 0, 8,  // big-endian header, IFD at 8
-                                     0, 1,                          // one entry
-                                     0x01, 0x12, 0, 3, 0, 0, 0, 1, 0, orientation, 0, 0,
-                                     0, 0, 0, 0};                   // no next IFD
+  const std::vector<uint8_t> tiff = {
+      'M',  'M',  0, 42, 0, 0, 0, 8,  // big-endian header, IFD at 8
+      0,    1,                        // one entry
+      0x01, 0x12, 0, 3,  0, 0, 0, 1, 0, orientation, 0, 0, 0, 0, 0, 0};  // no next IFD
   std::vector<uint8_t> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
   app1.insert(app1.end(), tiff.begin(), tiff.end());
   const size_t len = app1.size() - 2;
@@ -112,6 +115,134 @@ TEST(Image, ExifOrientationIsApplied) {
   // The stored top-left corner (red 0, green 0) is now top-right.
   EXPECT_LT(upright->pixel(79, 0)[0], 20);
   EXPECT_LT(upright->pixel(79, 0)[1], 20);
+}
+
+// Little-endian EXIF with Orientation in IFD0 and FocalLengthIn35mmFilm in the Exif sub-IFD.
+std::vector<uint8_t> withFocalLength(std::vector<uint8_t> jpeg, uint16_t focal_35mm) {
+  std::vector<uint8_t> tiff = {'I',
+                               'I',
+                               42,
+                               0,
+                               8,
+                               0,
+                               0,
+                               0,  // header, IFD0 at 8
+                               2,
+                               0,  // two entries
+                               0x12,
+                               0x01,
+                               3,
+                               0,
+                               1,
+                               0,
+                               0,
+                               0,
+                               1,
+                               0,
+                               0,
+                               0,  // Orientation = 1
+                               0x69,
+                               0x87,
+                               4,
+                               0,
+                               1,
+                               0,
+                               0,
+                               0,
+                               38,
+                               0,
+                               0,
+                               0,  // Exif IFD at 38
+                               0,
+                               0,
+                               0,
+                               0,  // no next IFD
+                               1,
+                               0,  // Exif IFD: one entry
+                               0x05,
+                               0xA4,
+                               3,
+                               0,
+                               1,
+                               0,
+                               0,
+                               0,
+                               uint8_t(focal_35mm & 0xFF),
+                               uint8_t(focal_35mm >> 8),
+                               0,
+                               0,
+                               0,
+                               0,
+                               0,
+                               0};
+  std::vector<uint8_t> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
+  app1.insert(app1.end(), tiff.begin(), tiff.end());
+  const size_t len = app1.size() - 2;
+  app1[2] = uint8_t(len >> 8);
+  app1[3] = uint8_t(len & 0xFF);
+  jpeg.insert(jpeg.begin() + 2, app1.begin(), app1.end());
+  return jpeg;
+}
+
+TEST(Image, ExifFocalLengthIsRead) {
+  auto jpeg = withFocalLength(encodeImage(gradient(120, 80), "jpg", 90).value(), 52);
+  ImageInfo info;
+  auto img = decodeImage(jpeg, {}, &info);
+  ASSERT_TRUE(img.ok()) << img.error().toString();
+  EXPECT_EQ(info.exif_orientation, 1);
+  EXPECT_FLOAT_EQ(info.focal_length_35mm, 52.0f);
+  EXPECT_EQ(img->width, 120);
+  // A damaged EXIF block (IFD offset past the end) is ignored, not fatal.
+  auto broken = withFocalLength(encodeImage(gradient(120, 80), "jpg", 90).value(), 52);
+  broken[2 + 10 + 4] = 0xF0;
+  ImageInfo broken_info;
+  ASSERT_TRUE(decodeImage(broken, {}, &broken_info).ok());
+  EXPECT_FLOAT_EQ(broken_info.focal_length_35mm, 0.0f);
+}
+
+TEST(Image, PngChannelLayoutsRoundTrip) {
+  Image rgba(70, 66, 4);
+  Image gray(70, 66, 1);
+  for (size_t i = 0; i < rgba.pixels.size(); ++i) rgba.pixels[i] = uint8_t(i * 7);
+  for (size_t i = 0; i < gray.pixels.size(); ++i) gray.pixels[i] = uint8_t(i * 3);
+  for (const Image* img : {&rgba, &gray}) {
+    auto bytes = encodeImage(*img, "png");
+    ASSERT_TRUE(bytes.ok());
+    ImageReadOptions opt;
+    opt.channels = img->channels;
+    auto back = decodeImage(*bytes, opt);
+    ASSERT_TRUE(back.ok()) << back.error().toString();
+    EXPECT_EQ(back->pixels, img->pixels);
+  }
+  // RGBA read as RGB keeps the colour and drops alpha.
+  auto rgb = decodeImage(encodeImage(rgba, "png").value());
+  ASSERT_TRUE(rgb.ok());
+  EXPECT_EQ(rgb->channels, 3);
+  EXPECT_EQ(rgb->pixel(5, 3)[1], rgba.pixel(5, 3)[1]);
+}
+
+// TIFF and BMP go through the dlopen'ed OpenImageIO module.
+TEST(Image, OtherFormatsGoThroughOpenImageIo) {
+  const Image img = gradient(96, 72);
+  const auto dir = std::filesystem::temp_directory_path() /
+                   ("photohead_image_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (const char* name : {"g.tif", "g.bmp"}) {
+    const auto path = dir / name;
+    ASSERT_TRUE(writeImage(img, path).ok()) << name;
+    ImageInfo info;
+    auto back = readImage(path, {}, &info);
+    ASSERT_TRUE(back.ok()) << back.error().toString();
+    EXPECT_EQ(back->pixels, img.pixels) << name;
+    EXPECT_EQ(info.width, 96);
+    // A file cut in half is reported, not decoded as grey.
+    std::ifstream in(path, std::ios::binary);
+    std::vector<char> bytes((std::istreambuf_iterator<char>(in)), {});
+    std::vector<uint8_t> half(bytes.begin(), bytes.begin() + bytes.size() / 2);
+    const ErrorCode code = decodeImage(half).code();
+    EXPECT_TRUE(code == ErrorCode::kTruncatedImage) << name << " " << errorCodeName(code);
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace
