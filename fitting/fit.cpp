@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <numbers>
 #include <set>
@@ -35,6 +36,21 @@ int dominantVertex(const SurfacePoint& sp) {
   for (int k = 1; k < 3; ++k)
     if (sp.vertices[k] >= 0 && sp.weights[k] > sp.weights[best]) best = k;
   return sp.vertices[best];
+}
+
+// Area-weighted unit vertex normals (#V) of positions `pos` over `tris`.
+std::vector<Vec3f> vertexNormals(std::span<const Vec3f> pos, std::span<const Vec3i> tris) {
+  std::vector<Vec3f> n(pos.size(), Vec3f::Zero());
+  for (const Vec3i& t : tris) {
+    const Vec3f a = pos[size_t(t[0])];
+    const Vec3f fn = (pos[size_t(t[1])] - a).cross(pos[size_t(t[2])] - a);
+    for (int k = 0; k < 3; ++k) n[size_t(t[k])] += fn;
+  }
+  for (Vec3f& v : n) {
+    const float l = v.norm();
+    v = l > 0 ? Vec3f(v / l) : Vec3f::Zero();
+  }
+  return n;
 }
 
 // A 2D measurement of a model point: vertex (+ offset, or mirrored) seen in a view at a pixel.
@@ -398,8 +414,10 @@ std::vector<Obs> contourObservations(const Context& ctx, std::span<const Vec3f> 
     face_h = ey - cy;
     const float min_y = view == kFront ? cy + ctx.opt.front_contour_min_height * face_h
                                        : cy - ctx.opt.profile_contour_below_chin * face_h;
+    const float max_y = view == kFront ? cy + ctx.opt.front_contour_max_height * face_h
+                                       : std::numeric_limits<float>::max();
     for (size_t v = 0; v < pos.size(); ++v)
-      if (pos[v].y() < min_y) eligible[v] = 0;
+      if (pos[v].y() < min_y || pos[v].y() > max_y) eligible[v] = 0;
   } else {
     const Eigen::AlignedBox3f box = [&] {
       Eigen::AlignedBox3f b;
@@ -482,10 +500,14 @@ Status FitOptions::check() const {
   if (contour_stride < 1) return bad("contour_stride must be >= 1");
   if (!(feature_patch_radius >= 0 && feature_patch_radius <= 1))
     return bad("feature_patch_radius must be in [0, 1]");
+  if (!(landmark_slide_weight >= 0 && std::isfinite(landmark_slide_weight)))
+    return bad("landmark_slide_weight must be >= 0");
   if (!(symmetry_weight >= 0 && symmetry_weight <= 1))
     return bad("symmetry_weight must be in [0, 1]");
   if (!(front_contour_min_height >= -1 && front_contour_min_height <= 1))
     return bad("front_contour_min_height must be in [-1, 1]");
+  if (!(front_contour_max_height > front_contour_min_height))
+    return bad("front_contour_max_height must exceed front_contour_min_height");
   if (!(profile_contour_below_chin >= 0 && profile_contour_below_chin <= 1))
     return bad("profile_contour_below_chin must be in [0, 1]");
   if (max_raster_size < 64 || max_raster_size > 4096)
@@ -790,6 +812,11 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
       // Per-vertex target: one Gauss-Newton step of the vertex's own observations, with a weak
       // pull to its current place so unobserved directions stay.
       std::map<int, std::pair<Mat3f, Vec3f>> normal;  // vertex -> (A, b)
+      std::map<int, std::pair<Mat3f, int>> slide;     // vertex -> (tangent term, view bits)
+      std::vector<Vec3f> vn;
+      if (options.landmark_slide_weight > 0) {
+        vn = vertexNormals(x, ctx.tris);
+      }
       for (const Obs& o : obs) {
         const Vec3f x0 = x[size_t(o.vertex)];
         const Mat3f M = o.mirrored ? kMirror : Mat3f::Identity();
@@ -801,7 +828,18 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
         const float w2 = o.weight * o.weight;
         A += w2 * J.transpose() * J;
         b += w2 * J.transpose() * r;
+        if (o.landmark >= 0 && !vn.empty()) {
+          // Motion along the vertex normal is penalised, scaled like one observed direction;
+          // used only when a single view sees the vertex's landmarks (else all 3D is observed).
+          const Vec3f& n = vn[size_t(o.vertex)];
+          auto& [S, views] = slide.try_emplace(o.vertex, Mat3f::Zero(), 0).first->second;
+          S += options.landmark_slide_weight * 0.5f * w2 * (J.transpose() * J).trace() *
+               (n * n.transpose());
+          views |= 1 << o.view;
+        }
       }
+      for (const auto& [v, sv] : slide)
+        if (sv.second != 3) normal[v].first += sv.first;
       std::map<int, Vec3f> targets;
       for (auto& [v, ab] : normal) {
         Mat3f A = ab.first;

@@ -75,12 +75,18 @@ struct FitOptions {
   // Graded falloff: each feature handle drags its neighbours within this radius
   // (* face height) with weight (1 - (d/r)^2)^2; 0 gives single-vertex handles.
   float feature_patch_radius = 0.05f;
-  float symmetry_weight = 0.3f;      // weight of the mirrored observations, 0 (off) .. 1
+  float symmetry_weight = 0.3f;  // weight of the mirrored observations, 0 (off) .. 1
+  // A landmark seen in one view only fixes two of its three coordinates; the third follows the
+  // surface's tangent plane (the template point slides along the surface instead of denting it),
+  // with this weight relative to the observation, >= 0 (0: the unseen coordinate stays).
+  float landmark_slide_weight = 0.5f;
   bool use_outline_features = true;  // constrain FitTemplate::outline_features in the front
   // Region of the silhouettes: front contours are used above this fraction of the chin-to-eye
   // height (the jaw below the jaw angle is inside the neck's silhouette), profile contours above
   // the chin minus `profile_contour_below_chin` face heights.
-  float front_contour_min_height = 0.3f;     // -1 .. 1
+  float front_contour_min_height = 0.45f;  // -1 .. 1
+  // Front contours are used below this height (same units: 1 is the eye line); large: no limit.
+  float front_contour_max_height = 100.0f;   // > front_contour_min_height
   float profile_contour_below_chin = 0.05f;  // 0 .. 1
   int max_raster_size = 512;  // longer side of the internal silhouette raster, 64..4096
 

@@ -16,6 +16,8 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <random>
 #include <sstream>
 #include <string>
@@ -133,6 +135,9 @@ int main(int argc, char** argv) {
   std::string shared =
       std::getenv("PHOTOHEAD_SHARED_DIR") ? std::getenv("PHOTOHEAD_SHARED_DIR") : "../shared";
   int heads = 20;
+  bool profile_midline = false;  // profile landmarks on the midline only
+  bool regions = false;          // per-region error breakdown on stderr
+  std::string error_map;  // PNG prefix: per-vertex mean error of each stage drawn on the face
   std::string template_kind = "auto";
   FitOptions options;
   options.use_outline_features =
@@ -156,8 +161,18 @@ int main(int argc, char** argv) {
       options.symmetry_weight = std::stof(next());
     else if (a == "--front-min")
       options.front_contour_min_height = std::stof(next());
+    else if (a == "--slide")
+      options.landmark_slide_weight = std::stof(next());
+    else if (a == "--front-max")
+      options.front_contour_max_height = std::stof(next());
+    else if (a == "--profile-midline")
+      profile_midline = true;
     else if (a == "--max-dist")
       options.contour_max_distance = std::stof(next());
+    else if (a == "--regions")
+      regions = true;
+    else if (a == "--error-map")
+      error_map = next();
     else if (a == "--outline")
       options.use_outline_features = true;
     else if (a == "--no-profile-contour")
@@ -201,6 +216,35 @@ int main(int argc, char** argv) {
   nlohmann::json vij;
   std::ifstream(dir / "vertex_indices.json") >> vij;
   const std::vector<int> lmk = vij["idx_to_landmark_verts"].get<std::vector<int>>();
+  // Region of each narrow-face vertex: the landmark group nearest on the neutral mesh, and the
+  // forehead above the brows. 0 forehead, 1 brows, 2 eyes, 3 nose, 4 mouth, 5 cheeks/jaw.
+  const char* kRegionNames[6] = {"forehead", "brows", "eyes", "nose", "mouth", "cheek_jaw"};
+  std::vector<int> region(size_t(kNarrowFaceLast) + 1, 5);
+  {
+    float brow_y = 0;
+    for (int i = 17; i <= 26; ++i) brow_y += neutral[size_t(lmk[size_t(i)])].y() / 10;
+    for (int v = 0; v <= kNarrowFaceLast; ++v) {
+      const Vec3f& p = neutral[size_t(v)];
+      if (p.y() > brow_y + 0.01f) {
+        region[size_t(v)] = 0;
+        continue;
+      }
+      float best = 1e30f;
+      for (int i = 0; i < 68; ++i) {
+        const float d = (neutral[size_t(lmk[size_t(i)])] - p).squaredNorm();
+        if (d < best) {
+          best = d;
+          region[size_t(v)] = i <= 16 ? 5 : i <= 26 ? 1 : i <= 35 ? 3 : i <= 47 ? 2 : 4;
+        }
+      }
+    }
+  }
+  Stats region_stats[3][6];
+  std::vector<double> vertex_err[3], vertex_dz[3];
+  for (int s = 0; s < 3; ++s)
+    vertex_err[s].assign(size_t(kNarrowFaceLast) + 1, 0.0),
+        vertex_dz[s].assign(size_t(kNarrowFaceLast) + 1, 0.0);
+  double region_signed_z[3][6] = {};
   const std::vector<Vec3i> ict_tris(neutral_mesh->triangles().begin(),
                                     neutral_mesh->triangles().end());
 
@@ -270,7 +314,7 @@ int main(int argc, char** argv) {
       const Vec3f p = person[size_t(lmk[size_t(i)])];
       in.front.landmarks.push_back({ibugId(i), front.project(p).head<2>(), 1.0f});
       // The profile shows the midline and the person's left (+X) side.
-      if (i > 16 && p.x() > -0.003f)
+      if (i > 16 && p.x() > -0.003f && (!profile_midline || p.x() < 0.003f))
         in.profile.landmarks.push_back({ibugId(i), profile.project(p).head<2>(), 1.0f});
     }
     in.front.mask = rasterise(person, ict_tris, front);
@@ -290,6 +334,25 @@ int main(int argc, char** argv) {
     }
     fit_ms.push_back(std::chrono::duration<double, std::milli>(t1 - t0).count());
 
+    if (!error_map.empty() && h == 0) {
+      // Overlay: truth silhouette red, fitted (full) green, global blue, per view.
+      for (int view = 0; view < 2; ++view) {
+        const Camera& cam = view == 0 ? fit->front_camera : fit->profile_camera;
+        const Raster<uint8_t>& truth = view == 0 ? in.front.mask : in.profile.mask;
+        const Raster<uint8_t> full = rasterise(fit->mesh.positions(), fit->mesh.triangles(), cam);
+        const Raster<uint8_t> glob =
+            rasterise(fit->global_mesh.positions(), fit->global_mesh.triangles(), cam);
+        cv::Mat img(H, W, CV_8UC3);
+        for (int y = 0; y < H; ++y)
+          for (int x = 0; x < W; ++x)
+            img.at<cv::Vec3b>(y, x) = cv::Vec3b(glob.at(x, y) ? 200 : 0, full.at(x, y) ? 200 : 0,
+                                                truth.at(x, y) ? 200 : 0);
+        for (const Landmark2D& l : (view == 0 ? in.front : in.profile).landmarks)
+          cv::circle(img, cv::Point(int(l.position.x()), int(l.position.y())), 1,
+                     cv::Scalar(255, 255, 255), cv::FILLED);
+        cv::imwrite(error_map + "_overlay" + std::to_string(view) + ".png", img);
+      }
+    }
     // Ground truth points and the landmark pairs for the similarity alignment (jaw excluded).
     std::vector<Vec3f> truth_lmk;
     for (int i = 17; i < 68; ++i) truth_lmk.push_back(person[size_t(lmk[size_t(i)])]);
@@ -317,7 +380,16 @@ int main(int argc, char** argv) {
       std::vector<double> d;
       for (int v = 0; v <= kNarrowFaceLast; ++v) {
         const Vec3f& p = person[size_t(v)];
-        d.push_back(1000.0 * std::sqrt(tree.squared_distance(K::Point_3(p.x(), p.y(), p.z()))));
+        const K::Point_3 q(p.x(), p.y(), p.z());
+        d.push_back(1000.0 * std::sqrt(tree.squared_distance(q)));
+        if (!error_map.empty()) {
+          vertex_err[s][size_t(v)] += d.back();
+          vertex_dz[s][size_t(v)] += 1000.0 * (p.z() - tree.closest_point(q).z());
+        }
+        if (regions) {
+          region_stats[s][region[size_t(v)]].all.push_back(d.back());
+          region_signed_z[s][region[size_t(v)]] += 1000.0 * (p.z() - tree.closest_point(q).z());
+        }
       }
       stage[s].add(d);
       Stats one;
@@ -338,6 +410,42 @@ int main(int argc, char** argv) {
     std::cout << R"({"error": "no head fitted"})"
               << "\n";
     return 1;
+  }
+  if (regions) {
+    for (int r = 0; r < 6; ++r) {
+      std::fprintf(stderr, "region %-10s n=%6zu", kRegionNames[r], region_stats[0][r].all.size());
+      for (int s = 0; s < 3; ++s)
+        std::fprintf(stderr, " | med %.3f mean %.3f dz %+.3f", region_stats[s][r].median(),
+                     region_stats[s][r].mean(),
+                     region_signed_z[s][r] / double(region_stats[s][r].all.size()));
+      std::fprintf(stderr, "\n");
+    }
+  }
+  if (!error_map.empty()) {
+    // Front (left half) and left-side (right half) views of the neutral face; colour: mean
+    // distance 0..4 mm (jet), and signed depth error (blue: truth behind the fit).
+    for (int s = 0; s < 3; ++s) {
+      for (int kind = 0; kind < 2; ++kind) {
+        cv::Mat img(600, 1200, CV_8UC3, cv::Scalar(255, 255, 255));
+        for (int v = 0; v <= kNarrowFaceLast; ++v) {
+          const Vec3f& p = neutral[size_t(v)];
+          const double e =
+              kind == 0 ? vertex_err[s][size_t(v)] / done : vertex_dz[s][size_t(v)] / done;
+          const double t =
+              kind == 0 ? std::clamp(e / 4.0, 0.0, 1.0) : std::clamp(0.5 + e / 6.0, 0.0, 1.0);
+          const cv::Vec3b c(uint8_t(255 * std::clamp(1.5 - std::abs(4 * t - 1), 0.0, 1.0)),
+                            uint8_t(255 * std::clamp(1.5 - std::abs(4 * t - 2), 0.0, 1.0)),
+                            uint8_t(255 * std::clamp(1.5 - std::abs(4 * t - 3), 0.0, 1.0)));
+          const float k = 2000.0f;
+          const cv::Point a(int(300 + k * p.x()), int(300 - k * (p.y() - 0.02f)));
+          const cv::Point b(int(900 - k * (p.z() - 0.02f)), int(300 - k * (p.y() - 0.02f)));
+          if (p.z() > -0.02f) cv::circle(img, a, 2, cv::Scalar(c[0], c[1], c[2]), cv::FILLED);
+          if (p.x() > 0) cv::circle(img, b, 2, cv::Scalar(c[0], c[1], c[2]), cv::FILLED);
+        }
+        cv::imwrite(error_map + "_stage" + std::to_string(s) + (kind ? "_dz" : "_err") + ".png",
+                    img);
+      }
+    }
   }
   std::sort(fit_ms.begin(), fit_ms.end());
   double ms_mean = 0;
