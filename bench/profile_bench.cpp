@@ -63,6 +63,15 @@ int main(int argc, char** argv) {
     if (a == "--height") height = std::atoi(argv[i + 1]);
   }
   cv::setNumThreads(1);
+  // --image FILE: run the detector on one photo and print its JSON (for inspection).
+  for (int i = 1; i + 1 < argc; i += 2)
+    if (std::string(argv[i]) == "--image") {
+      auto img = readImage(argv[i + 1]);
+      if (!img) return 1;
+      auto r = detectProfile(*img);
+      std::printf("%s\n", r ? profileResultJson(*r, false).c_str() : r.error().toString().c_str());
+      return r ? 0 : 1;
+    }
 
   std::vector<synth::SynthHead> heads;
   auto tmpl = loadTemplateHead();
@@ -148,6 +157,13 @@ int main(int argc, char** argv) {
         }
       }
       ++photos;
+      if (!dump_dir.empty()) {
+        std::filesystem::create_directories(dump_dir);
+        cv::Mat src(img.height, img.width, CV_8UC3, img.pixels.data()), bgr;
+        cv::cvtColor(src, bgr, cv::COLOR_RGB2BGR);
+        cv::imwrite(
+            dump_dir + "/raw_h" + std::to_string(h) + "_v" + std::to_string(variant) + ".png", bgr);
+      }
       const auto t0 = std::chrono::steady_clock::now();
       auto res = detectProfile(img);
       const auto t1 = std::chrono::steady_clock::now();
@@ -156,6 +172,20 @@ int main(int argc, char** argv) {
         failures[std::string(errorCodeName(res.code()))]++;
         std::fprintf(stderr, "head %zu variant %d: %s\n", h, variant,
                      res.error().toString().c_str());
+        if (!dump_dir.empty()) {
+          std::filesystem::create_directories(dump_dir);
+          cv::Mat src(img.height, img.width, CV_8UC3, img.pixels.data()), overlay;
+          cv::cvtColor(src, overlay, cv::COLOR_RGB2BGR);
+          auto seg = segmentHead(img, ProfileOptions{}, {});
+          for (int y = 0; seg && y < img.height; ++y)
+            for (int x = 0; x < img.width; ++x)
+              if ((seg->at(x, y) >= 128) != (gt_mask.at(x, y) >= 128))
+                overlay.at<cv::Vec3b>(y, x) =
+                    seg->at(x, y) >= 128 ? cv::Vec3b(255, 0, 255) : cv::Vec3b(255, 255, 0);
+          cv::imwrite(
+              dump_dir + "/fail_h" + std::to_string(h) + "_v" + std::to_string(variant) + ".png",
+              overlay);
+        }
         continue;
       }
       if (res->facing_left == mirror) {

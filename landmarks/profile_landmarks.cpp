@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <opencv2/imgproc.hpp>
@@ -252,6 +253,36 @@ float protrusion(const std::vector<float>& x, int y0, int y1, float sigma) {
   return best;
 }
 
+// Whether the head itself, not a leak joined to it, reaches the frame: the mask is opened with
+// a disk of `radius` (cutting everything joined by a narrower neck), the largest part kept and
+// grown back by the radius; it must then meet the top edge over more than `min_run` pixels or
+// a side edge over more than `min_run` rows in [y0, y1). Returns the edge's name or nullptr.
+const char* touchedEdge(const cv::Mat& mask, int radius, int y0, int y1, int margin, int min_run) {
+  cv::Mat body;
+  cv::morphologyEx(mask, body, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * radius + 1, 2 * radius + 1}));
+  body = largestComponent(body);
+  cv::dilate(body, body,
+             cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * radius + 5, 2 * radius + 5}));
+  body &= mask;
+  const int W = mask.cols;
+  int top = 0;
+  for (int y = 0; y <= margin && y < mask.rows; ++y)
+    top = std::max(top, cv::countNonZero(body.row(y)));
+  if (top > min_run) return "top";
+  int left = 0, right = 0;
+  for (int y = std::max(0, y0); y < std::min(mask.rows, y1); ++y) {
+    const uint8_t* row = body.ptr<uint8_t>(y);
+    bool l = false, r = false;
+    for (int x = 0; x <= margin; ++x) l = l || row[x];
+    for (int x = W - 1 - margin; x < W; ++x) r = r || row[x];
+    left += l;
+    right += r;
+  }
+  if (left > min_run || right > min_run) return "side";
+  return nullptr;
+}
+
 struct Chain {
   std::vector<Vec2f> p;  // ordered outline points (canonical pixels, pixel centres)
 };
@@ -468,13 +499,13 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   const float hb = 1.15f * float(head_len);  // head height guess: depth incl. nose x 1.15
   const int head_bottom = std::min(H, top_y + int(hb));
 
-  // Cropped: head rows touching the top, left or right edge.
-  if (top_y <= o.crop_margin_px)
-    return makeError(ErrorCode::kHeadCropped, "the head touches the top of the photo");
-  for (int y = top_y; y < head_bottom; ++y)
-    if (ext[size_t(y)].first >= 0 && (ext[size_t(y)].first <= o.crop_margin_px ||
-                                      ext[size_t(y)].second >= W - 1 - o.crop_margin_px))
-      return makeError(ErrorCode::kHeadCropped, "the head touches the side of the photo");
+  // Cropped: the head (down to the mouth; shoulders may run off the sides) meets the top or a
+  // side edge over a run of 5% of its height, leaks through narrow necks not counted.
+  if (const char* edge =
+          touchedEdge(mask, std::max(2, int(0.06f * hb)), top_y, top_y + int(0.75f * hb),
+                      o.crop_margin_px, std::max(3, int(0.05f * hb))))
+    return makeError(ErrorCode::kHeadCropped,
+                     std::string("the head touches the ") + edge + " of the photo");
 
   // Facing: the nose sticks out of the side it is on.
   std::vector<float> left(size_t(H), 0), right(size_t(H), 0);
