@@ -460,7 +460,7 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
       for (int x = 0; x < n; x += 2) {
         const int f = m.texels.face.at(x, y);
         if (f < 0 || m.face_kind[f] != PartKind::kSkin) continue;
-        const Vec3f& w = m.texels.barycentric.at(x, y);
+        const Vec3f w = m.texels.barycentric(x, y);
         const Vec3i& tri = m.tris[f];
         if (!m.side_region[f]) {
           const Sample sf = sampleView(vf, tri.data(), w, tol, m.ear_face, min_cos);
@@ -522,7 +522,7 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
       if (f < 0) continue;
       const size_t i = size_t(y) * n + x;
       ++counted;
-      const Vec3f& w = m.texels.barycentric.at(x, y);
+      const Vec3f w = m.texels.barycentric(x, y);
       const Vec3i& tri = m.tris[f];
       const PartKind kind = m.face_kind[f];
       if (kind != PartKind::kSkin) {

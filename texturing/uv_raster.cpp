@@ -27,15 +27,25 @@ Vec3f clampBarycentric(Vec3f w) {
 
 }  // namespace
 
+Vec3f TexelMap::barycentric(int x, int y) const {
+  const int f = face.at(x, y);
+  if (f < 0) return Vec3f(1.0f / 3, 1.0f / 3, 1.0f / 3);
+  Vec3f w;
+  if (!barycentricOf(corner_texels[size_t(3 * f)], corner_texels[size_t(3 * f + 1)],
+                     corner_texels[size_t(3 * f + 2)], Vec2f(x + 0.5f, y + 0.5f), &w))
+    return Vec3f(1.0f / 3, 1.0f / 3, 1.0f / 3);
+  return clampBarycentric(w);
+}
+
 TexelMap rasterizeUv(std::span<const Vec2f> corner_uvs, int width, int height, int dilate_px) {
   TexelMap map;
   map.width = width;
   map.height = height;
   map.face = Raster<int32_t>(width, height, -1);
-  map.barycentric = Raster<Vec3f>(width, height, Vec3f::Zero());
   map.inside = Raster<uint8_t>(width, height, 0);
   const int num_faces = int(corner_uvs.size() / 3);
-  std::vector<Vec2f> texel_pos(corner_uvs.size());
+  std::vector<Vec2f>& texel_pos = map.corner_texels;
+  texel_pos.resize(corner_uvs.size());
   for (size_t i = 0; i < corner_uvs.size(); ++i)
     texel_pos[i] = uvToTexel(corner_uvs[i], width, height);
 
@@ -43,20 +53,29 @@ TexelMap rasterizeUv(std::span<const Vec2f> corner_uvs, int width, int height, i
     const Vec2f& a = texel_pos[3 * f];
     const Vec2f& b = texel_pos[3 * f + 1];
     const Vec2f& c = texel_pos[3 * f + 2];
+    const float d = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
+    if (std::abs(d) < 1e-12f) continue;
     const int x0 = std::max(0, int(std::floor(std::min({a.x(), b.x(), c.x()}) - 0.5f)));
     const int x1 = std::min(width - 1, int(std::ceil(std::max({a.x(), b.x(), c.x()}) - 0.5f)));
     const int y0 = std::max(0, int(std::floor(std::min({a.y(), b.y(), c.y()}) - 0.5f)));
     const int y1 = std::min(height - 1, int(std::ceil(std::max({a.y(), b.y(), c.y()}) - 0.5f)));
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        Vec3f w;
-        if (!barycentricOf(a, b, c, Vec2f(x + 0.5f, y + 0.5f), &w)) continue;
+    // w1, w2 are affine in the texel centre: step them instead of solving per texel.
+    const float inv = 1.0f / d;
+    const float w1_dx = (c.y() - a.y()) * inv, w1_dy = -(c.x() - a.x()) * inv;
+    const float w2_dx = -(b.y() - a.y()) * inv, w2_dy = (b.x() - a.x()) * inv;
+    for (int y = y0; y <= y1; ++y) {
+      const float px = x0 + 0.5f - a.x(), py = y + 0.5f - a.y();
+      float w1 = px * w1_dx + py * w1_dy;
+      float w2 = px * w2_dx + py * w2_dy;
+      int32_t* face_row = &map.face.at(0, y);
+      uint8_t* inside_row = &map.inside.at(0, y);
+      for (int x = x0; x <= x1; ++x, w1 += w1_dx, w2 += w2_dx) {
         // A small negative tolerance closes hairline cracks between neighbouring triangles.
-        if (w.minCoeff() < -1e-5f) continue;
-        map.face.at(x, y) = f;
-        map.barycentric.at(x, y) = clampBarycentric(w);
-        map.inside.at(x, y) = 1;
+        if (w1 < -1e-5f || w2 < -1e-5f || 1.0f - w1 - w2 < -1e-5f) continue;
+        face_row[x] = f;
+        inside_row[x] = 1;
       }
+    }
   }
 
   // Gutter: breadth-first rings; each new texel extrapolates from a covered neighbour's triangle.
@@ -73,12 +92,7 @@ TexelMap rasterizeUv(std::span<const Vec2f> corner_uvs, int width, int height, i
       const int nb[4][2] = {{x - 1, y}, {x + 1, y}, {x, y - 1}, {x, y + 1}};
       for (const auto& n : nb) {
         if (!map.face.contains(n[0], n[1]) || map.face.at(n[0], n[1]) >= 0) continue;
-        Vec3f w;
-        if (!barycentricOf(texel_pos[3 * f], texel_pos[3 * f + 1], texel_pos[3 * f + 2],
-                           Vec2f(n[0] + 0.5f, n[1] + 0.5f), &w))
-          continue;
         map.face.at(n[0], n[1]) = f;
-        map.barycentric.at(n[0], n[1]) = clampBarycentric(w);
         next.push_back(n[1] * width + n[0]);
       }
     }

@@ -3,6 +3,7 @@
 
 #include <cstdint>
 #include <span>
+#include <vector>
 
 #include "core/types.h"
 
@@ -20,9 +21,14 @@ inline Vec2f texelToUv(const Vec2f& texel, int width, int height) {
 struct TexelMap {
   int width = 0;
   int height = 0;
-  Raster<int32_t> face;       // triangle per texel; -1 where no triangle (not even by dilation)
-  Raster<Vec3f> barycentric;  // weights of the triangle's corners, clamped into the triangle
-  Raster<uint8_t> inside;     // 1: centre inside its triangle; 0: filled by gutter dilation
+  Raster<int32_t> face;    // triangle per texel; -1 where no triangle (not even by dilation)
+  Raster<uint8_t> inside;  // 1: centre inside its triangle; 0: filled by gutter dilation
+  std::vector<Vec2f> corner_texels;  // #F*3 triangle corners in texel units
+
+  // Weights of face(x, y)'s corners at the texel centre, clamped into the triangle. Computed
+  // on demand: a stored #texels by 3 float raster (48 MB at 2048^2) cost more to allocate
+  // and fill than recomputing it where it is read.
+  Vec3f barycentric(int x, int y) const;
 };
 
 // corner_uvs: #F*3. Texels whose centres fall in several triangles keep the last one.

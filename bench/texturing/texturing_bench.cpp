@@ -100,7 +100,7 @@ Image buildTruthTexture(const TemplateHead& head, const TextureBuilder& builder,
         std::memcpy(out, stock.pixel(x, y), 3);
         continue;
       }
-      const Vec3f w = map.barycentric.at(x, y);
+      const Vec3f w = map.barycentric(x, y);
       const Vec3i& t = tris[f];
       const Vec3f p = w[0] * pos[t[0]] + w[1] * pos[t[1]] + w[2] * pos[t[2]];
       auto any = [&](const std::vector<uint8_t>& m) {

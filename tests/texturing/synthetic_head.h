@@ -128,7 +128,7 @@ inline SyntheticHead makeSyntheticHead(int nlat = 36, int nlon = 64, int texture
     for (int x = 0; x < texture_size; ++x) {
       const int f = map.face.at(x, y);
       if (f < 0) continue;
-      const Vec3f w = map.barycentric.at(x, y);
+      const Vec3f w = map.barycentric(x, y);
       const Vec3f q = w[0] * p[t[f][0]] + w[1] * p[t[f][1]] + w[2] * p[t[f][2]];
       Vec3f c;
       if (s.ear_param[t[f][0]].x() >= 0) {

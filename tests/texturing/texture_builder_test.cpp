@@ -43,7 +43,8 @@ Vec3f texel(const Image& img, size_t i) {
 // The truth colour of every atlas texel, from its 3D point.
 Vec3f truthAt(const TextureBuilder& b, const SyntheticHead& s, size_t i) {
   const int f = b.texels().face.data[i];
-  const Vec3f w = b.texels().barycentric.data[i];
+  const Vec3f w =
+      b.texels().barycentric(int(i % size_t(b.texels().width)), int(i / size_t(b.texels().width)));
   const auto t = s.head.mesh.triangles()[f];
   const auto p = s.head.mesh.positions();
   if (s.ear_param[t[0]].x() >= 0) {

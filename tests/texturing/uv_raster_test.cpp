@@ -18,7 +18,7 @@ TEST(UvRaster, SquareIsCoveredAndBarycentricsInterpolateUv) {
       const int f = map.face.at(x, y);
       ASSERT_GE(f, 0) << x << "," << y;
       EXPECT_EQ(map.inside.at(x, y), 1);
-      const Vec3f w = map.barycentric.at(x, y);
+      const Vec3f w = map.barycentric(x, y);
       EXPECT_NEAR(w.sum(), 1.0f, 1e-5);
       const Vec2f uv = w[0] * uvs[3 * f] + w[1] * uvs[3 * f + 1] + w[2] * uvs[3 * f + 2];
       const Vec2f expect = texelToUv(Vec2f(x + 0.5f, y + 0.5f), n, n);
@@ -45,7 +45,7 @@ TEST(UvRaster, VUpConventionAndDilation) {
       }
       if (grown.face.at(x, y) >= 0) {
         ++grown_count;
-        const Vec3f w = grown.barycentric.at(x, y);
+        const Vec3f w = grown.barycentric(x, y);
         EXPECT_GE(w.minCoeff(), 0.0f);  // clamped into the triangle
       }
     }
