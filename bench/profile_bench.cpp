@@ -51,12 +51,15 @@ bool outlinePoint(const std::string& id) {
 
 int main(int argc, char** argv) {
   using namespace ph;
+  ProfileOptions popt;            // --work-height, --iterations override the defaults
   std::string ict_dir, dump_dir;  // --dump DIR: overlays and per-point errors for inspection
   int n_template = 8, n_ict = 8, width = 480, height = 600;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--ict-dir") ict_dir = argv[i + 1];
     if (a == "--dump") dump_dir = argv[i + 1];
+    if (a == "--work-height") popt.work_height = std::atoi(argv[i + 1]);
+    if (a == "--iterations") popt.grabcut_iterations = std::atoi(argv[i + 1]);
     if (a == "--template") n_template = std::atoi(argv[i + 1]);
     if (a == "--ict") n_ict = std::atoi(argv[i + 1]);
     if (a == "--width") width = std::atoi(argv[i + 1]);
@@ -165,7 +168,7 @@ int main(int argc, char** argv) {
             dump_dir + "/raw_h" + std::to_string(h) + "_v" + std::to_string(variant) + ".png", bgr);
       }
       const auto t0 = std::chrono::steady_clock::now();
-      auto res = detectProfile(img);
+      auto res = detectProfile(img, popt);
       const auto t1 = std::chrono::steady_clock::now();
       ms.push_back(std::chrono::duration<float, std::milli>(t1 - t0).count());
       if (!res) {

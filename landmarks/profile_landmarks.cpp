@@ -3,6 +3,7 @@
 #include "landmarks/profile_landmarks.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -88,11 +89,19 @@ std::vector<cv::Rect> detectProfileFaces(const cv::Mat& gray, bool flipped) {
   }
   std::vector<cv::Rect> faces;
   if (!loaded) return faces;
-  cv::Mat g = gray;
-  if (flipped) cv::flip(gray, g, 1);
-  cascade.detectMultiScale(g, faces, 1.1, 4, 0, cv::Size(gray.rows / 8, gray.rows / 8));
-  if (flipped)
-    for (cv::Rect& r : faces) r.x = gray.cols - r.x - r.width;
+  // The faces sought are at least an eighth of the image high, so 160 rows keep them above the
+  // cascade's 20-pixel window at a fraction of the cost.
+  const double s = std::min(1.0, 160.0 / gray.rows);
+  cv::Mat g;
+  cv::resize(gray, g, cv::Size(), s, s, cv::INTER_AREA);
+  if (flipped) cv::flip(g, g, 1);
+  const int min_side = std::max(20, g.rows / 8);
+  cascade.detectMultiScale(g, faces, 1.15, 4, 0, cv::Size(min_side, min_side));
+  for (cv::Rect& r : faces) {
+    if (flipped) r.x = g.cols - r.x - r.width;
+    r = cv::Rect(int(r.x / s), int(r.y / s), int(r.width / s), int(r.height / s)) &
+        cv::Rect(0, 0, gray.cols, gray.rows);
+  }
   return faces;
 }
 
@@ -160,33 +169,60 @@ cv::Mat removeThinLeaks(const cv::Mat& mask) {
   return out;
 }
 
-// Full-resolution GrabCut in a band around the upsampled coarse edge.
+// Full-resolution refinement in a band around the upsampled coarse edge: each band pixel
+// joins the side whose local mean colour (sure inside or sure outside, over a window of a few
+// band widths) is nearer. A graph cut over the whole head box at full resolution costs several
+// times the coarse segmentation; the coarse edge is already within a work pixel, so a local
+// colour decision is enough to put it on the right full-resolution pixel.
 cv::Mat refineFull(const cv::Mat& rgb, const cv::Mat& coarse, const ProfileOptions& o) {
   cv::Mat up;
   cv::resize(coarse, up, rgb.size(), 0, 0, cv::INTER_LINEAR);
   up = up >= 128;
-  if (!o.refine_edges) return up;
+  if (!o.refine_edges) return removeThinLeaks(up);
   const float scale = float(rgb.rows) / float(coarse.rows);
   const int r = std::max(o.refine_band_px, int(std::ceil(scale * 1.5f)));
   const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
   cv::Mat inner, outer;
   cv::erode(up, inner, k);
   cv::dilate(up, outer, k);
+  const int pad = 3 * r;
   cv::Rect roi = cv::boundingRect(outer);
-  roi.x = std::max(0, roi.x - 2);
-  roi.y = std::max(0, roi.y - 2);
-  roi.width = std::min(rgb.cols - roi.x, roi.width + 4);
-  roi.height = std::min(rgb.rows - roi.y, roi.height + 4);
-  cv::Mat gc(roi.size(), CV_8U, cv::Scalar(cv::GC_BGD));
-  gc.setTo(cv::GC_PR_BGD, outer(roi));
-  gc.setTo(cv::GC_PR_FGD, up(roi));
-  gc.setTo(cv::GC_FGD, inner(roi));
-  cv::Mat bgd, fgd;
-  cv::Mat sub = rgb(roi).clone();
-  cv::grabCut(sub, gc, cv::Rect(), bgd, fgd, 2, cv::GC_INIT_WITH_MASK);
+  roi.x = std::max(0, roi.x - pad);
+  roi.y = std::max(0, roi.y - pad);
+  roi.width = std::min(rgb.cols - roi.x, roi.width + 2 * pad);
+  roi.height = std::min(rgb.rows - roi.y, roi.height + 2 * pad);
+  cv::Mat f, in_w, out_w, in_sum, out_sum;
+  rgb(roi).convertTo(f, CV_32FC3);
+  cv::Mat in_m, out_m;
+  inner(roi).convertTo(in_m, CV_32F, 1.0 / 255);
+  cv::Mat(~outer(roi)).convertTo(out_m, CV_32F, 1.0 / 255);
+  const cv::Size win(4 * r + 1, 4 * r + 1);
+  cv::boxFilter(in_m, in_w, -1, win, {-1, -1}, false);
+  cv::boxFilter(out_m, out_w, -1, win, {-1, -1}, false);
+  cv::Mat f_in, f_out;
+  cv::merge(std::vector<cv::Mat>{in_m, in_m, in_m}, f_in);
+  cv::merge(std::vector<cv::Mat>{out_m, out_m, out_m}, f_out);
+  cv::boxFilter(f.mul(f_in), in_sum, -1, win, {-1, -1}, false);
+  cv::boxFilter(f.mul(f_out), out_sum, -1, win, {-1, -1}, false);
+  cv::Mat sub = up(roi).clone();
+  const cv::Mat band = outer(roi) & ~inner(roi);
+  for (int y = 0; y < sub.rows; ++y) {
+    const uint8_t* b = band.ptr<uint8_t>(y);
+    uint8_t* m = sub.ptr<uint8_t>(y);
+    const cv::Vec3f* c = f.ptr<cv::Vec3f>(y);
+    const float* wi = in_w.ptr<float>(y);
+    const float* wo = out_w.ptr<float>(y);
+    const cv::Vec3f* si = in_sum.ptr<cv::Vec3f>(y);
+    const cv::Vec3f* so = out_sum.ptr<cv::Vec3f>(y);
+    for (int x = 0; x < sub.cols; ++x) {
+      if (!b[x] || wi[x] < 1.0f || wo[x] < 1.0f) continue;
+      const cv::Vec3f di = c[x] - si[x] / wi[x], dd = c[x] - so[x] / wo[x];
+      m[x] = di.dot(di) <= dd.dot(dd) ? 255 : 0;
+    }
+  }
+  cv::medianBlur(sub, sub, 3);  // isolated band pixels of the other side's colour
   cv::Mat out = cv::Mat::zeros(rgb.size(), CV_8U);
-  cv::Mat fg = (gc == cv::GC_FGD) | (gc == cv::GC_PR_FGD);
-  fg.copyTo(out(roi));
+  sub.copyTo(out(roi));
   out = largestComponent(out, inner);
   fillHoles(out);
   return removeThinLeaks(out);
@@ -358,7 +394,9 @@ std::vector<float> rowFront(const std::vector<Vec2f>& c, int y0, int rows) {
 // highest candidate scoring at least half the best wins (the chin, the
 // other sharp protrusion, lies below). Within that candidate's neighbourhood the most
 // anterior point is the tip, as in the anthropometric definition. -1 when none.
-int findNoseTip(const std::vector<Vec2f>& front, float top_y, float hb) {
+// `skin_like(p)` rejects protrusions that are not skin (hair over the forehead protrudes too).
+template <typename SkinLike>
+int findNoseTip(const std::vector<Vec2f>& front, float top_y, float hb, SkinLike skin_like) {
   const int y0 = int(std::floor(top_y));
   const int rows = int(hb) + 2;
   const std::vector<float> fx = rowFront(front, y0, rows);
@@ -372,6 +410,7 @@ int findNoseTip(const std::vector<Vec2f>& front, float top_y, float hb) {
     // Both scales must protrude: a notch-and-spike at the eye protrudes only at the small one.
     const float s1 = fx[size_t(y)] - 0.5f * (fx[size_t(y - d)] + fx[size_t(y + d)]);
     const float s2 = fx[size_t(y)] - 0.5f * (fx[size_t(y - d2)] + fx[size_t(y + d2)]);
+    if (!skin_like(Vec2f(fx[size_t(y)], float(y0 + y) + 0.5f))) continue;
     score[size_t(y)] = std::min(s1, s2);
     best = std::max(best, score[size_t(y)]);
   }
@@ -610,27 +649,50 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     lm.push_back({id, p, std::clamp(c, 0.0f, 1.0f)});
   };
   // Nose tip, then up (nasion, glabella) and down (lips, chin).
-  const int tip = findNoseTip(front, top_yc, hb);
+  // Hair is far darker than the face's skin: the nose tip must not be (strands at the forehead
+  // can protrude as sharply as a small nose).
+  cv::Mat cgray;
+  cv::cvtColor(crgb, cgray, cv::COLOR_RGB2GRAY);
+  float face_luma = 0;
+  {
+    std::vector<uint8_t> v;
+    for (int y = top_y + int(0.4f * hb); y < std::min(H, top_y + int(0.8f * hb)); y += 2)
+      for (int x = 0; x < W; x += 2)
+        if (cmask.at<uint8_t>(y, x)) v.push_back(cgray.at<uint8_t>(y, x));
+    if (!v.empty()) {
+      std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+      face_luma = v[v.size() / 2];
+    }
+  }
+  auto skinLike = [&](const Vec2f& p) {
+    // The pixels just inside the outline: a strand's stub is dark right at the edge.
+    const int x = std::clamp(int(p.x()), 0, W - 1), y = std::clamp(int(p.y()), 0, H - 1);
+    const cv::Rect r = cv::Rect(x - 2, y - 1, 2, 3) & cv::Rect(0, 0, W, H);
+    return r.area() > 0 && cv::mean(cgray(r), cmask(r))[0] >= 0.5 * face_luma;
+  };
+  const int tip = findNoseTip(front, top_yc, hb, skinLike);
   if (tip < 0) return makeError(ErrorCode::kWrongView, "no nose on the profile outline");
   const Vec2f tipp = front[size_t(tip)];
-  int i_up_lo = 0;
-  for (int i = tip; i >= 0; --i)
-    if (front[size_t(i)].y() <= tipp.y() - 0.3f * hb) {
-      i_up_lo = i;
-      break;
-    }
-  // Deepest point under the chord from the forehead to the tip: a receding forehead cannot
-  // pull it upwards the way a plain minimum of x would.
-  const int nasion = deepest(front, i_up_lo, tip);
+  // Head height from the top-to-tip distance (the tip sits at 59% (ICT-FaceKit) to 64%
+  // (template) of it): a steadier scale for the priors below than the width-based guess.
+  const float hh = std::max(8.0f, (tipp.y() - top_yc) / 0.62f);
+  auto inRows = [&](float ya, float yb) {
+    return [=](const Vec2f& p) { return p.y() >= ya && p.y() <= yb; };
+  };
+  auto argBestIf = [&](int i0, int i1, auto pred, auto score) {
+    return argBest(front, i0, i1, [&](const Vec2f& p) { return pred(p) ? score(p) : -INFINITY; });
+  };
+  // Nasion as anthropometry (and the template) defines it: the most posterior point between
+  // the nose and the brows, searched where it lies on the template and ICT heads (8% to 24% of
+  // the head height above the tip, below the brow line).
+  int nasion = argBestIf(0, tip - 1, inRows(tipp.y() - 0.24f * hh, tipp.y() - 0.07f * hh),
+                         [](const Vec2f& p) { return -p.x(); });
+  // Glabella: the most anterior point above it, up to the lower forehead.
   int glabella = -1;
   if (nasion >= 0) {
-    int i_g = 0;
-    for (int i = nasion; i >= 0; --i)
-      if (front[size_t(i)].y() <= front[size_t(nasion)].y() - 0.12f * hb) {
-        i_g = i;
-        break;
-      }
-    glabella = argBest(front, i_g, nasion, [](const Vec2f& p) { return p.x(); });
+    const float yn = front[size_t(nasion)].y();
+    glabella = argBestIf(0, nasion - 1, inRows(yn - 0.16f * hh, yn - 0.02f * hh),
+                         [](const Vec2f& p) { return p.x(); });
   }
 
   // Local maxima of x below the tip: lip midpoints and chin, assigned by their expected heights.
@@ -730,8 +792,8 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
       argBest(back, 0, firstWithY(back, 0, tipp.y()), [](const Vec2f& p) { return -p.x(); });
   Vec2f backp = back_i >= 0 ? back[size_t(back_i)] : Vec2f(float(bbox.x), tipp.y());
   if (back_i >= 0) put(fdpId(11, 6), backp, conf);
-  // Neck 20% of the head height below the menton.
-  const float yn = menp.y() + 0.2f * head_h;
+  // Neck 20% of the head height (vertical, as synth/ defines it) below the menton.
+  const float yn = menp.y() + 0.2f * (menp.y() - front.front().y());
   const int nf = firstWithY(front, menton, yn), nb = firstWithY(back, 0, yn);
   if (nf >= 0 && std::abs(front[size_t(nf)].y() - yn) < 2.0f)
     put(profileId("neck_front"), front[size_t(nf)], conf * 0.8f);
