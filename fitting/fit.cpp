@@ -76,9 +76,21 @@ struct FeatureMatch {
 struct Params {
   // 0 ax, 1 az (log axis scales, ay = -ax - az), front: 2 roll 3 yaw 4 logscale 5 tx 6 ty,
   // profile: 7 pitch 8 logscale 9 tx 10 ty.
-  Eigen::Matrix<double, 11, 1> p = Eigen::Matrix<double, 11, 1>::Zero();
+  // Taper (global_taper): 11 12 13 change of the x y z log scales per face height up the face,
+  // 14 forward shear of z per face height up the face (forehead slope against chin).
+  Eigen::Matrix<double, 15, 1> p = Eigen::Matrix<double, 15, 1>::Zero();
+  float y0 = 0, face_h = 1;  // template height and face height the taper is measured from
   Vec3f axisScale() const {
     return Vec3f(float(std::exp(p[0])), float(std::exp(-p[0] - p[1])), float(std::exp(p[1])));
+  }
+  // The global shape model applied to a template point.
+  Vec3f warp(const Vec3f& x) const {
+    const double t = (x.y() - y0) / face_h;
+    const Vec3f s(float(std::exp(p[0] + p[11] * t)), float(std::exp(-p[0] - p[1] + p[12] * t)),
+                  float(std::exp(p[1] + p[13] * t)));
+    Vec3f out = s.cwiseProduct(x);
+    out.z() += float(p[14] * t * face_h);
+    return out;
   }
 };
 
@@ -135,9 +147,9 @@ float pixelsPerUnit(const Camera& cam) {
 }
 
 // Model point of an observation under the global model (template scaled per axis).
-Vec3f globalPoint(const Obs& o, std::span<const Vec3f> tmpl_pos, const Vec3f& scale) {
-  const Vec3f x = scale.cwiseProduct(tmpl_pos[size_t(o.vertex)]);
-  return (o.mirrored ? Vec3f(kMirror * x) : x) + scale.cwiseProduct(o.offset);
+Vec3f globalPoint(const Obs& o, std::span<const Vec3f> tmpl_pos, const Params& P) {
+  const Vec3f x = P.warp(tmpl_pos[size_t(o.vertex)] + o.offset);
+  return o.mirrored ? Vec3f(kMirror * x) : x;
 }
 
 struct GlobalProblem {
@@ -146,16 +158,22 @@ struct GlobalProblem {
   std::vector<Obs> obs;
   bool anisotropic = true;
   float max_log_scale = 0.35f;
+  bool taper = false;
+  double taper_prior = 0;
 
   Eigen::VectorXd residuals(const Params& P) const {
     Eigen::VectorXd r(2 * obs.size());
-    const Vec3f s = P.axisScale();
     const Camera cams[2] = {buildCamera(views[0], P, kFront), buildCamera(views[1], P, kProfile)};
     for (size_t i = 0; i < obs.size(); ++i) {
       const Obs& o = obs[i];
-      const Vec2f d = cams[o.view].project(globalPoint(o, tmpl_pos, s)).head<2>() - o.pixel;
+      const Vec2f d = cams[o.view].project(globalPoint(o, tmpl_pos, P)).head<2>() - o.pixel;
       r[2 * i] = o.weight * d.x();
       r[2 * i + 1] = o.weight * d.y();
+    }
+    if (taper) {
+      // Weak prior towards no taper, in units of the landmark residuals (model units).
+      r.conservativeResize(r.size() + 4);
+      for (int k = 0; k < 4; ++k) r[r.size() - 4 + k] = taper_prior * P.p[11 + k];
     }
     return r;
   }
@@ -164,6 +182,7 @@ struct GlobalProblem {
   void solve(Params& P, int max_iterations, bool profile_pose_fixed = false) const {
     std::vector<int> free;
     if (anisotropic) free = {0, 1};
+    if (anisotropic && taper) free.insert(free.end(), {11, 12, 13, 14});
     const bool has_front = views[0].present, has_profile = views[1].present;
     if (has_front) free.insert(free.end(), {2, 3, 4, 5, 6});
     if (has_profile) {
@@ -429,11 +448,27 @@ std::vector<Obs> contourObservations(const Context& ctx, std::span<const Vec3f> 
   const std::vector<int> verts = fitting_internal::outerContourVertices(
       pos, ctx.tris, ctx.adjacency, cam, eligible, ctx.opt.max_raster_size);
   const float max_px = ctx.opt.contour_max_distance * face_h * pixelsPerUnit(cam);
+  const float max_cos = ctx.opt.contour_normal_max_cos;
+  const std::vector<Vec3f> vn = max_cos < 1 ? vertexNormals(pos, ctx.tris) : std::vector<Vec3f>{};
+  const Vec3f view_dir = cam.viewDirection();
   for (size_t i = 0; i < verts.size(); i += size_t(ctx.opt.contour_stride)) {
     const int v = verts[i];
     const Vec2f p = cam.project(pos[size_t(v)]).head<2>();
     const Vec2f* q = ctx.contour[view].nearestTo(p);
     if (q == nullptr || (*q - p).norm() > max_px) continue;
+    if (!vn.empty()) {
+      // A true occluding-contour vertex has its normal across the view ray, and the photo's
+      // outline lies along that normal's image direction.
+      const Vec3f& n = vn[size_t(v)];
+      const Vec3f d = cam.projection == Projection::kOrthographic
+                          ? view_dir
+                          : Vec3f((pos[size_t(v)] - cam.position()).normalized());
+      if (std::abs(n.dot(d)) > max_cos) continue;
+      const Vec2f n2 = cam.project(pos[size_t(v)] + 0.01f * face_h * n).head<2>() - p;
+      const Vec2f r = *q - p;
+      if (r.norm() > 1.0f && n2.norm() > 0 && std::abs(r.normalized().dot(n2.normalized())) < 0.7f)
+        continue;
+    }
     Obs o;
     o.vertex = v;
     o.view = view;
@@ -489,6 +524,8 @@ Status FitOptions::check() const {
     return makeError(ErrorCode::kInvalidArgument, "FitOptions." + what);
   };
   if (!(max_log_scale >= 0 && max_log_scale <= 1)) return bad("max_log_scale must be in [0, 1]");
+  if (!(global_taper_prior >= 0 && std::isfinite(global_taper_prior)))
+    return bad("global_taper_prior must be >= 0");
   if (global_contour_rounds < 0 || global_contour_rounds > 10)
     return bad("global_contour_rounds must be in 0..10");
   if (!(global_contour_weight >= 0 && std::isfinite(global_contour_weight)))
@@ -498,6 +535,9 @@ Status FitOptions::check() const {
   if (!(contour_max_distance > 0 && contour_max_distance <= 10))
     return bad("contour_max_distance must be in (0, 10]");
   if (contour_stride < 1) return bad("contour_stride must be >= 1");
+  if (!(contour_normal_max_cos > 0 && contour_normal_max_cos <= 1))
+    return bad("contour_normal_max_cos must be in (0, 1]");
+  if (!(contour_step > 0 && contour_step <= 1)) return bad("contour_step must be in (0, 1]");
   if (!(feature_patch_radius >= 0 && feature_patch_radius <= 1))
     return bad("feature_patch_radius must be in [0, 1]");
   if (!(landmark_slide_weight >= 0 && std::isfinite(landmark_slide_weight)))
@@ -592,6 +632,15 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
     ctx.views[kProfile].base = Camera::orbitOrthographic(yaw, 0, Vec3f::Zero(), 1, 2, 2).rotation;
   }
   Params P;
+  if (ctx.frame.valid) {
+    const float cy = ctx.frame.chinY(tmpl.features, ctx.tmpl_pos),
+                ey = ctx.frame.eyeY(tmpl.features, ctx.tmpl_pos);
+    P.y0 = 0.5f * (cy + ey);
+    P.face_h = std::max(1e-6f, ey - cy);
+  } else {
+    P.y0 = box.center().y();
+    P.face_h = std::max(1e-6f, 0.4f * box.sizes().y());
+  }
   for (int view = 0; view < 2; ++view) {
     if (!ctx.views[view].present) continue;
     Vec2f mq = Vec2f::Zero(), mu = Vec2f::Zero();
@@ -627,14 +676,19 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
   gp.views = ctx.views;
   gp.anisotropic = options.anisotropic;
   gp.max_log_scale = options.max_log_scale;
+  gp.taper = options.global_taper && ctx.frame.valid;
+  {
+    int n_land = 0;
+    for (const FeatureMatch& m : ctx.matches) n_land += m.view == kFront || m.view == kProfile;
+    gp.taper_prior = options.global_taper_prior * std::sqrt(double(n_land));
+  }
   auto cameras = [&](const Params& p) {
     return std::array<Camera, 2>{buildCamera(ctx.views[0], p, kFront),
                                  buildCamera(ctx.views[1], p, kProfile)};
   };
   auto scaled = [&](const Params& p) {
-    const Vec3f s = p.axisScale();
     std::vector<Vec3f> x(static_cast<size_t>(nv));
-    for (int v = 0; v < nv; ++v) x[size_t(v)] = s.cwiseProduct(ctx.tmpl_pos[size_t(v)]);
+    for (int v = 0; v < nv; ++v) x[size_t(v)] = p.warp(ctx.tmpl_pos[size_t(v)]);
     return x;
   };
   {
@@ -647,7 +701,6 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
       // Landmarks in both photos: their front-photo places (depth from the model) against their
       // profile pixels give the profile's pitch and scale; then the joint fit keeps them.
       cams = cameras(P);
-      const Vec3f s = P.axisScale();
       std::vector<Vec3f> front_points;
       std::vector<Vec2f> profile_pixels;
       for (const FeatureMatch& m : ctx.matches) {
@@ -656,8 +709,7 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
         for (const FeatureMatch& o : ctx.matches)
           if (o.view == kFront && o.feature == m.feature) f = &o;
         if (f == nullptr) continue;
-        const Vec3f x =
-            s.cwiseProduct(evalPoint(tmpl.features[size_t(m.feature)].point, ctx.tmpl_pos));
+        const Vec3f x = P.warp(evalPoint(tmpl.features[size_t(m.feature)].point, ctx.tmpl_pos));
         // Move x within the front image plane onto its front pixel (minimum-norm correction).
         const Eigen::Matrix<float, 2, 3> J = projectionJacobian(cams[0], x);
         const Vec2f d = f->pixel - cams[0].project(x).head<2>();
@@ -792,7 +844,11 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
         if (!(view == kFront ? options.nonrigid_front_contour : options.nonrigid_profile_contour))
           continue;
         std::vector<Obs> c = contourObservations(ctx, x, cams[size_t(view)], view, 0.0f);
-        for (Obs& o : c) o.weight = 1.0f / pixelsPerUnit(cams[size_t(view)]);
+        for (Obs& o : c) {
+          o.weight = 1.0f / pixelsPerUnit(cams[size_t(view)]);
+          const Vec2f p = cams[size_t(view)].project(x[size_t(o.vertex)]).head<2>();
+          if (options.contour_step < 1) o.pixel = p + options.contour_step * (o.pixel - p);
+        }
         contour.insert(contour.end(), c.begin(), c.end());
       }
       last_contour = contour;

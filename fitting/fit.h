@@ -57,6 +57,12 @@ struct FitOptions {
   // Global fit.
   bool anisotropic = true;      // per-axis scale of the template (else uniform)
   float max_log_scale = 0.35f;  // |log| of each axis scale is clamped to this (0.35: x1.42)
+  // Taper: each axis scale changes linearly (in log) with height, and depth shears with height,
+  // so a narrow jaw under a wide forehead or a sloping forehead is fitted globally instead of by
+  // the ARAP stage (which spreads such low-frequency changes poorly). Needs `anisotropic`.
+  bool global_taper = true;
+  // Prior against taper: model units of landmark residual per unit taper parameter, >= 0.
+  float global_taper_prior = 0.03f;
   // After the profile is brought to the front's scale and vertical frame (landmarks both photos
   // show), its pitch and scale stay fixed; false lets the joint fit refine them against the
   // template's shape (which biases the pitch when the person's profile differs).
@@ -72,6 +78,12 @@ struct FitOptions {
   bool nonrigid_front_contour = true;
   bool nonrigid_profile_contour = true;
   int contour_stride = 1;  // use every k-th contour vertex, >= 1
+  // Contour vertices whose normal is within acos(this) of the view ray are not on the occluding
+  // contour and take no silhouette constraint; 1 disables the test (and the direction test:
+  // the outline must lie along the normal's image direction). (0, 1]
+  float contour_normal_max_cos = 0.4f;
+  // Fraction of the contour residual each non-rigid round moves a vertex (damped ICP), (0, 1].
+  float contour_step = 1.0f;
   // Graded falloff: each feature handle drags its neighbours within this radius
   // (* face height) with weight (1 - (d/r)^2)^2; 0 gives single-vertex handles.
   float feature_patch_radius = 0.05f;

@@ -135,8 +135,9 @@ int main(int argc, char** argv) {
   std::string shared =
       std::getenv("PHOTOHEAD_SHARED_DIR") ? std::getenv("PHOTOHEAD_SHARED_DIR") : "../shared";
   int heads = 20;
-  bool profile_midline = false;  // profile landmarks on the midline only
-  bool regions = false;          // per-region error breakdown on stderr
+  int drop_lo = -1, drop_hi = -1;  // ibug landmarks left out of the inputs (diagnostics)
+  bool profile_midline = false;    // profile landmarks on the midline only
+  bool regions = false;            // per-region error breakdown on stderr
   std::string error_map;  // PNG prefix: per-vertex mean error of each stage drawn on the face
   std::string template_kind = "auto";
   FitOptions options;
@@ -161,6 +162,19 @@ int main(int argc, char** argv) {
       options.symmetry_weight = std::stof(next());
     else if (a == "--front-min")
       options.front_contour_min_height = std::stof(next());
+    else if (a == "--drop") {
+      const std::string r = next();
+      const size_t dash = r.find('-');
+      drop_lo = std::stoi(r.substr(0, dash));
+      drop_hi = dash == std::string::npos ? drop_lo : std::stoi(r.substr(dash + 1));
+    } else if (a == "--no-taper")
+      options.global_taper = false;
+    else if (a == "--taper-prior")
+      options.global_taper_prior = std::stof(next());
+    else if (a == "--normal-cos")
+      options.contour_normal_max_cos = std::stof(next());
+    else if (a == "--contour-step")
+      options.contour_step = std::stof(next());
     else if (a == "--slide")
       options.landmark_slide_weight = std::stof(next());
     else if (a == "--front-max")
@@ -312,6 +326,7 @@ int main(int argc, char** argv) {
     in.profile.camera = profile;
     for (int i = 0; i < 68; ++i) {
       const Vec3f p = person[size_t(lmk[size_t(i)])];
+      if (i >= drop_lo && i <= drop_hi) continue;
       in.front.landmarks.push_back({ibugId(i), front.project(p).head<2>(), 1.0f});
       // The profile shows the midline and the person's left (+X) side.
       if (i > 16 && p.x() > -0.003f && (!profile_midline || p.x() < 0.003f))

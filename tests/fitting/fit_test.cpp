@@ -54,6 +54,11 @@ TEST(FitOptions, DefaultsAreValidAndBadValuesAreRejected) {
   EXPECT_TRUE(rejects([](FitOptions& o) { o.max_raster_size = 10; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.global_contour_weight = -1; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.max_log_scale = 2; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.global_taper_prior = -1; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.landmark_slide_weight = NAN; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_normal_max_cos = 0; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_step = 1.5f; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.front_contour_max_height = 0.1f; }));
 }
 
 TEST(ArapDeformer, ControlsReachTargetsAndRigidMotionIsReproduced) {
@@ -174,6 +179,75 @@ TEST(FitHead, RemovesHeadPose) {
                                              c.person, c.h.head_vertices);
   std::printf("posed: unfitted %.2f mm, full %.2f mm\n", 1e3 * e0, 1e3 * e2);
   EXPECT_LT(e2, 0.5f * e0);
+}
+
+// A head whose width shrinks towards the chin and whose face slopes back towards the top: the
+// taper of the global fit must explain it, the plain per-axis scale cannot.
+TEST(FitHead, GlobalTaperFitsATaperedHead) {
+  FitCase c;
+  const auto rest = c.h.tmpl.mesh.positions();
+  c.person.assign(rest.begin(), rest.end());
+  for (Vec3f& p : c.person) {
+    const float t = p.y() / 0.1f;  // -1 .. 1 over the sphere
+    p = Vec3f(p.x() * std::exp(0.08f * t), p.y(), p.z() * std::exp(-0.05f * t) - 0.006f * t);
+  }
+  c.inputs = test::oracleInputs(c.h, c.person);
+  FitOptions plain;
+  plain.global_taper = false;
+  plain.icp_rounds = 0;
+  FitOptions taper = plain;
+  taper.global_taper = true;
+  auto a = fitHead(c.h.tmpl, c.inputs, plain);
+  auto b = fitHead(c.h.tmpl, c.inputs, taper);
+  ASSERT_TRUE(a.ok() && b.ok());
+  const int nf = 2 * 64 * 39;
+  const auto tris = c.h.tmpl.mesh.triangles();
+  const float ea =
+      test::alignedSurfaceError(a->global_mesh.positions(), tris, nf, c.person, c.h.head_vertices);
+  const float eb =
+      test::alignedSurfaceError(b->global_mesh.positions(), tris, nf, c.person, c.h.head_vertices);
+  std::printf("tapered head, global fit: per-axis scale %.2f mm, with taper %.2f mm\n", 1e3 * ea,
+              1e3 * eb);
+  EXPECT_LT(eb, 0.6f * ea);
+}
+
+// A landmark seen only in the front photo (the profile misses it), 4 mm higher on the same sphere:
+// with the tangent-plane term the surface stays on the sphere; without it the point is dragged off
+// it.
+TEST(FitHead, SingleViewLandmarksSlideAlongTheSurface) {
+  FitCase c;
+  const auto rest = c.h.tmpl.mesh.positions();
+  c.person.assign(rest.begin(), rest.end());
+  c.inputs = test::oracleInputs(c.h, c.person);
+  std::erase_if(c.inputs.profile.landmarks, [](const Landmark2D& l) { return l.id == "ibug.24"; });
+  // Move the front landmark of the brow (ibug.24) up by 4 mm in the image.
+  for (Landmark2D& l : c.inputs.front.landmarks)
+    if (l.id == "ibug.24") l.position.y() -= 4e-3f * c.inputs.front.camera.fx;
+  FitOptions fixed_depth;
+  fixed_depth.landmark_slide_weight = 0;
+  FitOptions slide;
+  auto a = fitHead(c.h.tmpl, c.inputs, fixed_depth);
+  auto b = fitHead(c.h.tmpl, c.inputs, slide);
+  ASSERT_TRUE(a.ok() && b.ok());
+  // Distance of the moved vertex from the (true) sphere surface, after the global alignment.
+  int v = -1;
+  for (const FeaturePoint& f : c.h.tmpl.features)
+    if (f.id == "ibug.24") v = f.point.vertices[0];
+  ASSERT_GE(v, 0);
+  auto off_sphere = [&](const Mesh& m) {
+    const auto p = m.positions();
+    Vec3f centre = Vec3f::Zero();
+    for (int i = 0; i < c.h.head_vertices; ++i) centre += p[size_t(i)];
+    centre /= float(c.h.head_vertices);
+    double r = 0;
+    for (int i = 0; i < c.h.head_vertices; ++i) r += (p[size_t(i)] - centre).norm();
+    r /= c.h.head_vertices;
+    return std::abs((p[size_t(v)] - centre).norm() - float(r));
+  };
+  const float da = off_sphere(a->mesh), db = off_sphere(b->mesh);
+  std::printf("landmark vertex off the sphere: fixed depth %.2f mm, sliding %.2f mm\n", 1e3 * da,
+              1e3 * db);
+  EXPECT_LT(db, 0.5f * da);
 }
 
 TEST(FitHead, PinholeCamerasWork) {
