@@ -1,4 +1,7 @@
 // photohead: two photos in, a textured, FAP-rigged glTF head out.
+#include <unistd.h>
+
+#include <cstdlib>
 #include <iostream>
 
 #include "api/command.h"
@@ -21,9 +24,21 @@ void printUsage() {
   std::cout << "\nRun 'photohead COMMAND --help' for a command's options. Exit codes: docs/errors.md\n";
 }
 
+// One head allocates and first-touches a few hundred MB (photos, 2048^2 texel maps); with 4 KiB
+// pages the page faults cost ~20% of a build. glibc backs its heap with transparent huge pages
+// only when asked through GLIBC_TUNABLES, which it reads at start-up, so the CLI re-executes
+// itself once with the tunable set. A user's own GLIBC_TUNABLES is left alone.
+void useHugePages(char** argv) {
+  if (std::getenv("GLIBC_TUNABLES") != nullptr || std::getenv("PHOTOHEAD_NO_HUGEPAGES") != nullptr) return;
+  if (setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1) != 0) return;
+  execv("/proc/self/exe", argv);
+  unsetenv("GLIBC_TUNABLES");  // exec failed: carry on with normal pages
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  useHugePages(argv);
   if (argc < 2 || std::string(argv[1]) == "--help" || std::string(argv[1]) == "-h") {
     printUsage();
     return argc < 2 ? 2 : 0;

@@ -48,12 +48,18 @@ std::string PipelineOptions::fingerprint() const {
   return s.str();
 }
 
+namespace {
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+}  // namespace
+
 struct Pipeline::Impl {
   PipelineOptions options;
   TemplateHead head;
   FitTemplate fit_template;
   std::unique_ptr<FrontLandmarker> landmarker;
   std::unique_ptr<TextureBuilder> texture_builder;
+  Json setup_ms;  // one-off cost of create(), per step; a batch pays it once per worker
 };
 
 Pipeline::Pipeline() : impl_(std::make_unique<Impl>()) {}
@@ -67,28 +73,34 @@ Expected<Pipeline> Pipeline::create(const PipelineOptions& options) {
   // One head runs on `threads` threads; OpenCV's pool follows (0 disables it).
   cv::setNumThreads(options.threads == 1 ? 0 : options.threads);
   Pipeline p;
-  p.impl_->options = options;
+  Impl& m = *p.impl_;
+  m.options = options;
+  auto t = Clock::now();
   auto head = loadTemplateHead();
   if (!head) return head.error();
-  p.impl_->head = std::move(*head);
-  p.impl_->fit_template = makeFitTemplate(p.impl_->head);
+  m.head = std::move(*head);
+  m.setup_ms["template"] = msSince(t);
+  t = Clock::now();
+  m.fit_template = makeFitTemplate(m.head);
+  m.setup_ms["fit_template"] = msSince(t);
+  t = Clock::now();
   FrontLandmarksOptions front = options.front;
   front.pick_largest_face = options.pick_largest_face;
   auto lm = FrontLandmarker::load(front);
   if (!lm) return lm.error();
-  p.impl_->landmarker = std::make_unique<FrontLandmarker>(std::move(*lm));
+  m.landmarker = std::make_unique<FrontLandmarker>(std::move(*lm));
+  m.setup_ms["landmark_models"] = msSince(t);
+  t = Clock::now();
   TextureBuilderOptions tex;
   tex.atlas.size = options.texture_size;
-  auto builder = TextureBuilder::create(p.impl_->head, tex);
+  auto builder = TextureBuilder::create(m.head, tex);
   if (!builder) return builder.error();
-  p.impl_->texture_builder = std::make_unique<TextureBuilder>(std::move(*builder));
+  m.texture_builder = std::make_unique<TextureBuilder>(std::move(*builder));
+  m.setup_ms["texture_atlas"] = msSince(t);
   return p;
 }
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
 
 Error inStage(const Error& e, const std::string& stage) { return Error{e.code, stage + ": " + e.message}; }
 
@@ -179,6 +191,17 @@ Downscaled downscaleForSegmentation(const Image& img, int max_rows) {
   return d;
 }
 
+// The camera of a copy of the photo resized by `scale` to width x height.
+Camera scaledCamera(Camera c, float scale, int width, int height) {
+  c.fx *= scale;
+  c.fy *= scale;
+  c.cx *= scale;
+  c.cy *= scale;
+  c.width = width;
+  c.height = height;
+  return c;
+}
+
 // A mask of the downscaled copy brought back to the photo's size (nearest neighbour).
 Raster<uint8_t> upscaleMask(const Raster<uint8_t>& mask, int width, int height) {
   if (mask.width == width && mask.height == height) return mask;
@@ -201,6 +224,7 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   report["schema"] = "photohead.report/1";
   report["inputs"] = {{"front", front_path.string()}, {"profile", profile_path.string()}};
   Json& timings = report["timings_ms"];
+  report["setup_ms"] = m.setup_ms;
 
   // Decode only the resolution the texture needs.
   auto t = Clock::now();
@@ -241,6 +265,8 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   if (!prof) return inStage(prof.error(), "profile landmarks");
   for (Landmark2D& l : prof->landmarks) l.position /= small_profile.scale;
   prof->head_height_px /= small_profile.scale;
+  const Raster<uint8_t> profile_mask_small = prof->mask;  // for QA
+  const float small_profile_scale = small_profile.scale;
   prof->mask = upscaleMask(prof->mask, profile->width, profile->height);
   timings["profile_landmarks"] = msSince(t);
   report["profile"] = {{"facing_left", prof->facing_left}, {"segmentation_confidence", prof->segmentation_confidence},
@@ -249,12 +275,17 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   // Front head mask: silhouette term for the fit, texture mask and QA. Optional: a photo
   // whose head cannot be segmented is still built, without the front silhouette.
   t = Clock::now();
-  Raster<uint8_t> front_mask;
+  Raster<uint8_t> front_mask, front_mask_small;
+  float front_small_scale = 1.0f;
   if (m.options.front_silhouette) {
     const Downscaled small_front = downscaleForSegmentation(*front, m.options.segmentation_rows);
     const Eigen::AlignedBox2f seed(lm->face.min * small_front.scale, lm->face.max * small_front.scale);
     auto seg = segmentHead(small_front.image, m.options.profile, {seed});
-    if (seg) front_mask = upscaleMask(*seg, front->width, front->height);
+    if (seg) {
+      front_mask_small = std::move(*seg);
+      front_small_scale = small_front.scale;
+      front_mask = upscaleMask(front_mask_small, front->width, front->height);
+    }
   }
   timings["front_mask"] = msSince(t);
 
@@ -342,14 +373,19 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   qa["has_profile_registration"] = fit->has_profile;
   // Silhouette IoU: the fitted head rendered in the photo's camera against the photo's head
   // mask (null where the photo could not be segmented).
+  // Both are compared at the segmentation's resolution, where the masks were made.
   double profile_iou = -1.0, front_iou = -1.0;
-  if (!front_mask.empty()) {
-    auto r = renderMesh(fit->mesh, fit->front_camera);
-    if (r) front_iou = iou(r->mask, front_mask);
+  RenderOptions mask_only;
+  mask_only.shade = false;
+  if (!front_mask_small.empty()) {
+    auto r = renderMesh(fit->mesh, scaledCamera(fit->front_camera, front_small_scale, front_mask_small.width,
+                                                front_mask_small.height), mask_only);
+    if (r) front_iou = iou(r->mask, front_mask_small);
   }
   if (fit->has_profile) {
-    auto r = renderMesh(fit->mesh, fit->profile_camera);
-    if (r) profile_iou = iou(r->mask, prof->mask);
+    auto r = renderMesh(fit->mesh, scaledCamera(fit->profile_camera, small_profile_scale, profile_mask_small.width,
+                                                profile_mask_small.height), mask_only);
+    if (r) profile_iou = iou(r->mask, profile_mask_small);
   }
   qa["silhouette_iou"] = {front_iou >= 0 ? Json(front_iou) : Json(nullptr),
                           profile_iou >= 0 ? Json(profile_iou) : Json(nullptr)};

@@ -79,10 +79,16 @@ TexelMap rasterizeUv(std::span<const Vec2f> corner_uvs, int width, int height, i
   }
 
   // Gutter: breadth-first rings; each new texel extrapolates from a covered neighbour's triangle.
+  // The first ring grows from covered texels on an island's border only.
   std::vector<int32_t> frontier;
-  for (int y = 0; y < height; ++y)
+  const auto uncovered = [&](int x, int y) {
+    return map.face.contains(x, y) && map.face.at(x, y) < 0;
+  };
+  for (int y = 0; y < height && dilate_px > 0; ++y)
     for (int x = 0; x < width; ++x)
-      if (map.face.at(x, y) >= 0) frontier.push_back(y * width + x);
+      if (map.face.at(x, y) >= 0 && (uncovered(x - 1, y) || uncovered(x + 1, y) ||
+                                     uncovered(x, y - 1) || uncovered(x, y + 1)))
+        frontier.push_back(y * width + x);
   std::vector<int32_t> next;
   for (int ring = 0; ring < dilate_px; ++ring) {
     next.clear();
