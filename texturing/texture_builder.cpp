@@ -120,7 +120,12 @@ struct TextureBuilder::Impl {
   // Coarse grid: cells of cell x cell texels; label = island, links across UV seams.
   int cell = 1, cw = 0, ch = 0;
   GridGraph graph;
-  std::vector<int32_t> texel_cell;  // size*size, -1 for texels off the mesh
+  // Coarse cell of texel i (row-major), -1 for texels off the mesh.
+  int texelCell(size_t i) const {
+    if (texels.face.data[i] < 0) return -1;
+    const int x = int(i % size_t(texels.width)), y = int(i / size_t(texels.width));
+    return (y / cell) * cw + x / cell;
+  }
 };
 
 TextureBuilder::TextureBuilder() : impl_(std::make_unique<Impl>()) {}
@@ -252,22 +257,29 @@ Expected<TextureBuilder> TextureBuilder::create(const TemplateHead& head,
   m.graph.width = m.cw;
   m.graph.height = m.ch;
   m.graph.label.assign(size_t(m.cw) * m.ch, -1);
-  m.texel_cell.assign(size_t(n) * n, -1);
   {
-    std::vector<std::map<int, int>> votes(size_t(m.cw) * m.ch);
-    for (int y = 0; y < n; ++y)
-      for (int x = 0; x < n; ++x) {
-        const int f = m.texels.face.at(x, y);
-        if (f < 0) continue;
-        const int c = (y / m.cell) * m.cw + x / m.cell;
-        ++votes[c][m.atlas.face_island[f]];
-        m.texel_cell[size_t(y) * n + x] = c;
+    // Majority island per cell; a cell holds few islands, so a short list beats a map.
+    std::vector<std::pair<int, int>> votes;  // (island, count)
+    for (int cy = 0; cy < m.ch; ++cy)
+      for (int cx = 0; cx < m.cw; ++cx) {
+        votes.clear();
+        for (int y = cy * m.cell; y < std::min(n, (cy + 1) * m.cell); ++y)
+          for (int x = cx * m.cell; x < std::min(n, (cx + 1) * m.cell); ++x) {
+            const int f = m.texels.face.at(x, y);
+            if (f < 0) continue;
+            const int island = m.atlas.face_island[f];
+            auto it = std::find_if(votes.begin(), votes.end(),
+                                   [&](const auto& v) { return v.first == island; });
+            if (it == votes.end())
+              votes.emplace_back(island, 1);
+            else
+              ++it->second;
+          }
+        int best = 0;
+        for (const auto& [island, count] : votes)
+          if (count > best || (count == best && island < m.graph.label[size_t(cy) * m.cw + cx]))
+            best = count, m.graph.label[size_t(cy) * m.cw + cx] = island;
       }
-    for (size_t c = 0; c < votes.size(); ++c) {
-      int best = 0;
-      for (const auto& [island, count] : votes[c])
-        if (count > best) best = count, m.graph.label[c] = island;
-    }
   }
   // UV seams: points along every edge whose two faces map it to different places in the atlas
   // link the cells they fall in, so the solves treat both sides as neighbours.
@@ -575,7 +587,7 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
       if (!side && sf.valid) {
         src = TexelSource::kFront, c = sf.color;
         if (ss.valid) {
-          const int cc = m.texel_cell[i];
+          const int cc = m.texelCell(i);
           for (int k = 0; k < 3; ++k)
             corr[3 * cc + k] += std::log(sf.color[k] + kLogEps) - std::log(ss.color[k] + kLogEps);
           corr_count[cc] += 1.0f;
@@ -712,7 +724,7 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
   {
     std::vector<float> value(size_t(cells) * 3, 0.0f), count(cells, 0.0f), total(cells, 0.0f);
     for (size_t i = 0; i < nt; ++i) {
-      const int c = m.texel_cell[i];
+      const int c = m.texelCell(i);
       if (c < 0) continue;
       total[c] += 1.0f;
       const uint8_t s = result.source.data[i];
