@@ -273,7 +273,9 @@ std::vector<std::pair<int, int>> rowExtents(const cv::Mat& mask) {
 
 // How far a side's outline sticks out of its own large-scale smoothing (the nose does; the
 // back of the head does not), over rows [y0, y1).
-float protrusion(const std::vector<float>& x, int y0, int y1, float sigma) {
+// `counts` (#rows, optional): rows whose protrusion may count (the others still smooth).
+float protrusion(const std::vector<float>& x, int y0, int y1, float sigma,
+                 const std::vector<uint8_t>& counts = {}) {
   float best = 0;
   const int r = int(3 * sigma);
   for (int y = y0; y < y1; ++y) {
@@ -284,7 +286,7 @@ float protrusion(const std::vector<float>& x, int y0, int y1, float sigma) {
       sw += wgt;
       sx += wgt * x[size_t(yy)];
     }
-    best = std::max(best, float(x[size_t(y)] - sx / sw));
+    if (counts.empty() || counts[size_t(y)]) best = std::max(best, float(x[size_t(y)] - sx / sw));
   }
   return best;
 }
@@ -557,8 +559,40 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   const float sigma = std::max(2.0f, 0.08f * hb);
   // Only the nose band: background blobs joined to the crown must not outvote the nose.
   const int band0 = y0 + int(0.4f * hb), band1 = std::min(y1, y0 + int(0.8f * hb));
-  const float prot_left = protrusion(left, band0, std::max(band0 + 1, band1), sigma);
-  const float prot_right = protrusion(right, band0, std::max(band0 + 1, band1), sigma);
+  // Only skin-coloured outline rows may vote: a background leak of another colour that GrabCut
+  // joined to the back of the head must not outvote the nose. Chroma (Lab a, b) against the
+  // face's median, so that shading does not matter.
+  std::vector<uint8_t> skin_left(size_t(H), 1), skin_right(size_t(H), 1);
+  {
+    cv::Mat lab_full;
+    cv::cvtColor(rgb, lab_full, cv::COLOR_RGB2Lab);
+    std::vector<uint8_t> va, vb;
+    for (int y = band0; y < band1; y += 2)
+      for (int x = 0; x < W; x += 2)
+        if (mask.at<uint8_t>(y, x)) {
+          const cv::Vec3b c = lab_full.at<cv::Vec3b>(y, x);
+          va.push_back(c[1]);
+          vb.push_back(c[2]);
+        }
+    if (!va.empty()) {
+      std::nth_element(va.begin(), va.begin() + va.size() / 2, va.end());
+      std::nth_element(vb.begin(), vb.begin() + vb.size() / 2, vb.end());
+      const float ra = va[va.size() / 2], rb = vb[vb.size() / 2];
+      const int in = std::max(2, int(0.01f * hb));
+      auto skinAt = [&](int x, int y) {
+        const cv::Vec3b c = lab_full.at<cv::Vec3b>(y, std::clamp(x, 0, W - 1));
+        return std::hypot(float(c[1]) - ra, float(c[2]) - rb) < 18.0f;
+      };
+      for (int y = band0; y < band1; ++y) {
+        const auto [lo, hi] = ext[size_t(y)];
+        if (lo < 0) continue;
+        skin_left[size_t(y)] = skinAt(lo + in, y);
+        skin_right[size_t(y)] = skinAt(hi - in, y);
+      }
+    }
+  }
+  const float prot_left = protrusion(left, band0, std::max(band0 + 1, band1), sigma, skin_left);
+  const float prot_right = protrusion(right, band0, std::max(band0 + 1, band1), sigma, skin_right);
   int vote = 0;  // cascade: > 0 favours facing left
   if (faces_a.size() != faces_b.size()) vote = faces_a.size() > faces_b.size() ? 1 : -1;
   (void)vote;  // geometry decides; the cascade orientation convention is not relied on
@@ -773,6 +807,7 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   }
   const Vec2f menp = front[size_t(menton)];
   const float head_h = std::max(1.0f, (menp - front.front()).norm());  // as synth measures it
+  const float hv = std::max(8.0f, menp.y() - front.front().y());       // vertical head height
 
   put(fdpId(11, 4), front.front(), conf);
   put(fdpId(9, 3), tipp, conf);
@@ -882,26 +917,38 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
         break;
       }
     }
-    const bool seen = last >= 0 && s.x() - last > 0.04f * head_h;
-    const Vec2f corner = seen ? Vec2f(last + 0.5f, yline + 0.5f)
-                              : Vec2f(s.x() - 0.11f * head_h, s.y() + 0.005f * head_h);
+    // Prior: the ICT-FaceKit mean, 11.5% of the head height behind the nose tip; a traced lip
+    // line that ends far from it followed shading, not the lips.
+    const float prior_x = tipp.x() - 0.115f * hv;
+    const bool seen =
+        last >= 0 && s.x() - last > 0.04f * head_h && std::abs(last - prior_x) < 0.035f * hv;
+    const Vec2f corner =
+        seen ? Vec2f(last + 0.5f, yline + 0.5f) : Vec2f(prior_x, s.y() + 0.005f * head_h);
     put(left_side ? fdpId(8, 3) : fdpId(8, 4), corner, conf * (seen ? 0.5f : 0.2f));
   }
-  // Ear: prior box from the profile (top at brow level, lobe at the subnasale, about 62% of the
-  // way from the nose tip to the back of the head), moved to the strongest edge texture nearby.
+  // Ear: prior box where the template's ear sits relative to the nose tip (top 18% of the head
+  // height above it, lobe 5% below, centre halfway from the tip to the back of the head), moved
+  // to the strongest edge texture nearby.
   {
-    const float ytop = glabella >= 0 ? front[size_t(glabella)].y() : tipp.y() - 0.15f * head_h;
-    const float ybot =
-        subnasale >= 0 ? front[size_t(subnasale)].y() + 0.02f * head_h : tipp.y() + 0.08f * head_h;
-    const float eh = std::max(4.0f, ybot - ytop), ew = 0.5f * eh;
-    const float cx0 = tipp.x() - 0.64f * (tipp.x() - backp.x()), cy0 = 0.5f * (ytop + ybot);
-    cv::Mat gx, gy, mag;
-    cv::Sobel(gray, gx, CV_32F, 1, 0);
-    cv::Sobel(gray, gy, CV_32F, 0, 1);
-    cv::magnitude(gx, gy, mag);
-    cv::Mat inside;
-    cv::erode(cmask, inside, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
-    mag.setTo(0, inside == 0);
+    const float ytop = tipp.y() - 0.18f * hv, ybot = tipp.y() + 0.05f * hv;
+    const float eh = std::max(4.0f, ybot - ytop), ew = 0.55f * eh;
+    const float cx0 = tipp.x() - 0.5f * (tipp.x() - backp.x()), cy0 = 0.5f * (ytop + ybot);
+    // Gradients only around the search area (full-image Sobel costs more than the rest here).
+    const float reach0 = 0.08f * head_h;
+    const cv::Rect area = cv::Rect(int(cx0 - ew / 2 - reach0) - 2, int(cy0 - eh / 2 - reach0) - 2,
+                                   int(ew + 2 * reach0) + 5, int(eh + 2 * reach0) + 5) &
+                          cv::Rect(0, 0, W, H);
+    cv::Mat mag = cv::Mat::zeros(H, W, CV_32F);
+    if (area.area() > 0) {
+      cv::Mat gx, gy, m;
+      cv::Sobel(gray(area), gx, CV_32F, 1, 0);
+      cv::Sobel(gray(area), gy, CV_32F, 0, 1);
+      cv::magnitude(gx, gy, m);
+      cv::Mat inside;
+      cv::erode(cmask(area), inside, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+      m.setTo(0, inside == 0);
+      m.copyTo(mag(area));
+    }
     cv::Mat integ;
     cv::integral(mag, integ, CV_64F);
     auto boxSum = [&](float cx, float cy) {
@@ -928,12 +975,14 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     const float ear_conf = conf * (best > 1.3 * base ? 0.35f : 0.2f);
     put(profileId("ear_center"), Vec2f(bx, by), ear_conf);
     put(left_side ? fdpId(10, 1) : fdpId(10, 2), Vec2f(bx, by - eh / 2), ear_conf);
-    put(left_side ? fdpId(10, 3) : fdpId(10, 4), Vec2f(bx - ew / 2, by), ear_conf);
+    // The template's rearmost ear point sits above the box centre (the ear leans back).
+    put(left_side ? fdpId(10, 3) : fdpId(10, 4), Vec2f(bx - ew / 2, by - 0.13f * eh), ear_conf);
     put(left_side ? fdpId(10, 5) : fdpId(10, 6), Vec2f(bx, by + eh / 2), ear_conf);
     put(left_side ? fdpId(10, 9) : fdpId(10, 10), Vec2f(bx + ew / 2, by - eh / 3), ear_conf);
-    // Jaw angle: below and slightly ahead of the lobe, at mouth-to-chin height.
-    const float yj = stomion >= 0 ? 0.5f * (front[size_t(stomion)].y() + pogp.y()) : by + 0.6f * eh;
-    put(left_side ? fdpId(2, 13) : fdpId(2, 14), Vec2f(bx + 0.35f * ew, yj), conf * 0.15f);
+    // Jaw angle (the template's 2.13/2.14): 26% of the head height behind the nose tip and
+    // 16% below it; no silhouette or appearance signature is used.
+    put(left_side ? fdpId(2, 13) : fdpId(2, 14),
+        Vec2f(tipp.x() - 0.26f * hv, tipp.y() + 0.16f * hv), conf * 0.15f);
   }
 
   ProfileResult result;

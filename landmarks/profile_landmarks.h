@@ -31,7 +31,7 @@
 namespace ph {
 
 struct ProfileOptions {
-  int work_height = 320;           // rows of the coarse segmentation image (aspect kept)
+  int work_height = 200;           // rows of the coarse segmentation image (aspect kept)
   int grabcut_iterations = 4;      // coarse GrabCut iterations
   bool refine_edges = true;        // full-resolution GrabCut in a band around the edge
   int refine_band_px = 4;          // half-width of that band, full-resolution pixels
