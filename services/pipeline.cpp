@@ -1,12 +1,12 @@
 #include "services/pipeline.h"
 
-#include <nlohmann/json.hpp>
-#include <opencv2/core/utility.hpp>
-#include <opencv2/imgproc.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <nlohmann/json.hpp>
+#include <opencv2/core/utility.hpp>
+#include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "core/image.h"
@@ -24,13 +24,17 @@ using Json = nlohmann::json;
 Status PipelineOptions::check() const {
   if (texture_size != 1024 && texture_size != 2048 && texture_size != 4096)
     return makeError(ErrorCode::kInvalidArgument, "--texture-size must be 1024, 2048 or 4096");
-  if (threads < 1 || threads > 64) return makeError(ErrorCode::kInvalidArgument, "--threads must be 1..64");
-  if (decode_dimension < 0) return makeError(ErrorCode::kInvalidArgument, "decode_dimension must be >= 0");
-  if (segmentation_rows < 200) return makeError(ErrorCode::kInvalidArgument, "segmentation_rows must be >= 200");
+  if (threads < 1 || threads > 64)
+    return makeError(ErrorCode::kInvalidArgument, "--threads must be 1..64");
+  if (decode_dimension < 0)
+    return makeError(ErrorCode::kInvalidArgument, "decode_dimension must be >= 0");
+  if (segmentation_rows < 200)
+    return makeError(ErrorCode::kInvalidArgument, "segmentation_rows must be >= 200");
   if (max_pixels <= 0) return makeError(ErrorCode::kInvalidArgument, "max_pixels must be positive");
   if (thumbnail_size < 32 || thumbnail_size > 4096)
     return makeError(ErrorCode::kInvalidArgument, "thumbnail_size must be 32..4096");
-  if (jpeg_quality < 1 || jpeg_quality > 100) return makeError(ErrorCode::kInvalidArgument, "jpeg_quality must be 1..100");
+  if (jpeg_quality < 1 || jpeg_quality > 100)
+    return makeError(ErrorCode::kInvalidArgument, "jpeg_quality must be 1..100");
   PH_RETURN_IF_ERROR(front.check());
   PH_RETURN_IF_ERROR(profile.check());
   PH_RETURN_IF_ERROR(fit.check());
@@ -41,16 +45,19 @@ Status PipelineOptions::check() const {
 std::string PipelineOptions::fingerprint() const {
   // Everything that changes the outputs (GLB, report, thumbnails); threads do not.
   std::ostringstream s;
-  s << "v1 tex=" << texture_size << " largest=" << pick_largest_face << " decode=" << decodeDimension()
-    << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails << "x" << thumbnail_size
-    << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop << " mirror=" << front.mirror_average
-    << " icp=" << fit.icp_rounds << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight;
+  s << "v1 tex=" << texture_size << " largest=" << pick_largest_face
+    << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
+    << "x" << thumbnail_size << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop
+    << " mirror=" << front.mirror_average << " icp=" << fit.icp_rounds
+    << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight;
   return s.str();
 }
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double msSince(Clock::time_point t) { return std::chrono::duration<double, std::milli>(Clock::now() - t).count(); }
+double msSince(Clock::time_point t) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t).count();
+}
 }  // namespace
 
 struct Pipeline::Impl {
@@ -102,11 +109,15 @@ Expected<Pipeline> Pipeline::create(const PipelineOptions& options) {
 
 namespace {
 
-Error inStage(const Error& e, const std::string& stage) { return Error{e.code, stage + ": " + e.message}; }
+Error inStage(const Error& e, const std::string& stage) {
+  return Error{e.code, stage + ": " + e.message};
+}
 
 Json landmarksJson(const Landmarks2D& l) {
   Json out = Json::array();
-  for (const auto& p : l) out.push_back(Json{{"id", p.id}, {"x", p.position.x()}, {"y", p.position.y()}, {"confidence", p.confidence}});
+  for (const auto& p : l)
+    out.push_back(Json{
+        {"id", p.id}, {"x", p.position.x()}, {"y", p.position.y()}, {"confidence", p.confidence}});
   return out;
 }
 
@@ -114,8 +125,14 @@ Json cameraJson(const Camera& c) {
   Json r = Json::array();
   for (int i = 0; i < 3; ++i) r.push_back({c.rotation(i, 0), c.rotation(i, 1), c.rotation(i, 2)});
   return {{"projection", c.projection == Projection::kOrthographic ? "orthographic" : "pinhole"},
-          {"rotation", r}, {"translation", {c.translation.x(), c.translation.y(), c.translation.z()}},
-          {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width}, {"height", c.height}};
+          {"rotation", r},
+          {"translation", {c.translation.x(), c.translation.y(), c.translation.z()}},
+          {"fx", c.fx},
+          {"fy", c.fy},
+          {"cx", c.cx},
+          {"cy", c.cy},
+          {"width", c.width},
+          {"height", c.height}};
 }
 
 // Intrinsics from EXIF: pinhole when a 35 mm-equivalent focal length is known.
@@ -151,19 +168,24 @@ double iou(const Raster<uint8_t>& model, const Raster<uint8_t>& photo) {
 }
 
 // The textured head as a reviewer sees it, framed on the mesh bounds.
-Expected<Image> thumbnail(const Mesh& mesh, const Image& skin, const Image& eyes, float yaw_deg, int size) {
+Expected<Image> thumbnail(const Mesh& mesh, const Image& skin, const Image& eyes, float yaw_deg,
+                          int size) {
   const Eigen::AlignedBox3f box = mesh.bounds();
   const float extent = box.sizes().maxCoeff();
-  Camera cam = Camera::orbitOrthographic(yaw_deg, 0, box.center(), 0.9f * size / extent, size, size);
+  Camera cam =
+      Camera::orbitOrthographic(yaw_deg, 0, box.center(), 0.9f * size / extent, size, size);
   RenderOptions ro;
   ro.background = Vec3f(0.92f, 0.92f, 0.94f);
   ro.supersample = 2;
   ro.part_materials.resize(mesh.partNames().size());
   for (size_t i = 0; i < mesh.partNames().size(); ++i) {
     const std::string& n = mesh.partNames()[i];
-    if (n == "skin") ro.part_materials[i].texture = &skin;
-    else if (n == "eye_l" || n == "eye_r") ro.part_materials[i].texture = &eyes;
-    else if (n == "mouth_cavity") ro.part_materials[i].color = Vec3f(0.25f, 0.06f, 0.06f);
+    if (n == "skin")
+      ro.part_materials[i].texture = &skin;
+    else if (n == "eye_l" || n == "eye_r")
+      ro.part_materials[i].texture = &eyes;
+    else if (n == "mouth_cavity")
+      ro.part_materials[i].color = Vec3f(0.25f, 0.06f, 0.06f);
   }
   auto r = renderMesh(mesh, cam, ro);
   if (!r) return r.error();
@@ -185,7 +207,8 @@ Downscaled downscaleForSegmentation(const Image& img, int max_rows) {
   d.scale = float(max_rows) / float(img.height);
   const int w = std::max(1, int(std::lround(img.width * d.scale)));
   d.image = Image(w, max_rows, img.channels);
-  const cv::Mat src(img.height, img.width, CV_8UC(img.channels), const_cast<uint8_t*>(img.pixels.data()));
+  const cv::Mat src(img.height, img.width, CV_8UC(img.channels),
+                    const_cast<uint8_t*>(img.pixels.data()));
   cv::Mat dst(d.image.height, d.image.width, CV_8UC(img.channels), d.image.pixels.data());
   cv::resize(src, dst, dst.size(), 0, 0, cv::INTER_AREA);
   return d;
@@ -237,26 +260,39 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   auto profile = readImage(profile_path, read, &profile_info);
   if (!profile) return inStage(profile.error(), "profile photo");
   timings["decode"] = msSince(t);
-  report["photos"] = {{"front", {{"width", front_info.width}, {"height", front_info.height},
-                                 {"decoded_width", front->width}, {"decode_scale", front_info.decode_scale},
-                                 {"focal_35mm", front_info.focal_length_35mm}}},
-                      {"profile", {{"width", profile_info.width}, {"height", profile_info.height},
-                                   {"decoded_width", profile->width}, {"decode_scale", profile_info.decode_scale},
-                                   {"focal_35mm", profile_info.focal_length_35mm}}}};
+  report["photos"] = {{"front",
+                       {{"width", front_info.width},
+                        {"height", front_info.height},
+                        {"decoded_width", front->width},
+                        {"decode_scale", front_info.decode_scale},
+                        {"focal_35mm", front_info.focal_length_35mm}}},
+                      {"profile",
+                       {{"width", profile_info.width},
+                        {"height", profile_info.height},
+                        {"decoded_width", profile->width},
+                        {"decode_scale", profile_info.decode_scale},
+                        {"focal_35mm", profile_info.focal_length_35mm}}}};
 
   // Front landmarks.
   t = Clock::now();
   auto lm = m.landmarker->run(*front);
   if (!lm) return inStage(lm.error(), "front landmarks");
   timings["front_landmarks"] = msSince(t);
-  report["front"] = {{"faces_found", lm->faces_found}, {"face_index", lm->face_index},
-                     {"detector", lm->face.detector},
-                     {"face_box", {lm->face.min.x(), lm->face.min.y(), lm->face.max.x(), lm->face.max.y()}},
-                     {"pose_deg", {{"yaw", lm->pose.yaw_deg}, {"pitch", lm->pose.pitch_deg}, {"roll", lm->pose.roll_deg}}},
-                     {"quality", {{"overall", lm->quality.overall}, {"size", lm->quality.size_score},
-                                  {"blur", lm->quality.blur_score}, {"exposure", lm->quality.exposure_score},
-                                  {"pose", lm->quality.pose_score}}},
-                     {"ibug", landmarksJson(lm->ibug)}, {"fdp", landmarksJson(lm->fdp)}};
+  report["front"] = {
+      {"faces_found", lm->faces_found},
+      {"face_index", lm->face_index},
+      {"detector", lm->face.detector},
+      {"face_box", {lm->face.min.x(), lm->face.min.y(), lm->face.max.x(), lm->face.max.y()}},
+      {"pose_deg",
+       {{"yaw", lm->pose.yaw_deg}, {"pitch", lm->pose.pitch_deg}, {"roll", lm->pose.roll_deg}}},
+      {"quality",
+       {{"overall", lm->quality.overall},
+        {"size", lm->quality.size_score},
+        {"blur", lm->quality.blur_score},
+        {"exposure", lm->quality.exposure_score},
+        {"pose", lm->quality.pose_score}}},
+      {"ibug", landmarksJson(lm->ibug)},
+      {"fdp", landmarksJson(lm->fdp)}};
 
   // Profile landmarks and head silhouette.
   t = Clock::now();
@@ -265,12 +301,14 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   if (!prof) return inStage(prof.error(), "profile landmarks");
   for (Landmark2D& l : prof->landmarks) l.position /= small_profile.scale;
   prof->head_height_px /= small_profile.scale;
-  const Raster<uint8_t> profile_mask_small = prof->mask;  // for QA
+  const Raster<uint8_t> profile_mask_small = prof->mask;  // for the fit and QA
   const float small_profile_scale = small_profile.scale;
   prof->mask = upscaleMask(prof->mask, profile->width, profile->height);
   timings["profile_landmarks"] = msSince(t);
-  report["profile"] = {{"facing_left", prof->facing_left}, {"segmentation_confidence", prof->segmentation_confidence},
-                       {"head_height_px", prof->head_height_px}, {"landmarks", landmarksJson(prof->landmarks)}};
+  report["profile"] = {{"facing_left", prof->facing_left},
+                       {"segmentation_confidence", prof->segmentation_confidence},
+                       {"head_height_px", prof->head_height_px},
+                       {"landmarks", landmarksJson(prof->landmarks)}};
 
   // Front head mask: silhouette term for the fit, texture mask and QA. Optional: a photo
   // whose head cannot be segmented is still built, without the front silhouette.
@@ -279,7 +317,8 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   float front_small_scale = 1.0f;
   if (m.options.front_silhouette) {
     const Downscaled small_front = downscaleForSegmentation(*front, m.options.segmentation_rows);
-    const Eigen::AlignedBox2f seed(lm->face.min * small_front.scale, lm->face.max * small_front.scale);
+    const Eigen::AlignedBox2f seed(lm->face.min * small_front.scale,
+                                   lm->face.max * small_front.scale);
     auto seg = segmentHead(small_front.image, m.options.profile, {seed});
     if (seg) {
       front_mask_small = std::move(*seg);
@@ -289,22 +328,47 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   }
   timings["front_mask"] = msSince(t);
 
-  // Fit.
+  // Fit, in the pixels of the segmentation copies: the silhouette terms' distance transforms
+  // cost per pixel, and landmarks keep their sub-pixel positions at any scale.
   t = Clock::now();
+  const float front_fit_scale = front_mask_small.empty() ? 1.0f : front_small_scale;
+  const float profile_fit_scale = small_profile_scale;
   FitInputs inputs;
-  inputs.front.mask = front_mask;
-  inputs.front.camera = intrinsicsFor(*front, front_info);
+  inputs.front.mask = front_mask_small;
+  inputs.front.camera = scaledCamera(intrinsicsFor(*front, front_info), front_fit_scale,
+                                     int(std::lround(front->width * front_fit_scale)),
+                                     int(std::lround(front->height * front_fit_scale)));
+  if (!front_mask_small.empty()) {
+    inputs.front.camera.width = front_mask_small.width;
+    inputs.front.camera.height = front_mask_small.height;
+  }
   inputs.front.landmarks = lm->ibug;
   inputs.front.landmarks.insert(inputs.front.landmarks.end(), lm->fdp.begin(), lm->fdp.end());
-  inputs.profile.camera = intrinsicsFor(*profile, profile_info);
+  for (Landmark2D& l : inputs.front.landmarks) l.position *= front_fit_scale;
+  inputs.profile.camera = scaledCamera(intrinsicsFor(*profile, profile_info), profile_fit_scale,
+                                       profile_mask_small.width, profile_mask_small.height);
   // Appearance-only profile points (ear, jaw angle, mouth corner) are priors with low
   // confidence; as hard fitting handles they distort the skull, so only the outline points
   // the detector is sure of constrain the fit.
   for (const Landmark2D& l : prof->landmarks)
-    if (l.confidence >= m.options.min_profile_confidence) inputs.profile.landmarks.push_back(l);
-  inputs.profile.mask = prof->mask;
+    if (l.confidence >= m.options.min_profile_confidence) {
+      inputs.profile.landmarks.push_back(l);
+      inputs.profile.landmarks.back().position *= profile_fit_scale;
+    }
+  inputs.profile.mask = profile_mask_small;
   auto fit = fitHead(m.fit_template, inputs, m.options.fit);
   if (!fit) return inStage(fit.error(), "fitting");
+  // Back to the photos' pixels.
+  fit->front_camera =
+      scaledCamera(fit->front_camera, 1.0f / front_fit_scale, front->width, front->height);
+  fit->profile_camera =
+      scaledCamera(fit->profile_camera, 1.0f / profile_fit_scale, profile->width, profile->height);
+  const float view_scale[2] = {front_fit_scale, profile_fit_scale};
+  for (int v = 0; v < 2; ++v) {
+    fit->landmark_rms_px[v] /= view_scale[v];
+    fit->contour_rms_px[v] /= view_scale[v];
+  }
+  for (ConstraintResidual& r : fit->landmark_residuals) r.pixels /= view_scale[r.view == 0 ? 0 : 1];
   timings["fit"] = msSince(t);
 
   // Texture.
@@ -350,7 +414,9 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
     f.close();
     if (!f) return makeError(ErrorCode::kIoError, "cannot write " + outputs.glb.string());
     fs::rename(tmp, outputs.glb, ec);
-    if (ec) return makeError(ErrorCode::kIoError, "cannot write " + outputs.glb.string() + ": " + ec.message());
+    if (ec)
+      return makeError(ErrorCode::kIoError,
+                       "cannot write " + outputs.glb.string() + ": " + ec.message());
   }
   timings["glb"] = msSince(t);
 
@@ -364,11 +430,14 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   qa["contour_matches"] = {fit->contour_matches[0], fit->contour_matches[1]};
   qa["seam_delta_e_before"] = tex->stats.seam_delta_e_before;
   qa["seam_delta_e_after"] = tex->stats.seam_delta_e_after;
-  qa["texture_coverage"] = {{"front", tex->stats.coverage_front}, {"side", tex->stats.coverage_side},
-                            {"filled", tex->stats.coverage_filled}, {"false_ear", tex->stats.coverage_false_ear},
+  qa["texture_coverage"] = {{"front", tex->stats.coverage_front},
+                            {"side", tex->stats.coverage_side},
+                            {"filled", tex->stats.coverage_filled},
+                            {"false_ear", tex->stats.coverage_false_ear},
                             {"stock", tex->stats.coverage_stock}};
   Json residuals = Json::array();
-  for (const auto& r : fit->landmark_residuals) residuals.push_back(Json{{"id", r.id}, {"view", r.view}, {"px", r.pixels}});
+  for (const auto& r : fit->landmark_residuals)
+    residuals.push_back(Json{{"id", r.id}, {"view", r.view}, {"px", r.pixels}});
   qa["fit_residuals"] = residuals;
   qa["has_profile_registration"] = fit->has_profile;
   // Silhouette IoU: the fitted head rendered in the photo's camera against the photo's head
@@ -378,13 +447,17 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   RenderOptions mask_only;
   mask_only.shade = false;
   if (!front_mask_small.empty()) {
-    auto r = renderMesh(fit->mesh, scaledCamera(fit->front_camera, front_small_scale, front_mask_small.width,
-                                                front_mask_small.height), mask_only);
+    auto r = renderMesh(fit->mesh,
+                        scaledCamera(fit->front_camera, front_small_scale, front_mask_small.width,
+                                     front_mask_small.height),
+                        mask_only);
     if (r) front_iou = iou(r->mask, front_mask_small);
   }
   if (fit->has_profile) {
-    auto r = renderMesh(fit->mesh, scaledCamera(fit->profile_camera, small_profile_scale, profile_mask_small.width,
-                                                profile_mask_small.height), mask_only);
+    auto r = renderMesh(fit->mesh,
+                        scaledCamera(fit->profile_camera, small_profile_scale,
+                                     profile_mask_small.width, profile_mask_small.height),
+                        mask_only);
     if (r) profile_iou = iou(r->mask, profile_mask_small);
   }
   qa["silhouette_iou"] = {front_iou >= 0 ? Json(front_iou) : Json(nullptr),
@@ -399,26 +472,37 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
     score = std::min(score, value);
     if (value < 0.6) reasons.push_back(name + ": " + why);
   };
-  component("face_quality", lm->quality.overall, "the front photo's face is small, blurred, badly exposed or turned");
+  component("face_quality", lm->quality.overall,
+            "the front photo's face is small, blurred, badly exposed or turned");
   component("landmark_fit", 1.0 - (fit->landmark_rms_px[0] / face_width) / 0.04,
             "the fitted head misses the front landmarks by more than 2% of the face width");
-  component("seam", 1.0 - (tex->stats.seam_delta_e_after - 2.0) / 6.0, "visible colour step at the front/side seam");
+  component("seam", 1.0 - (tex->stats.seam_delta_e_after - 2.0) / 6.0,
+            "visible colour step at the front/side seam");
   // The photo mask includes hair and neck, which the bald template lacks: 0.75 is already good.
   if (profile_iou >= 0)
-    component("silhouette", (profile_iou - 0.5) / 0.25, "the fitted head's profile silhouette departs from the photo's");
-  if (!fit->has_profile) component("profile", 0.3, "the profile photo was not registered: depth comes from the template");
+    component("silhouette", (profile_iou - 0.5) / 0.25,
+              "the fitted head's profile silhouette departs from the photo's");
+  if (!fit->has_profile)
+    component("profile", 0.3,
+              "the profile photo was not registered: depth comes from the template");
   qa["quality"] = score;
   qa["reasons"] = reasons;
   report["qa"] = qa;
   report["fdp_model"] = Json::array();
   for (const auto& p : face_rig->fdp)
-    report["fdp_model"].push_back(Json{{"id", p.id}, {"x", p.position.x()}, {"y", p.position.y()}, {"z", p.position.z()}});
+    report["fdp_model"].push_back(
+        Json{{"id", p.id}, {"x", p.position.x()}, {"y", p.position.y()}, {"z", p.position.z()}});
   // Reference distances in metres; one FAPU is the distance / 1024 (AU is 1e-5 rad).
-  report["fapu_reference_m"] = {{"ES0", face_rig->fapu.es0}, {"IRISD0", face_rig->fapu.irisd0}, {"ENS0", face_rig->fapu.ens0},
-                                {"MNS0", face_rig->fapu.mns0}, {"MW0", face_rig->fapu.mw0}};
-  report["fit"] = {{"front_camera", cameraJson(fit->front_camera)}, {"profile_camera", cameraJson(fit->profile_camera)},
+  report["fapu_reference_m"] = {{"ES0", face_rig->fapu.es0},
+                                {"IRISD0", face_rig->fapu.irisd0},
+                                {"ENS0", face_rig->fapu.ens0},
+                                {"MNS0", face_rig->fapu.mns0},
+                                {"MW0", face_rig->fapu.mw0}};
+  report["fit"] = {{"front_camera", cameraJson(fit->front_camera)},
+                   {"profile_camera", cameraJson(fit->profile_camera)},
                    {"axis_scale", {fit->axis_scale.x(), fit->axis_scale.y(), fit->axis_scale.z()}},
-                   {"front_roll_deg", fit->front_roll_deg}, {"front_yaw_deg", fit->front_yaw_deg},
+                   {"front_roll_deg", fit->front_roll_deg},
+                   {"front_yaw_deg", fit->front_yaw_deg},
                    {"profile_pitch_deg", fit->profile_pitch_deg}};
   timings["qa"] = msSince(t);
 
@@ -426,9 +510,11 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
     t = Clock::now();
     std::error_code ec;
     fs::create_directories(outputs.thumbnail_dir, ec);
-    const std::pair<float, const char*> views[] = {{0.0f, "front.png"}, {45.0f, "45.png"}, {90.0f, "side.png"}};
+    const std::pair<float, const char*> views[] = {
+        {0.0f, "front.png"}, {45.0f, "45.png"}, {90.0f, "side.png"}};
     for (const auto& [yaw, name] : views) {
-      auto img = thumbnail(out_mesh, tex->texture, m.head.eye_texture, yaw, m.options.thumbnail_size);
+      auto img =
+          thumbnail(out_mesh, tex->texture, m.head.eye_texture, yaw, m.options.thumbnail_size);
       if (!img) return inStage(img.error(), "thumbnails");
       PH_RETURN_IF_ERROR(writeImage(*img, outputs.thumbnail_dir / name));
     }
@@ -440,8 +526,9 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   summary.glb_bytes = glb->size();
   summary.wall_ms = msSince(t_start);
   timings["total"] = summary.wall_ms;
-  report["output"] = Json{{"glb", outputs.glb.string()}, {"glb_bytes", glb->size()},
-                      {"morph_targets", face_rig->targets.size()}};
+  report["output"] = Json{{"glb", outputs.glb.string()},
+                          {"glb_bytes", glb->size()},
+                          {"morph_targets", face_rig->targets.size()}};
   if (!outputs.report.empty()) {
     std::ofstream f(outputs.report);
     f << report.dump(2) << "\n";
