@@ -35,18 +35,22 @@ done
 speed_json="$(python3 - "$work" "$runs" <<'PY'
 import json, statistics, sys
 work, runs = sys.argv[1], int(sys.argv[2])
-walls, rss, stages = [], [], {}
+walls, rss, stages, setup = [], [], {}, {}
 for i in range(1, runs + 1):
     w, m = open(f"{work}/time_{i}").read().split()
     walls.append(float(w)); rss.append(int(m) / 1024.0)
-    t = json.load(open(f"{work}/big/report_{i}.json"))["timings_ms"]
-    for k, v in t.items():
+    rep = json.load(open(f"{work}/big/report_{i}.json"))
+    for k, v in rep["timings_ms"].items():
         stages.setdefault(k, []).append(v)
+    for k, v in rep.get("setup_ms", {}).items():
+        setup.setdefault(k, []).append(v)
 total = statistics.median(stages["total"])
 share = {k: round(statistics.median(v) / total, 3) for k, v in stages.items() if k != "total"}
 import os
 print(json.dumps({"wall_s_median": round(statistics.median(walls), 3), "peak_rss_mb": round(max(rss), 1),
                   "pipeline_ms_median": round(total, 1), "stage_share": share,
+                  "stage_ms_median": {k: round(statistics.median(v), 1) for k, v in stages.items()},
+                  "setup_ms_median": {k: round(statistics.median(v), 1) for k, v in setup.items()},
                   "glb_bytes": os.path.getsize(f"{work}/big/head_1.glb")}))
 PY
 )"
