@@ -11,21 +11,23 @@ namespace {
 float clamp01(float x) { return std::clamp(x, 0.0f, 1.0f); }
 cv::Point2f cvp(const Vec2f& v) { return cv::Point2f(v.x(), v.y()); }
 
-// A generic adult mean face (mm) in a camera-like frame: x towards the subject's left (image
-// right), y down, z away from the camera; origin between the inner eye corners. Anthropometric
-// round numbers (eye width 30, outer-corner distance 90, nasion-to-chin 120); only the rigid
-// points, not the jaw outline, which slides over the face as the head turns.
-struct MeanFacePoint {
+// photohead's template head's own iBUG points (mm; `landmarks_bench template-ibug` prints them,
+// front_landmarks_test checks them against loadTemplateHead()), in a camera-like frame: x
+// towards the subject's left (image right), y down, z away from the camera. Only rigid points:
+// the jaw outline slides over the face as the head turns, the brows and lips move with
+// expression. Posing the template itself makes a template render at camera pitch 0 read as
+// pitch 0; the generic mean face used before read -12 to -50 deg on face-api's demo photos.
+struct ModelPoint {
   int ibug;
   float x, y, z;
 };
-constexpr MeanFacePoint kMeanFace[] = {
-    {17, -55, -22, 15}, {21, -12, -25, -4}, {22, 12, -25, -4}, {26, 55, -22, 15},  // brows
-    {27, 0, -8, -6},    {30, 0, 42, -25},   {31, -13, 48, -5}, {33, 0, 52, -12},
-    {35, 13, 48, -5},                                                            // nose
-    {36, -45, 0, 15},   {39, -15, 0, 2},    {42, 15, 0, 2},    {45, 45, 0, 15},  // eye corners
-    {48, -25, 72, 2},   {51, 0, 66, -10},   {54, 25, 72, 2},   {57, 0, 82, -8},  // mouth
-    {8, 0, 120, 0},                                                              // chin
+constexpr ModelPoint kTemplateFace[] = {
+    {27, 0.0f, -0.2f, -85.8f},  {28, 0.0f, 11.8f, -89.5f},   {29, 0.0f, 23.9f, -97.6f},
+    {30, 0.0f, 35.9f, -104.1f}, {31, -14.3f, 42.3f, -88.2f}, {33, 0.0f, 50.5f, -93.8f},
+    {35, 14.3f, 42.3f, -88.2f}, {36, -41.2f, 1.8f, -66.9f},  {39, -19.1f, 3.2f, -73.2f},
+    {42, 19.1f, 3.2f, -73.2f},  {45, 41.2f, 1.8f, -66.9f},   {48, -22.3f, 67.6f, -78.7f},
+    {51, 0.0f, 57.9f, -98.0f},  {54, 22.3f, 67.6f, -78.7f},  {57, 0.0f, 72.9f, -94.1f},
+    {8, 0.0f, 103.6f, -81.3f},
 };
 
 }  // namespace
@@ -34,18 +36,20 @@ HeadPose estimateHeadPose(const std::vector<Vec2f>& pts, int width, int height) 
   assert(pts.size() == 68);
   std::vector<cv::Point3f> model;
   std::vector<cv::Point2f> image;
-  for (const auto& m : kMeanFace) {
+  for (const auto& m : kTemplateFace) {
     model.emplace_back(m.x, m.y, m.z);
     image.push_back(cvp(pts[size_t(m.ibug)]));
   }
   const double f = std::max(width, height);
   const cv::Matx33d k(f, 0, 0.5 * width, 0, f, 0.5 * height, 0, 0, 1);
   // Start in front of the camera at the distance the eye spacing implies, facing it.
-  const double iod = std::max(1.0, cv::norm(image[9] - image[12]));
+  const cv::Point2f a = cvp(pts[36]), b = cvp(pts[45]);
+  const double iod = std::max(1.0, cv::norm(a - b));
+  constexpr double kIodMm = 82.4;  // the template's outer eye corners
   cv::Vec3d rvec(0, 0, 0);
-  cv::Point2f mid = 0.5f * (image[9] + image[12]);
-  cv::Vec3d tvec((mid.x - 0.5 * width) * 90.0 / iod, (mid.y - 0.5 * height) * 90.0 / iod,
-                 f * 90.0 / iod);
+  const cv::Point2f mid = 0.5f * (a + b);
+  cv::Vec3d tvec((mid.x - 0.5 * width) * kIodMm / iod, (mid.y - 0.5 * height) * kIodMm / iod,
+                 f * kIodMm / iod + 70.0);  // the model origin lies ~70 mm behind the eyes
   cv::solvePnP(model, image, k, cv::noArray(), rvec, tvec, true, cv::SOLVEPNP_ITERATIVE);
   cv::Matx33d r;
   cv::Rodrigues(rvec, r);
@@ -62,80 +66,10 @@ HeadPose estimateHeadPose(const std::vector<Vec2f>& pts, int width, int height) 
 
 namespace internal {
 
-constexpr int kFirstSnapped = 4;
-constexpr float kMinStrength = 0.04f;
-
-void refineJaw(const cv::Mat& rgb, std::vector<Vec2f>& pts, std::vector<float>& conf) {
-  const float iod = (pts[36] - pts[45]).norm();
-  if (iod < 8) return;
-  Vec2f centre = Vec2f::Zero();
-  for (int i = 27; i < 68; ++i) centre += pts[i];
-  centre /= 41.0f;
-  // Work on a smoothed gray copy of the jaw's neighbourhood only.
-  cv::Rect2f bb = cv::boundingRect(
-      std::vector<cv::Point2f>{cvp(pts[0]), cvp(pts[16]), cvp(pts[8]), cvp(pts[27])});
-  const float pad = 0.3f * iod;
-  cv::Rect roi = cv::Rect(cv::Point(int(bb.x - pad), int(bb.y - pad)),
-                          cv::Point(int(bb.br().x + pad), int(bb.br().y + pad))) &
-                 cv::Rect(0, 0, rgb.cols, rgb.rows);
-  if (roi.area() <= 0) return;
-  cv::Mat gray;
-  cv::cvtColor(rgb(roi), gray, cv::COLOR_RGB2GRAY);
-  gray.convertTo(gray, CV_32F, 1.0 / 255.0);
-  cv::GaussianBlur(gray, gray, cv::Size(), std::max(0.8, 0.015 * iod));
-  auto sample = [&](Vec2f p) {
-    const float x = p.x() - roi.x - 0.5f, y = p.y() - roi.y - 0.5f;
-    const int x0 = int(std::floor(x)), y0 = int(std::floor(y));
-    if (x0 < 0 || y0 < 0 || x0 + 1 >= gray.cols || y0 + 1 >= gray.rows) return -1.0f;
-    const float fx = x - x0, fy = y - y0;
-    return (1 - fy) * ((1 - fx) * gray.at<float>(y0, x0) + fx * gray.at<float>(y0, x0 + 1)) +
-           fy * ((1 - fx) * gray.at<float>(y0 + 1, x0) + fx * gray.at<float>(y0 + 1, x0 + 1));
-  };
-  // The net tends to put the jaw inside the visible outline, so the search reaches further out
-  // than in.
-  const float inner = 0.05f * iod, range = 0.25f * iod, step = std::max(0.5f, 0.01f * iod);
-  std::vector<float> offset(17, 0.0f), strength(17, 0.0f);
-  // Points 0..3 and 13..16 run past the ears, whose outline is not the face's: only the
-  // lower jaw and chin are snapped.
-  for (int i = kFirstSnapped; i <= 16 - kFirstSnapped; ++i) {
-    const Vec2f t = pts[std::min(i + 1, 16)] - pts[std::max(i - 1, 0)];
-    Vec2f n(t.y(), -t.x());
-    n.normalize();
-    if (n.dot(pts[i] - centre) < 0) n = -n;  // outward
-    // Scan outwards and take the first clear edge (a local maximum of the gradient above
-    // kMinEdge): the strongest edge in range is often the ear or the neck shadow instead.
-    std::vector<float> grad;
-    std::vector<float> dist;
-    for (float d = -inner; d <= range; d += step) {
-      const float a = sample(pts[i] + (d - step) * n), b = sample(pts[i] + (d + step) * n);
-      grad.push_back(a < 0 || b < 0 ? 0.0f : std::abs(b - a));
-      dist.push_back(d);
-    }
-    constexpr float kMinEdge = 0.04f;
-    float best = 0, best_d = 0;
-    for (size_t k = 1; k + 1 < grad.size(); ++k)
-      if (grad[k] >= kMinEdge && grad[k] >= grad[k - 1] && grad[k] >= grad[k + 1]) {
-        best = grad[k];
-        best_d = dist[k];
-        break;
-      }
-    offset[i] = best_d;
-    strength[i] = best;
-  }
-  // The outline is smooth: average each move with its neighbours, and skip weak edges.
-  std::vector<Vec2f> moved = pts;
-  for (int i = kFirstSnapped; i <= 16 - kFirstSnapped; ++i) {
-    const float o =
-        0.5f * offset[i] + 0.25f * offset[std::max(i - 1, 0)] + 0.25f * offset[std::min(i + 1, 16)];
-    if (strength[i] < kMinStrength) continue;
-    const Vec2f t = pts[std::min(i + 1, 16)] - pts[std::max(i - 1, 0)];
-    Vec2f n(t.y(), -t.x());
-    n.normalize();
-    if (n.dot(pts[i] - centre) < 0) n = -n;
-    moved[i] = pts[i] + o * n;
-    conf[i] = std::max(conf[i], clamp01(strength[i] / 0.1f));
-  }
-  for (int i = 0; i <= 16; ++i) pts[i] = moved[i];
+std::vector<PoseModelPoint> poseModel() {
+  std::vector<PoseModelPoint> out;
+  for (const auto& m : kTemplateFace) out.push_back({m.ibug, Vec3f(m.x, m.y, m.z)});
+  return out;
 }
 
 Vec2f findPupil(const cv::Mat& gray, const std::vector<Vec2f>& eye, float* confidence) {

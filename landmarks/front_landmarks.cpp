@@ -27,6 +27,13 @@ Status FrontLandmarksOptions::check() const {
   if (jitter_crops < 0 || jitter_crops > 16) return bad("jitter_crops must be in [0, 16]");
   if (!(jitter_amount >= 0 && jitter_amount <= 0.2f))
     return bad("jitter_amount must be in [0, 0.2]");
+  if (!(jaw_search_in >= 0 && jaw_search_in <= 0.3f))
+    return bad("jaw_search_in must be in [0, 0.3]");
+  if (!(jaw_search_out >= 0 && jaw_search_out <= 0.3f))
+    return bad("jaw_search_out must be in [0, 0.3]");
+  if (!(jaw_max_shift >= 0 && jaw_max_shift <= 0.3f))
+    return bad("jaw_max_shift must be in [0, 0.3]");
+  if (jaw_first_point < 0 || jaw_first_point > 7) return bad("jaw_first_point must be in [0, 7]");
   return {};
 }
 
@@ -236,18 +243,34 @@ Expected<FrontLandmarks> FrontLandmarker::run(const Image& image) {
                   ? std::exp(-0.6931f * spread / (0.05f * iod))
                   : 0.5f;
   }
-  if (opt.refine_jaw) internal::refineJaw(rgb, pts, conf);
+  if (opt.refine_jaw) {
+    // On the work image: the face is ~160 px there, enough for the edge search, and the
+    // blur and colour conversion stay cheap on any photo size.
+    internal::JawSnapParams jp;
+    jp.search_in = opt.jaw_search_in;
+    jp.search_out = opt.jaw_search_out;
+    jp.max_shift = opt.jaw_max_shift;
+    jp.first_point = opt.jaw_first_point;
+    jp.last_point = 16 - opt.jaw_first_point;
+    std::vector<Vec2f> work(68);
+    for (int i = 0; i < 68; ++i) work[i] = Vec2f(pred.mean[i].x, pred.mean[i].y);
+    internal::refineJaw(w.rgb, work, conf, jp);
+    for (int i = 0; i <= 16; ++i) {
+      const cv::Point2f p = w.toImage(cv::Point2f(work[i].x(), work[i].y()));
+      pts[i] = Vec2f(p.x, p.y);
+    }
+  }
 
   out.pose = estimateHeadPose(pts, image.width, image.height);
   // The net regresses turned faces towards frontal shapes, so the pose fit underestimates
   // large yaw (a 70 degree render measures ~20-45). The nose tip's offset from the middle of
-  // the face outline is a second cue: with the nose ~0.7 half-face-widths in front of the
-  // outline, offset / width ~ 0.35 tan(yaw).
+  // the face outline is a second cue: offset / width ~ 0.6 tan(yaw) (0.66 measured on template
+  // renders at 20 degrees; the nose tip stands ~1.3 half-face-widths in front of the outline).
   const float outline_w = pts[16].x() - pts[0].x();
   const float nose_offset =
       outline_w > 1 ? (pts[30].x() - 0.5f * (pts[0].x() + pts[16].x())) / outline_w : 0.0f;
   const float max_offset =
-      opt.max_yaw_deg >= 89.0f ? 1e9f : 0.35f * std::tan(opt.max_yaw_deg * float(M_PI) / 180.0f);
+      opt.max_yaw_deg >= 89.0f ? 1e9f : 0.6f * std::tan(opt.max_yaw_deg * float(M_PI) / 180.0f);
   if (std::abs(nose_offset) > max_offset)
     return makeError(ErrorCode::kWrongView,
                      "head turned (nose " + std::to_string(int(std::lround(100 * nose_offset))) +

@@ -58,8 +58,18 @@ struct FrontLandmarksOptions {
   bool mirror_average = true;   // average with the mirrored crop (left/right points swapped)
   int jitter_crops = 0;         // extra crops shifted/scaled by +-jitter_amount, averaged
   float jitter_amount = 0.03f;  // fraction of the crop side
-  bool refine_jaw = false;      // snap jaw points 0..16 to the strongest nearby face edge
-  bool find_pupils = true;      // FDP 3.5/3.6 by a dark-blob search, else the eye centre
+  bool refine_jaw = true;       // snap jaw points to the face outline (landmarks/front_jaw.cpp)
+  // Jaw snap band, inside and outside the net's jaw, and the cap on a point's move: fractions
+  // of the outer-eye-corner distance. Outward only by default: on the bench renders the net's
+  // lower jaw lies on or inside the outline, and inward edges are mostly the chin's own
+  // shading (inward moves made a skin-coloured-background render worse). Points
+  // jaw_first_point..16-jaw_first_point are snapped: further up, the cheek's outline meets
+  // the ear and, on the shadow side, the neck's silhouette, which the snap mistook for it.
+  float jaw_search_in = 0.0f;
+  float jaw_search_out = 0.15f;
+  float jaw_max_shift = 0.15f;
+  int jaw_first_point = 5;
+  bool find_pupils = true;  // FDP 3.5/3.6 by a dark-blob search, else the eye centre
 
   Status check() const;
 };

@@ -10,9 +10,32 @@
 
 namespace ph::internal {
 
-// Moves jaw points 0..16 along their contour normal onto the strongest nearby luminance edge
-// (the face outline). pts: 68 image points, updated in place; conf: 68, updated in place.
-void refineJaw(const cv::Mat& rgb, std::vector<Vec2f>& pts, std::vector<float>& conf);
+// Band and chain of the jaw snap; lengths are fractions of the outer-eye-corner distance.
+struct JawSnapParams {
+  float search_in = 0.0f;
+  float search_out = 0.15f;
+  float max_shift = 0.15f;
+  int first_point = 5;  // points first_point..last_point are snapped
+  int last_point = 11;
+};
+struct JawSnapResult {
+  float mean_shift = 0.0f;  // mean |move| of the snapped points, inter-ocular units
+  float mean_edge = 0.0f;   // mean edge score under the snapped points, in [0, 1]
+};
+
+// Moves jaw points along their contour normal onto the face outline (front_jaw.cpp).
+// rgb: the photo or a scaled copy, in the same pixel frame as pts; pts: 68 points, updated in
+// place; conf: 68, raised where a clear edge supports a point.
+JawSnapResult refineJaw(const cv::Mat& rgb, std::vector<Vec2f>& pts, std::vector<float>& conf,
+                        const JawSnapParams& params);
+
+// The 3D model estimateHeadPose fits: the template head's rigid iBUG points, mm, x the
+// subject's left, y down, z away from the camera.
+struct PoseModelPoint {
+  int ibug;
+  Vec3f mm;
+};
+std::vector<PoseModelPoint> poseModel();
 
 // FDP feature points covered by the 68 points, plus pupils 3.5/3.6 (dark-blob search in the
 // eye when find_pupils, else the eye-contour centre).

@@ -5,10 +5,17 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "core/image.h"
+#include "landmarks/internal/front_geometry.h"
+#ifdef PHOTOHEAD_HAVE_SYNTH
+#include "head/template_head.h"
+#include "synth/synth.h"
+#endif
 
 namespace ph {
 namespace {
@@ -91,9 +98,9 @@ TEST(FrontLandmarks, SyntheticFrontMatchesGroundTruth) {
   nme /= n;
   inner /= n_inner;
   std::printf("front.jpg: NME %.4f (inner 51 points %.4f)\n", nme, inner);
-  // Measured 0.131 / 0.097 at commit time: the template head's annotated brows and eye
-  // corners sit ~0.1 inter-ocular inside where the net puts them, and the render's visible
-  // chin outline lies ~0.25 below the net's jaw. These bounds catch regressions, not the goal.
+  // Measured 0.115 / 0.088 (0.124 without the jaw snap): the template head's annotated brows and
+  // eye corners sit ~0.1 inter-ocular inside where the net puts them, and the render's visible chin
+  // outline lies ~0.25 below the net's jaw. These bounds catch regressions, not the goal.
   EXPECT_LT(nme, 0.16);
   EXPECT_LT(inner, 0.12);
   EXPECT_LT(std::abs(r->pose.yaw_deg), 8.0f);
@@ -145,8 +152,168 @@ TEST(FrontLandmarks, HeadPoseOfGroundTruthPointsIsFrontal) {
               p.roll_deg);
   EXPECT_LT(std::abs(p.yaw_deg), 5.0f);
   EXPECT_LT(std::abs(p.roll_deg), 3.0f);
-  EXPECT_LT(std::abs(p.pitch_deg), 15.0f);
+  EXPECT_LT(std::abs(p.pitch_deg), 3.0f);  // the template itself: no generic-face bias
 }
+
+#ifdef PHOTOHEAD_HAVE_SYNTH
+const TemplateHead* templateHead() {
+  static const TemplateHead* t = [] {
+    auto r = loadTemplateHead();
+    return r.ok() ? new TemplateHead(std::move(*r)) : nullptr;
+  }();
+  return t;
+}
+
+TEST(HeadPose, ModelIsTheTemplatesOwnIbugPoints) {
+  const TemplateHead* t = templateHead();
+  if (!t) GTEST_SKIP() << "template head asset missing";
+  const auto model = internal::poseModel();
+  ASSERT_GE(model.size(), 10u);
+  for (const auto& m : model) {
+    const Vec3f p = 1000.0f * t->ibug[size_t(m.ibug)].point.position(t->mesh);
+    EXPECT_LT((Vec3f(p.x(), -p.y(), -p.z()) - m.mm).norm(), 0.2f) << "ibug." << m.ibug;
+  }
+}
+
+// Renders of the undeformed template at known camera yaw/pitch: the pose from the renderer's
+// true points and from the detected points.
+TEST(HeadPose, TemplateRendersAtKnownAnglesGiveThoseAngles) {
+  const TemplateHead* t = templateHead();
+  if (!t) GTEST_SKIP() << "template head asset missing";
+  synth::DeformOptions d;
+  d.num_bumps = 0;
+  d.scale_sd = 0;
+  auto head = synth::makeTemplateHead(*t, d);
+  ASSERT_TRUE(head.ok()) << head.error().toString();
+  const float angles[][2] = {{0, 0}, {20, 0}, {-20, 0}, {0, 12}, {0, -12}, {15, 10}};
+  for (const auto& a : angles) {
+    synth::PhotoOptions po;
+    po.yaw_deg = a[0];
+    po.pitch_deg = a[1];
+    po.projection = Projection::kPinhole;
+    po.width = 480;
+    po.height = 600;
+    po.head_offset = Vec2f(0, 0);  // on the optical axis: camera angles = head angles
+    auto photo = synth::renderPhoto(*head, po);
+    ASSERT_TRUE(photo.ok()) << photo.error().toString();
+    // The renderer's yaw > 0 shows the person's left (nose to the image's left); its pitch > 0
+    // looks from above (the head reads as chin down).
+    const float want_yaw = -a[0], want_pitch = -a[1];
+    // The pose of the true points (when the renderer lists all model points as visible): off
+    // only by the assumed focal length (max side, ~35 mm equivalent, against the render's 85).
+    std::vector<Vec2f> truth(68, Vec2f::Zero());
+    bool all_visible = true;
+    for (const auto& m : internal::poseModel()) {
+      const auto* l = findLandmark(photo->landmarks, ibugId(m.ibug));
+      all_visible = all_visible && l;
+      if (l) truth[size_t(m.ibug)] = l->position;
+    }
+    HeadPose exact;
+    if (all_visible) {
+      exact = estimateHeadPose(truth, po.width, po.height);
+      EXPECT_NEAR(exact.yaw_deg, want_yaw, 3.0f) << a[0] << "/" << a[1];
+      EXPECT_NEAR(exact.pitch_deg, want_pitch, 3.0f) << a[0] << "/" << a[1];
+      EXPECT_NEAR(exact.roll_deg, 0.0f, 1.0f) << a[0] << "/" << a[1];
+    }
+    auto r = landmarker().run(photo->image);
+    ASSERT_TRUE(r.ok()) << r.error().toString();
+    std::printf("camera yaw %+.0f pitch %+.0f: detected pose %+.1f %+.1f %+.1f", a[0], a[1],
+                r->pose.yaw_deg, r->pose.pitch_deg, r->pose.roll_deg);
+    if (all_visible)
+      std::printf(", of the true points %+.1f %+.1f %+.1f", exact.yaw_deg, exact.pitch_deg,
+                  exact.roll_deg);
+    std::printf("\n");
+    EXPECT_NEAR(r->pose.yaw_deg, want_yaw, 3.0f) << a[0] << "/" << a[1];
+    EXPECT_NEAR(r->pose.roll_deg, 0.0f, 3.0f) << a[0] << "/" << a[1];
+    // The net regresses towards frontal shapes: its pitch responds at ~0.55 of the true angle
+    // (measured at +-12 degrees), so off-frontal pitch is checked for sign and rough size.
+    if (a[1] == 0) {
+      EXPECT_NEAR(r->pose.pitch_deg, want_pitch, 4.0f) << a[0] << "/" << a[1];
+    } else {
+      EXPECT_GT(r->pose.pitch_deg * want_pitch, 0.0f) << a[0] << "/" << a[1];
+      EXPECT_NEAR(r->pose.pitch_deg, want_pitch, 7.0f) << a[0] << "/" << a[1];
+    }
+  }
+}
+
+// Mean distance of the estimate's jaw points 0..16 to the true jaw polyline, / inter-ocular.
+double jawOutlineError(const FrontLandmarks& r, const Landmarks2D& truth) {
+  std::vector<Vec2f> line;
+  for (int i = 0; i <= 16; ++i)
+    if (const auto* g = findLandmark(truth, ibugId(i))) line.push_back(g->position);
+  const auto* a = findLandmark(truth, "ibug.36");
+  const auto* b = findLandmark(truth, "ibug.45");
+  if (line.size() < 2 || !a || !b) return 1e9;
+  double sum = 0;
+  for (int i = 0; i <= 16; ++i) {
+    const Vec2f q = r.ibug[size_t(i)].position;
+    float best = INFINITY;
+    for (size_t k = 0; k + 1 < line.size(); ++k) {
+      const Vec2f ab = line[k + 1] - line[k];
+      const float t =
+          std::clamp((q - line[k]).dot(ab) / std::max(1e-6f, ab.squaredNorm()), 0.0f, 1.0f);
+      best = std::min(best, (line[k] + t * ab - q).norm());
+    }
+    sum += best;
+  }
+  return sum / 17.0 / (a->position - b->position).norm();
+}
+
+// The jaw snap against the net alone on template renders: it must bring the jaw towards the
+// visible outline on a plain background, and must not pull it away where the outline is
+// ambiguous (a background of the skin's own colour, hair strands).
+TEST(JawSnap, HelpsOnClearOutlinesAndStaysPutOnAmbiguousOnes) {
+  const TemplateHead* t = templateHead();
+  if (!t) GTEST_SKIP() << "template head asset missing";
+  FrontLandmarksOptions off;
+  off.refine_jaw = false;
+  auto plain = FrontLandmarker::load(off);
+  ASSERT_TRUE(plain.ok());
+  ASSERT_TRUE(landmarker().options().refine_jaw) << "the default snaps the jaw";
+  for (int k = 0; k < 3; ++k) {
+    synth::DeformOptions d;
+    d.seed = uint64_t(40 + k);
+    auto head = synth::makeTemplateHead(*t, d);
+    ASSERT_TRUE(head.ok());
+    synth::PhotoOptions po;
+    po.seed = uint64_t(60 + k);
+    po.projection = Projection::kPinhole;
+    po.yaw_deg = float(k - 1) * 8.0f;
+    auto photo = synth::renderPhoto(*head, po);
+    ASSERT_TRUE(photo.ok());
+    if (k == 1) {  // the background takes the mean colour of the face's lower half
+      double sum[3] = {};
+      int n = 0;
+      const Vec2f c = findLandmark(photo->landmarks, "ibug.33")->position;
+      for (int y = int(c.y()); y < int(c.y()) + 40; ++y)
+        for (int x = int(c.x()) - 40; x < int(c.x()) + 40; ++x, ++n)
+          for (int ch = 0; ch < 3; ++ch) sum[ch] += photo->image.pixel(x, y)[ch];
+      po.background_color = Vec3f(float(sum[0] / n), float(sum[1] / n), float(sum[2] / n)) / 255;
+    }
+    if (k == 2) po.hair_strands = 400;
+    photo = synth::renderPhoto(*head, po);
+    ASSERT_TRUE(photo.ok());
+    auto with = landmarker().run(photo->image);
+    auto without = plain->run(photo->image);
+    ASSERT_TRUE(with.ok() && without.ok());
+    const double e_with = jawOutlineError(*with, photo->landmarks);
+    const double e_without = jawOutlineError(*without, photo->landmarks);
+    const float iod = (without->ibug[36].position - without->ibug[45].position).norm();
+    double shift = 0, worst = 0;
+    for (int i = 0; i <= 16; ++i) {
+      const double s = (with->ibug[i].position - without->ibug[i].position).norm() / iod;
+      shift += s / 17, worst = std::max(worst, s);
+    }
+    std::printf("render %d: jaw outline error %.4f -> %.4f, mean shift %.4f, max %.4f\n", k,
+                e_without, e_with, shift, worst);
+    EXPECT_LE(worst, off.jaw_max_shift + 1e-3);  // the cap holds
+    if (k == 0) {
+      EXPECT_LT(e_with, e_without);
+    }
+    EXPECT_LT(e_with, e_without + 0.005) << "render " << k;
+  }
+}
+#endif
 
 TEST(FrontLandmarksErrors, BackOfHeadIsNoFace) {
   EXPECT_EQ(landmarker().run(load("no_face.jpg")).code(), ErrorCode::kNoFace);

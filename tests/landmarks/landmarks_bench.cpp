@@ -15,6 +15,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <tuple>
 
 #include "core/image.h"
 #include "landmarks/front_landmarks.h"
@@ -184,9 +185,12 @@ struct Config {
   FrontLandmarksOptions opt;
 };
 
-int synthetic(int count, const std::string& shared_dir) {
-  cv::setNumThreads(1);
+// Camera pitch of each photo syntheticPhotos made (> 0: seen from above), by photo index.
+std::vector<float> g_photo_pitch;
+
+std::vector<synth::SynthPhoto> syntheticPhotos(int count, const std::string& shared_dir) {
   std::vector<synth::SynthPhoto> photos;
+  g_photo_pitch.clear();
   std::vector<std::string> kinds;
   auto ict = synth::loadIctModel(std::filesystem::path(shared_dir) / "datasets/ict-facekit", 30);
   auto tmpl = loadTemplateHead();
@@ -205,22 +209,143 @@ int synthetic(int count, const std::string& shared_dir) {
       auto head = synth::makeIctHead(*ict, io);
       if (!head) continue;
       auto photo = synth::renderPhoto(*head, po);
-      if (photo) photos.push_back(std::move(*photo)), kinds.push_back("ict");
+      if (photo)
+        photos.push_back(std::move(*photo)), kinds.push_back("ict"),
+            g_photo_pitch.push_back(po.pitch_deg);
     } else if (tmpl) {
       synth::DeformOptions d;
       d.seed = uint64_t(2000 + i);
       auto head = synth::makeTemplateHead(*tmpl, d);
       if (!head) continue;
       auto photo = synth::renderPhoto(*head, po);
-      if (photo) photos.push_back(std::move(*photo)), kinds.push_back("template");
+      if (photo)
+        photos.push_back(std::move(*photo)), kinds.push_back("template"),
+            g_photo_pitch.push_back(po.pitch_deg);
     }
   }
-  if (photos.empty()) {
+  if (photos.empty())
     std::fprintf(stderr, "no synthetic photos (ict: %s, template: %s)\n",
                  ict ? "ok" : ict.error().toString().c_str(),
                  tmpl ? "ok" : tmpl.error().toString().c_str());
-    return 1;
+  return photos;
+}
+
+// The synthetic photos with the default pipeline's points (red, jaw snapped: yellow) and the
+// ground truth (green), cropped to the face, as OUTDIR/synth_NN.png.
+int drawSynthetic(int count, const std::string& shared_dir, const std::string& dir) {
+  const auto photos = syntheticPhotos(count, shared_dir);
+  FrontLandmarksOptions opt;
+  opt.pick_largest_face = true;
+  opt.max_yaw_deg = 90;
+  FrontLandmarksOptions jaw_opt = opt;
+  jaw_opt.refine_jaw = !opt.refine_jaw;
+  auto lm = FrontLandmarker::load(opt);
+  auto lj = FrontLandmarker::load(jaw_opt);
+  if (!lm || !lj) return 1;
+  for (size_t p = 0; p < photos.size(); ++p) {
+    auto r = lm->run(photos[p].image);
+    auto rj = lj->run(photos[p].image);
+    if (!r || !rj) continue;
+    cv::Mat bgr;
+    cv::cvtColor(internal::toRgbMat(photos[p].image), bgr, cv::COLOR_RGB2BGR);
+    const float s = std::max(r->face.size().x(), r->face.size().y());
+    const float k = 2.0f;
+    cv::Rect roi =
+        cv::Rect(cv::Point(int(r->face.min.x() - s * 0.3f), int(r->face.min.y() - s * 0.2f)),
+                 cv::Point(int(r->face.max.x() + s * 0.3f), int(r->face.max.y() + s * 0.4f))) &
+        cv::Rect(0, 0, bgr.cols, bgr.rows);
+    cv::Mat big;
+    cv::resize(bgr(roi), big, cv::Size(), k, k, cv::INTER_CUBIC);
+    if (std::getenv("PH_DRAW_CONTRAST")) {  // shading edges on flat skin become visible
+      const cv::Scalar m = cv::mean(big);
+      big.convertTo(big, -1, 4.0, 128 - 4.0 * (m[0] + m[1] + m[2]) / 3);
+    }
+    auto dot = [&](Vec2f q, cv::Scalar c) {
+      cv::circle(big, cv::Point2f((q.x() - roi.x) * k, (q.y() - roi.y) * k), 2, c, -1);
+    };
+    for (const auto& l : photos[p].landmarks)
+      if (l.id.rfind("ibug.", 0) == 0) dot(l.position, cv::Scalar(0, 255, 0));
+    for (int i = 0; i < 68; ++i) dot(r->ibug[i].position, cv::Scalar(0, 0, 255));
+    for (int i = 0; i < 17; ++i) dot(rj->ibug[i].position, cv::Scalar(0, 255, 255));
+    char name[64];
+    std::snprintf(name, sizeof name, "/synth_%02zu.png", p);
+    cv::imwrite(dir + name, big);
   }
+  return 0;
+}
+
+// Per jaw point: mean signed error of the default pipeline along the outward contour normal
+// (ground truth minus estimate, / inter-ocular) and along the tangent, by head source.
+int jawStats(int count, const std::string& shared_dir, bool refine) {
+  cv::setNumThreads(1);
+  const auto photos = syntheticPhotos(count, shared_dir);
+  FrontLandmarksOptions opt;
+  opt.pick_largest_face = true;
+  opt.max_yaw_deg = 90;
+  opt.refine_jaw = refine;
+  auto lm = FrontLandmarker::load(opt);
+  if (!lm) return 1;
+  // [kind][point]: sum normal, sum |normal|, sum tangent, sum |error|, n
+  double acc[2][17][5] = {};
+  double arc[2][2][17] = {};  // [kind][gt, estimate][point]: arc-length position in [0, 1]
+  int arc_n[2] = {};
+  for (size_t p = 0; p < photos.size(); ++p) {
+    auto r = lm->run(photos[p].image);
+    if (!r) continue;
+    const int kind = (p % 2 == 0) ? 0 : 1;  // syntheticPhotos: even ICT, odd template
+    const auto* a = findLandmark(photos[p].landmarks, "ibug.36");
+    const auto* b = findLandmark(photos[p].landmarks, "ibug.45");
+    if (!a || !b) continue;
+    const float iod = (a->position - b->position).norm();
+    Vec2f centre = Vec2f::Zero();
+    for (int i = 27; i < 68; ++i) centre += r->ibug[i].position / 41.0f;
+    {
+      std::vector<Vec2f> gj, ej;
+      for (int i = 0; i <= 16; ++i) {
+        const auto* g = findLandmark(photos[p].landmarks, ibugId(i));
+        if (g) gj.push_back(g->position), ej.push_back(r->ibug[i].position);
+      }
+      if (gj.size() == 17) {
+        for (int w = 0; w < 2; ++w) {
+          const auto& c = w == 0 ? gj : ej;
+          std::vector<double> cum(17, 0.0);
+          for (int i = 1; i <= 16; ++i) cum[i] = cum[i - 1] + (c[i] - c[i - 1]).norm();
+          for (int i = 0; i <= 16; ++i) arc[kind][w][i] += cum[i] / cum[16];
+        }
+        ++arc_n[kind];
+      }
+    }
+    for (int i = 0; i <= 16; ++i) {
+      const auto* g = findLandmark(photos[p].landmarks, ibugId(i));
+      if (!g) continue;
+      const Vec2f t = (r->ibug[std::min(i + 1, 16)].position - r->ibug[std::max(i - 1, 0)].position)
+                          .normalized();
+      Vec2f n(t.y(), -t.x());
+      if (n.dot(r->ibug[i].position - centre) < 0) n = -n;
+      const Vec2f e = (g->position - r->ibug[i].position) / iod;
+      acc[kind][i][0] += e.dot(n);
+      acc[kind][i][1] += std::abs(e.dot(n));
+      acc[kind][i][2] += e.dot(t);
+      acc[kind][i][3] += e.norm();
+      acc[kind][i][4] += 1;
+    }
+  }
+  for (int k = 0; k < 2; ++k) {
+    std::printf("%s: point normal |normal| tangent |err|\n", k == 0 ? "ict" : "template");
+    for (int i = 0; i <= 16; ++i) {
+      const double n = std::max(1.0, acc[k][i][4]);
+      std::printf("  %2d %+.3f %.3f %+.3f %.3f  arc gt %.3f est %.3f\n", i, acc[k][i][0] / n,
+                  acc[k][i][1] / n, acc[k][i][2] / n, acc[k][i][3] / n,
+                  arc[k][0][i] / std::max(1, arc_n[k]), arc[k][1][i] / std::max(1, arc_n[k]));
+    }
+  }
+  return 0;
+}
+
+int synthetic(int count, const std::string& shared_dir) {
+  cv::setNumThreads(1);
+  const auto photos = syntheticPhotos(count, shared_dir);
+  if (photos.empty()) return 1;
   std::vector<Config> configs;
   auto base = [] {
     FrontLandmarksOptions o;
@@ -240,10 +365,18 @@ int synthetic(int count, const std::string& shared_dir) {
   configs.push_back({"recrop_mirror", base()});
   configs.back().opt.recrop = true;
   configs.back().opt.mirror_average = true;
-  configs.push_back({"recrop_mirror_jitter4", configs.back().opt});
+  const FrontLandmarksOptions rm = configs.back().opt;
+  configs.push_back({"recrop_mirror_jitter4", rm});
   configs.back().opt.jitter_crops = 4;
-  configs.push_back({"recrop_mirror_jaw", configs[3].opt});
+  configs.push_back({"recrop_mirror_jaw", rm});
   configs.back().opt.refine_jaw = true;
+  configs.push_back({"recrop_mirror_jitter4_jaw", rm});
+  configs.back().opt.jitter_crops = 4;
+  configs.back().opt.refine_jaw = true;
+  // The jaw snap including the points up to the ears (jaw_first_point 3 instead of 5).
+  configs.push_back({"recrop_mirror_jaw_upper", rm});
+  configs.back().opt.refine_jaw = true;
+  configs.back().opt.jaw_first_point = 3;
   configs.push_back({"default", FrontLandmarksOptions{}});
   configs.back().opt.pick_largest_face = true;
   configs.back().opt.max_yaw_deg = 90;
@@ -253,7 +386,8 @@ int synthetic(int count, const std::string& shared_dir) {
   for (const Config& c : configs) {
     auto lm = FrontLandmarker::load(c.opt);
     if (!lm) return std::fprintf(stderr, "%s\n", lm.error().toString().c_str()), 1;
-    double all = 0, jaw = 0, eyes = 0, mouth = 0, ms = 0, yaw_err = 0;
+    double all = 0, jaw = 0, eyes = 0, mouth = 0, ms = 0, yaw_err = 0, pitch_err = 0,
+           pitch_bias = 0, roll_err = 0, jaw_curve = 0;
     int n = 0, failed = 0;
     for (size_t p = 0; p < photos.size(); ++p) {
       auto r = lm->run(photos[p].image);
@@ -276,6 +410,33 @@ int synthetic(int count, const std::string& shared_dir) {
         if (i >= 36 && i <= 47) se += e, ++ce;
         if (i >= 48) sm += e, ++cm;
       }
+      // Jaw outline distance: each estimated jaw point to the true jaw polyline. Unlike the
+      // point error it ignores sliding along the outline, where the renderer's jaw convention
+      // (fixed mesh vertices pushed out to the contour) and iBUG annotation differ.
+      {
+        std::vector<Vec2f> line;
+        for (int i = 0; i <= 16; ++i)
+          if (const auto* g = findLandmark(photos[p].landmarks, ibugId(i)))
+            line.push_back(g->position);
+        double sc = 0;
+        for (int i = 0; i <= 16 && line.size() >= 2; ++i) {
+          const Vec2f q = r->ibug[i].position;
+          float best = INFINITY;
+          for (size_t k = 0; k + 1 < line.size(); ++k) {
+            const Vec2f ab = line[k + 1] - line[k];
+            const float t =
+                std::clamp((q - line[k]).dot(ab) / std::max(1e-6f, ab.squaredNorm()), 0.0f, 1.0f);
+            best = std::min(best, (line[k] + t * ab - q).norm());
+          }
+          sc += best / iod / 17.0;
+        }
+        jaw_curve += sc;
+      }
+      // The camera seen from above shows the head pitched down (chin towards the chest).
+      const double pe = r->pose.pitch_deg + g_photo_pitch[p];
+      pitch_err += std::abs(pe);
+      pitch_bias += pe;
+      roll_err += std::abs(r->pose.roll_deg);
       all += sa / std::max(1, ca);
       jaw += sj / std::max(1, cj);
       eyes += se / std::max(1, ce);
@@ -292,7 +453,11 @@ int synthetic(int count, const std::string& shared_dir) {
                               {"nme_mouth", mouth / n},
                               {"landmarks_ms", ms / n},
                               {"failed", failed},
-                              {"yaw_abs_err_deg", yaw_err / n}};
+                              {"nme_jaw_outline", jaw_curve / n},
+                              {"yaw_abs_err_deg", yaw_err / n},
+                              {"pitch_abs_err_deg", pitch_err / n},
+                              {"pitch_bias_deg", pitch_bias / n},
+                              {"roll_abs_err_deg", roll_err / n}};
   }
   std::printf("%s\n", out.dump().c_str());
   return 0;
@@ -312,6 +477,95 @@ Expected<synth::SynthPhoto> templatePhoto(const TemplateHead& tmpl, uint64_t see
   po.head_fraction = head_fraction;
   po.projection = Projection::kPinhole;
   return synth::renderPhoto(*head, po);
+}
+
+// Pose response on template renders at known camera yaw/pitch (deformed heads, on the
+// optical axis): least-squares slope and offset of estimated against true pitch and yaw.
+int poseResponse(int heads) {
+  cv::setNumThreads(1);
+  auto tmpl = loadTemplateHead();
+  if (!tmpl) return 1;
+  FrontLandmarksOptions opt;
+  opt.max_yaw_deg = 90;
+  auto lm = FrontLandmarker::load(opt);
+  if (!lm) return 1;
+  double sp[5] = {}, sy[5] = {};  // n, sum x, sum y, sum xx, sum xy (x true, y estimate)
+  for (int h = 0; h < heads; ++h) {
+    synth::DeformOptions d;
+    d.seed = uint64_t(500 + h);
+    auto head = synth::makeTemplateHead(*tmpl, d);
+    if (!head) continue;
+    for (float yaw : {0.0f, 15.0f, -15.0f})
+      for (float pitch : {-15.0f, -10.0f, -5.0f, 0.0f, 5.0f, 10.0f, 15.0f}) {
+        synth::PhotoOptions po;
+        po.yaw_deg = yaw;
+        po.pitch_deg = pitch;
+        po.projection = Projection::kPinhole;
+        po.head_offset = Vec2f(0, 0);
+        po.seed = uint64_t(h * 100 + int(pitch) + 50);
+        auto photo = synth::renderPhoto(*head, po);
+        if (!photo) continue;
+        auto r = lm->run(photo->image);
+        if (!r) continue;
+        const double tp = -pitch, ty = -yaw;
+        for (auto [acc, x, y] : {std::tuple{sp, tp, double(r->pose.pitch_deg)},
+                                 std::tuple{sy, ty, double(r->pose.yaw_deg)}}) {
+          acc[0] += 1, acc[1] += x, acc[2] += y, acc[3] += x * x, acc[4] += x * y;
+        }
+        std::printf("yaw %+5.1f pitch %+5.1f -> %+5.1f %+5.1f\n", ty, tp, r->pose.yaw_deg,
+                    r->pose.pitch_deg);
+      }
+  }
+  for (auto [name, a] : {std::pair{"pitch", sp}, std::pair{"yaw", sy}}) {
+    const double slope = (a[0] * a[4] - a[1] * a[2]) / (a[0] * a[3] - a[1] * a[1]);
+    const double offset = (a[2] - slope * a[1]) / a[0];
+    std::printf("%s: estimate = %.3f * true %+.2f (n %.0f)\n", name, slope, offset, a[0]);
+  }
+  return 0;
+}
+
+// Per jaw point of one photo: the snap's move and the remaining error along the outward
+// normal (ground truth - estimate, inter-ocular units), without and with the snap.
+int jawDebug(const std::string& path, const std::string& gt_json) {
+  auto img = readImage(path);
+  if (!img) return 1;
+  std::ifstream in(gt_json);
+  const auto gt = nlohmann::json::parse(in);
+  FrontLandmarksOptions opt;
+  opt.pick_largest_face = true;
+  opt.max_yaw_deg = 90;
+  opt.refine_jaw = false;
+  auto a = detectFrontLandmarks(*img, opt);
+  opt.refine_jaw = true;
+  auto b = detectFrontLandmarks(*img, opt);
+  if (!a || !b) return 1;
+  const float iod = (a->ibug[36].position - a->ibug[45].position).norm();
+  Vec2f centre = Vec2f::Zero();
+  for (int i = 27; i < 68; ++i) centre += a->ibug[i].position / 41.0f;
+  for (int i = 0; i <= 16; ++i) {
+    const Vec2f t =
+        (a->ibug[std::min(i + 1, 16)].position - a->ibug[std::max(i - 1, 0)].position).normalized();
+    Vec2f n(t.y(), -t.x());
+    if (n.dot(a->ibug[i].position - centre) < 0) n = -n;
+    const Vec2f g(gt[ibugId(i)][0].get<float>(), gt[ibugId(i)][1].get<float>());
+    std::printf("%2d move %+.3f  normal error %+.3f -> %+.3f  at (%.0f, %.0f)\n", i,
+                (b->ibug[i].position - a->ibug[i].position).dot(n) / iod,
+                (g - a->ibug[i].position).dot(n) / iod, (g - b->ibug[i].position).dot(n) / iod,
+                a->ibug[i].position.x(), a->ibug[i].position.y());
+  }
+  return 0;
+}
+
+// The template head's 68 iBUG points in millimetres, in the head-pose frame of
+// front_geometry.cpp (x the person's left, y down, z away from the camera).
+int templateIbug() {
+  auto tmpl = loadTemplateHead();
+  if (!tmpl) return std::fprintf(stderr, "%s\n", tmpl.error().toString().c_str()), 1;
+  for (int i = 0; i < 68; ++i) {
+    const Vec3f p = 1000.0f * tmpl->ibug[size_t(i)].point.position(tmpl->mesh);
+    std::printf("    {%d, %.1ff, %.1ff, %.1ff},\n", i, p.x(), -p.y(), -p.z());
+  }
+  return 0;
 }
 
 // The committed test images of tests/landmarks/data, rendered from the template head.
@@ -366,6 +620,12 @@ int main(int argc, char** argv) {
   if (mode == "make-12mp" && argc == 4) return ph::make12mp(argv[2], argv[3]);
   if (mode == "make-test-images" && argc == 3) return ph::makeTestImages(argv[2]);
   if (mode == "synthetic" && argc == 4) return ph::synthetic(std::atoi(argv[2]), argv[3]);
+  if (mode == "template-ibug") return ph::templateIbug();
+  if (mode == "jaw-debug" && argc == 4) return ph::jawDebug(argv[2], argv[3]);
+  if (mode == "pose-response") return ph::poseResponse(argc > 2 ? std::atoi(argv[2]) : 3);
+  if (mode == "jaw-stats" && argc >= 4) return ph::jawStats(std::atoi(argv[2]), argv[3], argc > 4);
+  if (mode == "draw-synthetic" && argc == 5)
+    return ph::drawSynthetic(std::atoi(argv[2]), argv[3], argv[4]);
 #endif
   std::fprintf(
       stderr,
