@@ -705,11 +705,36 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     return r.area() > 0 && cv::mean(cgray(r), cmask(r))[0] >= 0.5 * face_luma;
   };
   const int tip = findNoseTip(front, top_yc, hb, skinLike);
+  // Top of the skull: the highest outline point with skin below it, so that strands standing
+  // above a bald or thin-haired crown do not count; under a full head of hair (no skin near the
+  // top) the hair's top stands in for it.
+  Vec2f skull_top = front.front();
+  {
+    std::vector<Vec2f> run;
+    float best_y = INFINITY;
+    auto skinBelow = [&](const Vec2f& p) {
+      const int x = std::clamp(int(p.x()), 0, W - 1), y = std::clamp(int(p.y()), 0, H - 1);
+      const cv::Rect r = cv::Rect(x - 1, y + 1, 3, 2) & cv::Rect(0, 0, W, H);
+      return r.area() > 0 && cv::mean(cgray(r), cmask(r))[0] >= 0.5 * face_luma;
+    };
+    for (const std::vector<Vec2f>* c : {&front, &back})
+      for (const Vec2f& p : *c)
+        if (p.y() < top_yc + 0.25f * hb && p.y() < best_y + 1.0f && skinBelow(p)) {
+          if (p.y() < best_y - 1.0f) run.clear();
+          best_y = std::min(best_y, p.y());
+          run.push_back(p);
+        }
+    if (!run.empty()) {
+      std::sort(run.begin(), run.end(),
+                [](const Vec2f& a, const Vec2f& b) { return a.x() < b.x(); });
+      skull_top = run[run.size() / 2];
+    }
+  }
   if (tip < 0) return makeError(ErrorCode::kWrongView, "no nose on the profile outline");
   const Vec2f tipp = front[size_t(tip)];
   // Head height from the top-to-tip distance (the tip sits at 59% (ICT-FaceKit) to 64%
   // (template) of it): a steadier scale for the priors below than the width-based guess.
-  const float hh = std::max(8.0f, (tipp.y() - top_yc) / 0.62f);
+  const float hh = std::max(8.0f, (tipp.y() - skull_top.y()) / 0.62f);
   auto inRows = [&](float ya, float yb) {
     return [=](const Vec2f& p) { return p.y() >= ya && p.y() <= yb; };
   };
@@ -806,10 +831,10 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     }
   }
   const Vec2f menp = front[size_t(menton)];
-  const float head_h = std::max(1.0f, (menp - front.front()).norm());  // as synth measures it
-  const float hv = std::max(8.0f, menp.y() - front.front().y());       // vertical head height
+  const float head_h = std::max(1.0f, (menp - skull_top).norm());  // as synth measures it
+  const float hv = std::max(8.0f, menp.y() - skull_top.y());       // vertical head height
 
-  put(fdpId(11, 4), front.front(), conf);
+  put(fdpId(11, 4), skull_top, conf);
   put(fdpId(9, 3), tipp, conf);
   if (nasion >= 0) put(profileId("nasion"), front[size_t(nasion)], conf * 0.9f);
   if (glabella >= 0) put(profileId("glabella"), front[size_t(glabella)], conf * 0.8f);
@@ -828,7 +853,7 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   Vec2f backp = back_i >= 0 ? back[size_t(back_i)] : Vec2f(float(bbox.x), tipp.y());
   if (back_i >= 0) put(fdpId(11, 6), backp, conf);
   // Neck 20% of the head height (vertical, as synth/ defines it) below the menton.
-  const float yn = menp.y() + 0.2f * (menp.y() - front.front().y());
+  const float yn = menp.y() + 0.2f * hv;
   const int nf = firstWithY(front, menton, yn), nb = firstWithY(back, 0, yn);
   if (nf >= 0 && std::abs(front[size_t(nf)].y() - yn) < 2.0f)
     put(profileId("neck_front"), front[size_t(nf)], conf * 0.8f);
