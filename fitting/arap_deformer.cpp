@@ -17,6 +17,10 @@ using Point = Kernel::Point_3;
 using SurfaceMesh = CGAL::Surface_mesh<Point>;
 using VertexIndex = SurfaceMesh::Vertex_index;
 using Deformation = CGAL::Surface_mesh_deformation<SurfaceMesh>;
+// Smoothed-rotation ARAP (Levi and Gotsman 2014): neighbouring rotations are pulled together, so
+// sparse handles give smoother, less creased deformations.
+using SreDeformation =
+    CGAL::Surface_mesh_deformation<SurfaceMesh, CGAL::Default, CGAL::Default, CGAL::SRE_ARAP>;
 
 }  // namespace
 
@@ -25,14 +29,22 @@ Status ArapOptions::check() const {
     return makeError(ErrorCode::kInvalidArgument, "ArapOptions.iterations must be in 1..1000");
   if (!(tolerance >= 0.0) || tolerance > 1.0)
     return makeError(ErrorCode::kInvalidArgument, "ArapOptions.tolerance must be in [0, 1]");
+  if (!(rotation_smoothing >= 0.0) || rotation_smoothing > 1e3)
+    return makeError(ErrorCode::kInvalidArgument,
+                     "ArapOptions.rotation_smoothing must be in [0, 1000]");
   return Status::success();
 }
 
 struct ArapDeformer::Impl {
   ArapOptions options;
   SurfaceMesh mesh;
-  std::vector<Point> rest;  // #V
-  std::unique_ptr<Deformation> deformation;
+  std::vector<Point> rest;                   // #V
+  std::unique_ptr<Deformation> deformation;  // one of the two is set
+  std::unique_ptr<SreDeformation> sre;
+  template <class F>
+  decltype(auto) with(F&& f) {
+    return sre ? f(*sre) : f(*deformation);
+  }
   std::vector<int> controls;       // sorted copy of the current control set
   std::vector<int> control_order;  // the caller's order of the current set
   int factorizations = 0;
@@ -60,16 +72,22 @@ Expected<ArapDeformer> ArapDeformer::create(const Mesh& rest, std::span<const in
     // add_face refuses non-manifold configurations; those faces simply carry no ARAP energy.
     (void)impl->mesh.add_face(VertexIndex(t[0]), VertexIndex(t[1]), VertexIndex(t[2]));
   }
-  impl->deformation = std::make_unique<Deformation>(impl->mesh);
-  if (roi.empty()) {
-    for (VertexIndex v : impl->mesh.vertices()) impl->deformation->insert_roi_vertex(v);
+  if (options.rotation_smoothing > 0) {
+    impl->sre = std::make_unique<SreDeformation>(impl->mesh);
+    impl->sre->set_sre_arap_alpha(options.rotation_smoothing);
   } else {
-    for (int v : roi) {
-      if (v < 0 || v >= rest.numVertices())
-        return makeError(ErrorCode::kInvalidArgument, "ArapDeformer: ROI vertex out of range");
-      impl->deformation->insert_roi_vertex(VertexIndex(v));
-    }
+    impl->deformation = std::make_unique<Deformation>(impl->mesh);
   }
+  for (int v : roi)
+    if (v < 0 || v >= rest.numVertices())
+      return makeError(ErrorCode::kInvalidArgument, "ArapDeformer: ROI vertex out of range");
+  impl->with([&](auto& d) {
+    if (roi.empty()) {
+      for (VertexIndex v : impl->mesh.vertices()) d.insert_roi_vertex(v);
+    } else {
+      for (int v : roi) d.insert_roi_vertex(VertexIndex(v));
+    }
+  });
   return ArapDeformer(std::move(impl));
 }
 
@@ -85,9 +103,12 @@ Status ArapDeformer::setControls(std::span<const int> controls) {
     return makeError(ErrorCode::kInvalidArgument, "ArapDeformer: repeated control vertex");
   m.control_order.assign(controls.begin(), controls.end());
   if (sorted == m.controls && m.factorizations > 0) return Status::success();
-  m.deformation->clear_control_vertices();
-  for (int v : sorted) m.deformation->insert_control_vertex(VertexIndex(v));
-  if (!m.deformation->preprocess())
+  const bool ok = m.with([&](auto& d) {
+    d.clear_control_vertices();
+    for (int v : sorted) d.insert_control_vertex(VertexIndex(v));
+    return d.preprocess();
+  });
+  if (!ok)
     return makeError(ErrorCode::kFitFailed,
                      "ARAP factorisation failed (rank-deficient system: too few controls?)");
   m.controls = std::move(sorted);
@@ -107,9 +128,11 @@ Expected<std::vector<Vec3f>> ArapDeformer::solve(std::span<const Vec3f> targets)
     const Vec3f& t = targets[i];
     if (!t.allFinite())
       return makeError(ErrorCode::kInvalidArgument, "ArapDeformer: non-finite target");
-    m.deformation->set_target_position(VertexIndex(m.control_order[i]), Point(t.x(), t.y(), t.z()));
+    m.with([&](auto& d) {
+      d.set_target_position(VertexIndex(m.control_order[i]), Point(t.x(), t.y(), t.z()));
+    });
   }
-  m.deformation->deform(unsigned(m.options.iterations), m.options.tolerance);
+  m.with([&](auto& d) { d.deform(unsigned(m.options.iterations), m.options.tolerance); });
   std::vector<Vec3f> out;
   out.reserve(m.rest.size());
   for (VertexIndex v : m.mesh.vertices()) {
@@ -122,7 +145,9 @@ Expected<std::vector<Vec3f>> ArapDeformer::solve(std::span<const Vec3f> targets)
   return out;
 }
 
-void ArapDeformer::resetToRest() { impl_->deformation->reset(); }
+void ArapDeformer::resetToRest() {
+  impl_->with([](auto& d) { d.reset(); });
+}
 
 int ArapDeformer::numFactorizations() const { return impl_->factorizations; }
 

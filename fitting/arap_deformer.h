@@ -17,6 +17,9 @@ namespace ph {
 struct ArapOptions {
   int iterations = 6;       // ARAP local/global iterations per solve, >= 1
   double tolerance = 1e-4;  // relative energy change that stops early; 0 runs all iterations
+  // > 0: smoothed-rotation ARAP (CGAL SRE_ARAP) with this weight of the neighbouring rotations
+  // (relative to the mesh area; CGAL's own default is 0.02); 0: spokes-and-rims ARAP. 0..1000
+  double rotation_smoothing = 0.0;
   Status check() const;
 };
 

@@ -70,8 +70,11 @@ struct FitOptions {
   int global_contour_rounds = 2;       // ICP rounds with silhouettes in the global fit, 0..10
   float global_contour_weight = 0.5f;  // contour vs landmark weight in the global fit, >= 0
   // Non-rigid fit.
-  int icp_rounds = 2;                  // contour re-finding rounds (0: global fit only), 0..20
-  ArapOptions arap;                    // iterations per round
+  int icp_rounds = 2;  // contour re-finding rounds (0: global fit only), 0..20
+  // ARAP per round: few local/global iterations keep the deformation close to a smooth
+  // (Laplacian-like) interpolation of the handles, which fits faces better than full rigidity
+  // (20 ICT heads: 2 iterations 1.00 mm median, 6 iterations 1.04 mm).
+  ArapOptions arap = {2, 1e-4, 0.0};
   float contour_max_distance = 0.08f;  // correspondences farther than this * face height are
                                        // dropped (face height: eye line to chin), > 0
   // Silhouette terms of the non-rigid stage per view (the global fit always uses both).

@@ -47,6 +47,7 @@ TEST(FitOptions, DefaultsAreValidAndBadValuesAreRejected) {
   EXPECT_TRUE(rejects([](FitOptions& o) { o.icp_rounds = 21; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.arap.iterations = 0; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.arap.tolerance = -1; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.arap.rotation_smoothing = -0.1; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_max_distance = 0; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_stride = 0; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.symmetry_weight = 1.5f; }));
@@ -108,12 +109,22 @@ TEST(ArapDeformer, LocalPullStaysLocal) {
   std::vector<Vec3f> targets = {rest[size_t(front)] + Vec3f(0, 0, 0.01f)};
   for (int v = 0; v < h.head_vertices; ++v)
     if (rest[size_t(v)].z() < -0.02f) controls.push_back(v), targets.push_back(rest[size_t(v)]);
-  auto out = deformArap(h.tmpl.mesh, roi, controls, targets);
-  ASSERT_TRUE(out.ok());
-  EXPECT_NEAR((*out)[size_t(front)].z(), 0.11f, 1e-5f);
   const int side = test::nearestVertex(std::vector<Vec3f>(rest.begin(), rest.end()),
                                        h.head_vertices, Vec3f(0.1f, 0, 0));
-  EXPECT_LT(((*out)[size_t(side)] - rest[size_t(side)]).norm(), 0.003f);
+  // Spokes-and-rims and smoothed-rotation ARAP both honour the handles and stay local.
+  for (double smoothing : {0.0, 0.02}) {
+    ArapOptions o;
+    o.rotation_smoothing = smoothing;
+    auto out = deformArap(h.tmpl.mesh, roi, controls, targets, o);
+    ASSERT_TRUE(out.ok());
+    EXPECT_NEAR((*out)[size_t(front)].z(), 0.11f, 1e-5f) << smoothing;
+    EXPECT_NEAR((*out)[size_t(controls[1])].z(), rest[size_t(controls[1])].z(), 1e-6f);
+    EXPECT_LT(((*out)[size_t(side)] - rest[size_t(side)]).norm(), 0.003f) << smoothing;
+    // The pole's neighbourhood follows it outwards.
+    const int near = test::nearestVertex(std::vector<Vec3f>(rest.begin(), rest.end()),
+                                         h.head_vertices, Vec3f(0, 0.02f, 0.098f));
+    EXPECT_GT((*out)[size_t(near)].z() - rest[size_t(near)].z(), 0.002f) << smoothing;
+  }
 }
 
 struct FitCase {
