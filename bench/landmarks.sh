@@ -3,7 +3,8 @@
 #  - equivalence: photohead's FaceLandmark68Net vs @vladmandic/face-api in Node on the same
 #    112x112 face crops (face-api's demo photos and the committed synthetic renders);
 #  - synthetic: NME (inter-ocular outer-corner normalisation) per refinement on renders with
-#    known landmarks (ICT-FaceKit from ../shared and deformed template heads);
+#    known landmarks (ICT-FaceKit from ../shared and deformed template heads), by region, the
+#    jaw's distance to the true outline, and head-pose errors against the render camera;
 #  - timing: ms per face on one thread on a 12-megapixel JPEG (best of 3), decoding separate.
 # Last line: one JSON object.
 set -euo pipefail
@@ -47,10 +48,16 @@ if "configs" in syn:
     c = syn["configs"]
     out["synthetic_nme"] = c["default"]["nme"]
     out["synthetic_photos"] = syn["photos"]
-    for k in ("nme_jaw", "nme_eyes", "nme_mouth", "yaw_abs_err_deg"):
-        out["synthetic_" + k] = c["default"][k]
+    for k in ("nme_jaw", "nme_jaw_outline", "nme_eyes", "nme_mouth", "yaw_abs_err_deg",
+              "pitch_abs_err_deg", "pitch_bias_deg", "roll_abs_err_deg"):
+        out["synthetic_" + k] = round(c["default"][k], 5)
     out["synthetic_nme_by_config"] = {k: round(v["nme"], 5) for k, v in c.items()}
     out["synthetic_nme_jaw_by_config"] = {k: round(v["nme_jaw"], 5) for k, v in c.items()}
+    # Jaw points' distance to the true jaw polyline: what the snap changes, free of the
+    # renderer's along-the-outline jaw convention.
+    out["synthetic_nme_jaw_outline_by_config"] = {k: round(v["nme_jaw_outline"], 5)
+                                                  for k, v in c.items()}
+    out["synthetic_landmarks_ms_by_config"] = {k: round(v["landmarks_ms"], 1) for k, v in c.items()}
 else:
     out["synthetic_nme"] = None
 out["decode_ms"] = t["decode_ms"]

@@ -9,6 +9,7 @@
 
 #include "core/assets.h"
 #include "landmarks/internal/cv_image.h"
+#include "landmarks/internal/front_resize.h"
 
 namespace ph {
 
@@ -91,7 +92,7 @@ Letterbox letterbox(const cv::Mat& rgb, int size) {
   const int w = std::max(1, int(std::lround(rgb.cols * l.scale))),
             h = std::max(1, int(std::lround(rgb.rows * l.scale)));
   cv::Mat resized;
-  cv::resize(rgb, resized, cv::Size(w, h), 0, 0, cv::INTER_AREA);
+  internal::resizeDown(rgb, resized, cv::Size(w, h));
   l.square = cv::Mat(size, size, CV_8UC3, cv::Scalar::all(0));
   const int ox = (size - w) / 2, oy = (size - h) / 2;
   resized.copyTo(l.square(cv::Rect(ox, oy, w, h)));

@@ -5,6 +5,8 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "landmarks/internal/front_resize.h"
+
 namespace ph {
 namespace {
 
@@ -226,7 +228,9 @@ FaceQuality faceQuality(const cv::Mat& rgb, const std::vector<Vec2f>& pts, const
     // Normalise to a 256 px wide face so sharpness does not depend on resolution.
     const double s = 256.0 / roi.width;
     cv::Mat face, gray, lap;
-    cv::resize(rgb(roi), face, cv::Size(), s, s, s < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+    resizeDown(rgb(roi), face,
+               cv::Size(std::max(1, int(std::lround(roi.width * s))),
+                        std::max(1, int(std::lround(roi.height * s)))));
     cv::cvtColor(face, gray, cv::COLOR_RGB2GRAY);
     cv::Mat mask = cv::Mat::zeros(gray.size(), CV_8U);
     std::vector<cv::Point> poly;

@@ -11,6 +11,7 @@
 #include "landmarks/internal/cv_image.h"
 #include "landmarks/internal/facemark_face_api.h"
 #include "landmarks/internal/front_geometry.h"
+#include "landmarks/internal/front_resize.h"
 
 namespace ph {
 
@@ -79,7 +80,9 @@ WorkImage makeWorkImage(const cv::Mat& rgb, const FaceDetection& face) {
   WorkImage w;
   const float side = std::max(face.size().x(), face.size().y());
   w.scale = std::min(2.0f, kWorkFacePx / std::max(side, 1.0f));
-  const float margin = 1.2f * side;  // enough for recrop and jitter around the face
+  // Enough for the re-crop (~1.05 landmark boxes), jitter and the jaw search around the face;
+  // the work copy's resize is the largest cost on a 12-megapixel photo.
+  const float margin = 0.6f * side;
   cv::Rect roi(
       cv::Point(int(std::floor(face.min.x() - margin)), int(std::floor(face.min.y() - margin))),
       cv::Point(int(std::ceil(face.max.x() + margin)), int(std::ceil(face.max.y() + margin))));
@@ -87,7 +90,7 @@ WorkImage makeWorkImage(const cv::Mat& rgb, const FaceDetection& face) {
   w.origin = cv::Point2f(float(roi.x), float(roi.y));
   const cv::Size size(std::max(1, int(std::lround(roi.width * w.scale))),
                       std::max(1, int(std::lround(roi.height * w.scale))));
-  cv::resize(rgb(roi), w.rgb, size, 0, 0, w.scale < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  internal::resizeDown(rgb(roi), w.rgb, size);
   w.scale = float(size.width) / float(roi.width);
   cv::flip(w.rgb, w.rgb_mirrored, 1);
   return w;
