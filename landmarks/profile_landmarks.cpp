@@ -3,7 +3,6 @@
 #include "landmarks/profile_landmarks.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -106,10 +105,21 @@ std::vector<cv::Rect> detectProfileFaces(const cv::Mat& gray, bool flipped) {
 }
 
 // Coarse GrabCut on the working image. Returns 255 on the head or an empty Mat.
-cv::Mat segmentCoarse(const cv::Mat& small, const ProfileOptions& o,
-                      const std::vector<cv::Rect>& faces) {
+// `find_faces` (work-image boxes where the face is) is only called when the skin is ambiguous:
+// a second skin region at least a third the size of the largest.
+template <typename FindFaces>
+cv::Mat segmentCoarse(const cv::Mat& small, const ProfileOptions& o, FindFaces find_faces) {
   const int w = small.cols, h = small.rows;
   cv::Mat skin = skinMask(small);
+  std::vector<cv::Rect> faces;
+  {
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(skin, labels, stats, centroids, 8);
+    std::vector<int> areas;
+    for (int i = 1; i < n; ++i) areas.push_back(stats.at<int>(i, cv::CC_STAT_AREA));
+    std::sort(areas.rbegin(), areas.rend());
+    if (areas.size() >= 2 && 3 * areas[1] >= areas[0]) faces = find_faces();
+  }
   cv::Mat seed_hint = cv::Mat::zeros(small.size(), CV_8U);
   for (const cv::Rect& r : faces) cv::rectangle(seed_hint, r, 255, cv::FILLED);
   cv::Mat core = largestComponent(skin, faces.empty() ? cv::Mat() : seed_hint);
@@ -174,11 +184,14 @@ cv::Mat removeThinLeaks(const cv::Mat& mask) {
 // band widths) is nearer. A graph cut over the whole head box at full resolution costs several
 // times the coarse segmentation; the coarse edge is already within a work pixel, so a local
 // colour decision is enough to put it on the right full-resolution pixel.
-cv::Mat refineFull(const cv::Mat& rgb, const cv::Mat& coarse, const ProfileOptions& o) {
+cv::Mat refineFull(const cv::Mat& rgb, const cv::Mat& coarse_in, const ProfileOptions& o) {
+  // Leaks are cut at the work resolution (an opening at full resolution costs more than the
+  // rest of the refinement).
+  const cv::Mat coarse = removeThinLeaks(coarse_in);
   cv::Mat up;
   cv::resize(coarse, up, rgb.size(), 0, 0, cv::INTER_LINEAR);
   up = up >= 128;
-  if (!o.refine_edges) return removeThinLeaks(up);
+  if (!o.refine_edges) return up;
   const float scale = float(rgb.rows) / float(coarse.rows);
   const int r = std::max(o.refine_band_px, int(std::ceil(scale * 1.5f)));
   const cv::Mat k = cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1});
@@ -225,7 +238,7 @@ cv::Mat refineFull(const cv::Mat& rgb, const cv::Mat& coarse, const ProfileOptio
   sub.copyTo(out(roi));
   out = largestComponent(out, inner);
   fillHoles(out);
-  return removeThinLeaks(out);
+  return out;
 }
 
 // Mean colour contrast across the outline, 0..1.
@@ -295,7 +308,19 @@ float protrusion(const std::vector<float>& x, int y0, int y1, float sigma,
 // a disk of `radius` (cutting everything joined by a narrower neck), the largest part kept and
 // grown back by the radius; it must then meet the top edge over more than `min_run` pixels or
 // a side edge over more than `min_run` rows in [y0, y1). Returns the edge's name or nullptr.
-const char* touchedEdge(const cv::Mat& mask, int radius, int y0, int y1, int margin, int min_run) {
+const char* touchedEdge(const cv::Mat& full, int radius, int y0, int y1, int margin, int min_run) {
+  // At most 240 rows: the opening's cost grows with the radius squared.
+  cv::Mat mask = full;
+  if (full.rows > 240) {
+    const double f = 240.0 / full.rows;
+    cv::resize(full, mask, cv::Size(), f, f, cv::INTER_AREA);
+    mask = mask >= 64;  // a pixel touching the edge keeps its small pixel
+    radius = std::max(1, int(std::lround(radius * f)));
+    y0 = int(y0 * f);
+    y1 = int(std::ceil(y1 * f));
+    margin = int(margin * f);
+    min_run = std::max(1, int(min_run * f));
+  }
   cv::Mat body;
   cv::morphologyEx(mask, body, cv::MORPH_OPEN,
                    cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * radius + 1, 2 * radius + 1}));
@@ -470,7 +495,7 @@ Expected<Raster<uint8_t>> segmentHead(const Image& image, const ProfileOptions& 
     faces.emplace_back(int(b.min().x() * scale), int(b.min().y() * scale),
                        std::max(1, int(b.sizes().x() * scale)),
                        std::max(1, int(b.sizes().y() * scale)));
-  cv::Mat coarse = segmentCoarse(small, o, faces);
+  cv::Mat coarse = segmentCoarse(small, o, [&]() { return faces; });
   if (coarse.empty() || cv::countNonZero(coarse) == 0)
     return makeError(ErrorCode::kNoHead, "no head-like skin region in the photo");
   const cv::Mat mask = refineFull(rgb, coarse, o);
@@ -497,21 +522,24 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
       cv::Size(std::max(1, int(std::lround(W * scale))), std::max(1, int(std::lround(H * scale)))),
       0, 0, cv::INTER_AREA);
 
-  // Cascade hits in both orientations: seeds, and a vote on the facing direction.
-  std::vector<cv::Rect> faces_a, faces_b;
+  // Cascade hits in both orientations seed the head when the skin alone is ambiguous (the
+  // cascade's cost is skipped otherwise).
   if (o.use_cascade) {
     auto path = findAsset("models/haarcascades/haarcascade_profileface.xml");
     if (!path) return path.error();
+  }
+  auto find_faces = [&]() {
+    std::vector<cv::Rect> faces;
+    if (!o.use_cascade) return faces;
     cv::Mat gray;
     cv::cvtColor(small, gray, cv::COLOR_RGB2GRAY);
     cv::equalizeHist(gray, gray);
-    faces_a = detectProfileFaces(gray, false);
-    faces_b = detectProfileFaces(gray, true);
-  }
-  std::vector<cv::Rect> faces = faces_a;
-  faces.insert(faces.end(), faces_b.begin(), faces_b.end());
-
-  cv::Mat coarse = segmentCoarse(small, o, faces);
+    faces = detectProfileFaces(gray, false);
+    const std::vector<cv::Rect> mirrored = detectProfileFaces(gray, true);
+    faces.insert(faces.end(), mirrored.begin(), mirrored.end());
+    return faces;
+  };
+  cv::Mat coarse = segmentCoarse(small, o, find_faces);
   if (coarse.empty() || cv::countNonZero(coarse) == 0)
     return makeError(ErrorCode::kNoHead, "no head-like skin region in the profile photo");
   cv::Mat mask = refineFull(rgb, coarse, o);
@@ -564,13 +592,15 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   // face's median, so that shading does not matter.
   std::vector<uint8_t> skin_left(size_t(H), 1), skin_right(size_t(H), 1);
   {
-    cv::Mat lab_full;
-    cv::cvtColor(rgb, lab_full, cv::COLOR_RGB2Lab);
+    // Lab of the band rows only (row index offset by band0).
+    cv::Mat lab_band;
+    cv::cvtColor(rgb.rowRange(band0, std::max(band0 + 1, band1)), lab_band, cv::COLOR_RGB2Lab);
+    auto labAt = [&](int y, int x) { return lab_band.at<cv::Vec3b>(y - band0, x); };
     std::vector<uint8_t> va, vb;
     for (int y = band0; y < band1; y += 2)
       for (int x = 0; x < W; x += 2)
         if (mask.at<uint8_t>(y, x)) {
-          const cv::Vec3b c = lab_full.at<cv::Vec3b>(y, x);
+          const cv::Vec3b c = labAt(y, x);
           va.push_back(c[1]);
           vb.push_back(c[2]);
         }
@@ -580,7 +610,7 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
       const float ra = va[va.size() / 2], rb = vb[vb.size() / 2];
       const int in = std::max(2, int(0.01f * hb));
       auto skinAt = [&](int x, int y) {
-        const cv::Vec3b c = lab_full.at<cv::Vec3b>(y, std::clamp(x, 0, W - 1));
+        const cv::Vec3b c = labAt(y, std::clamp(x, 0, W - 1));
         return std::hypot(float(c[1]) - ra, float(c[2]) - rb) < 18.0f;
       };
       for (int y = band0; y < band1; ++y) {
@@ -593,9 +623,6 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   }
   const float prot_left = protrusion(left, band0, std::max(band0 + 1, band1), sigma, skin_left);
   const float prot_right = protrusion(right, band0, std::max(band0 + 1, band1), sigma, skin_right);
-  int vote = 0;  // cascade: > 0 favours facing left
-  if (faces_a.size() != faces_b.size()) vote = faces_a.size() > faces_b.size() ? 1 : -1;
-  (void)vote;  // geometry decides; the cascade orientation convention is not relied on
   const bool facing_left = prot_left >= prot_right;
   // The view check looks at the whole face side (a nose outside the band still counts).
   const float prot =
