@@ -72,6 +72,10 @@ int main(int argc, char** argv) {
       auto img = readImage(argv[i + 1]);
       if (!img) return 1;
       auto r = detectProfile(*img);
+      if (r && !dump_dir.empty()) {
+        cv::Mat m(r->mask.height, r->mask.width, CV_8U, r->mask.data.data());
+        cv::imwrite(dump_dir + "/image_mask.png", m);
+      }
       std::printf("%s\n", r ? profileResultJson(*r, false).c_str() : r.error().toString().c_str());
       return r ? 0 : 1;
     }

@@ -90,6 +90,18 @@ TEST(ProfileLandmarksTest, PlainBackgroundMatchesGroundTruth) {
     EXPECT_GE(l.confidence, 0.0f);
     EXPECT_LE(l.confidence, 1.0f);
   }
+  // Nasion by its anthropometric definition (most posterior point between nose and brows).
+  const Landmark2D* nasion = findLandmark(r->landmarks, "profile.nasion");
+  ASSERT_NE(nasion, nullptr);
+  EXPECT_LT((nasion->position - findLandmark(t.landmarks, "profile.nasion")->position).norm(),
+            0.02f * t.head_height_px);
+  // Ear points come from the template prior relative to the nose tip plus local texture.
+  for (const char* id : {"fdp.10.1", "fdp.10.3", "fdp.10.5"}) {
+    const Landmark2D* d = findLandmark(r->landmarks, id);
+    const Landmark2D* g = findLandmark(t.landmarks, id);
+    ASSERT_TRUE(d && g) << id;
+    EXPECT_LT((d->position - g->position).norm(), 0.06f * t.head_height_px) << id;
+  }
   // The visible side is the person's left.
   EXPECT_NE(findLandmark(r->landmarks, "fdp.8.3"), nullptr);
   EXPECT_NE(findLandmark(r->landmarks, "fdp.10.1"), nullptr);
@@ -97,13 +109,39 @@ TEST(ProfileLandmarksTest, PlainBackgroundMatchesGroundTruth) {
 }
 
 // Known weakness (see the report): on this cluttered fixture a skin-coloured background
-// rectangle joins the segmentation and flips the facing decision. Enable once it passes.
+// rectangle sits on the crown (joined along a wide, convex-ish run, so neither the thin-leak
+// opening nor the crop check's opening removes it) and flips the facing decision. Enable once
+// it passes.
 TEST(ProfileLandmarksTest, DISABLED_ClutteredBackgroundWithHair) {
   auto r = detectProfile(load("profile_clutter.png"));
   ASSERT_TRUE(r.ok()) << r.error().toString();
   const Truth t = truth("profile_clutter.json");
   EXPECT_LT(median(errors(*r, t)), 4.0f);
   EXPECT_GT(iou(r->mask, load("profile_clutter_mask.png", 1)), 0.9f);
+}
+
+// A thin bar of the head's own colour from the back of the head to the frame is a leak, not a
+// cropped head: it must be cut from the mask and not raise HEAD_CROPPED.
+TEST(ProfileLandmarksTest, ThinLeakToTheFrameIsNotHeadCropped) {
+  Image img = load("profile_plain.png");
+  const Image gt_mask = load("profile_plain_mask.png", 1);
+  auto clean = detectProfile(img);
+  ASSERT_TRUE(clean.ok()) << clean.error().toString();
+  const Landmark2D* back = findLandmark(clean->landmarks, "fdp.11.6");
+  ASSERT_NE(back, nullptr);
+  // Colour of the head just inside the back of the head.
+  const int bx = int(back->position.x()), by = int(back->position.y());
+  uint8_t skin[3];
+  std::copy_n(img.pixel(bx - 6, by), 3, skin);
+  for (int x = bx - 2; x < img.width; ++x)
+    for (int y = by - 2; y <= by + 2; ++y) std::copy_n(skin, 3, img.pixel(x, y));
+  auto r = detectProfile(img);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  EXPECT_TRUE(r->facing_left);
+  EXPECT_GT(iou(r->mask, gt_mask), 0.95f);
+  int leak = 0;  // mask pixels on the bar well away from the head
+  for (int x = bx + 10; x < img.width; ++x) leak += r->mask.at(x, by) >= 128;
+  EXPECT_EQ(leak, 0);
 }
 
 TEST(ProfileLandmarksTest, MirroredPhotoFacesRight) {
