@@ -25,6 +25,7 @@ Status FrontLandmarksOptions::check() const {
   if (!(crop_scale >= 0.5f && crop_scale <= 3.0f)) return bad("crop_scale must be in [0.5, 3]");
   if (!(recrop_scale >= 0.5f && recrop_scale <= 3.0f))
     return bad("recrop_scale must be in [0.5, 3]");
+  if (recrop_passes < 1 || recrop_passes > 4) return bad("recrop_passes must be in [1, 4]");
   if (jitter_crops < 0 || jitter_crops > 16) return bad("jitter_crops must be in [0, 16]");
   if (!(jitter_amount >= 0 && jitter_amount <= 0.2f))
     return bad("jitter_amount must be in [0, 0.2]");
@@ -125,15 +126,18 @@ struct FrontLandmarker::Impl {
   }
 
   // Ensemble over the refinements enabled in the options, all on one crop placement.
-  Prediction predict(const WorkImage& w, cv::Point2f c, float side) const {
+  // final: the pass whose points are kept; jitter is spent there only (the first pass of a
+  // re-crop just places the second crop).
+  Prediction predict(const WorkImage& w, cv::Point2f c, float side, bool final) const {
     std::vector<Pts> members;
     auto add = [&](cv::Point2f cc, float s) {
       members.push_back(fitOnce(w, false, cc, s));
-      if (options.mirror_average) members.push_back(fitOnce(w, true, cc, s));
+      if (options.mirror_average && (final || !options.placement_single_crop))
+        members.push_back(fitOnce(w, true, cc, s));
     };
     add(c, side);
     const float d = options.jitter_amount;
-    for (int j = 0; j < options.jitter_crops; ++j) {
+    for (int j = 0; final && j < options.jitter_crops; ++j) {
       // A fixed pattern (not random) keeps results reproducible: rotate round the compass and
       // alternate the scale.
       const float ang = float(j) * 2.39996323f;  // golden angle
@@ -225,11 +229,12 @@ Expected<FrontLandmarks> FrontLandmarker::run(const Image& image) {
   const WorkImage w = makeWorkImage(rgb, out.face);
   const cv::Point2f c0 = w.toWork(cv::Point2f(out.face.center().x(), out.face.center().y()));
   const float s0 = opt.crop_scale * std::max(out.face.size().x(), out.face.size().y()) * w.scale;
-  Prediction pred = impl_->predict(w, c0, s0);
-  if (opt.recrop) {
+  Prediction pred = impl_->predict(w, c0, s0, !opt.recrop);
+  for (int pass = 0; opt.recrop && pass < opt.recrop_passes; ++pass) {
     const cv::Rect2f bb = cv::boundingRect(pred.mean);
     const cv::Point2f c1(bb.x + 0.5f * bb.width, bb.y + 0.5f * bb.height);
-    pred = impl_->predict(w, c1, opt.recrop_scale * std::max(bb.width, bb.height));
+    pred = impl_->predict(w, c1, opt.recrop_scale * std::max(bb.width, bb.height),
+                          pass + 1 == opt.recrop_passes);
   }
 
   std::vector<Vec2f> pts(68);

@@ -52,11 +52,15 @@ struct FrontLandmarksOptions {
   std::string facemark_lbf_model;
 
   // Refinements (see bench/landmarks.sh for what each buys).
-  float crop_scale = 1.0f;      // first crop side / detector box side
-  bool recrop = true;           // second pass on a crop placed from the first estimate
-  float recrop_scale = 1.05f;   // re-crop side / landmark bounding-box side
+  float crop_scale = 1.0f;     // first crop side / detector box side
+  bool recrop = true;          // second pass on a crop placed from the first estimate
+  float recrop_scale = 1.05f;  // re-crop side / landmark bounding-box side
+  int recrop_passes = 1;       // re-crops in a row, each placed from the one before
+  // Jittered crops are added on the final pass only (the first pass of a re-crop only places
+  // the second crop); placement_single_crop also drops the mirrored crop there.
+  bool placement_single_crop = true;
   bool mirror_average = true;   // average with the mirrored crop (left/right points swapped)
-  int jitter_crops = 0;         // extra crops shifted/scaled by +-jitter_amount, averaged
+  int jitter_crops = 2;         // extra crops shifted/scaled by +-jitter_amount, averaged
   float jitter_amount = 0.03f;  // fraction of the crop side
   bool refine_jaw = true;       // snap jaw points to the face outline (landmarks/front_jaw.cpp)
   // Jaw snap band, inside and outside the net's jaw, and the cap on a point's move: fractions

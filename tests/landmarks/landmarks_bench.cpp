@@ -355,6 +355,7 @@ int synthetic(int count, const std::string& shared_dir) {
     o.mirror_average = false;
     o.jitter_crops = 0;
     o.refine_jaw = false;
+    o.placement_single_crop = false;
     return o;
   };
   configs.push_back({"raw", base()});
@@ -372,6 +373,16 @@ int synthetic(int count, const std::string& shared_dir) {
   configs.back().opt.refine_jaw = true;
   configs.push_back({"recrop_mirror_jitter4_jaw", rm});
   configs.back().opt.jitter_crops = 4;
+  configs.back().opt.refine_jaw = true;
+  configs.push_back({"recrop_mirror_jitter2_jaw", rm});
+  configs.back().opt.jitter_crops = 2;
+  configs.back().opt.refine_jaw = true;
+  configs.push_back({"recrop_mirror_jitter2_jaw_single_placement", rm});
+  configs.back().opt.jitter_crops = 2;
+  configs.back().opt.refine_jaw = true;
+  configs.back().opt.placement_single_crop = true;
+  configs.push_back({"recrop2_mirror_jaw", rm});
+  configs.back().opt.recrop_passes = 2;
   configs.back().opt.refine_jaw = true;
   // The jaw snap including the points up to the ears (jaw_first_point 3 instead of 5).
   configs.push_back({"recrop_mirror_jaw_upper", rm});
