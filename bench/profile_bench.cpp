@@ -122,7 +122,7 @@ int main(int argc, char** argv) {
   }
 
   std::map<std::string, std::vector<float>> per_id;
-  std::vector<float> errs_outline, errs_all, ious, ms;
+  std::vector<float> errs_outline, errs_all, ious, ms, seg_ms;
   std::map<std::string, int> failures;
   int photos = 0, facing_wrong = 0;
   for (size_t h = 0; h < heads.size(); ++h) {
@@ -175,6 +175,13 @@ int main(int argc, char** argv) {
       auto res = detectProfile(img, popt);
       const auto t1 = std::chrono::steady_clock::now();
       ms.push_back(std::chrono::duration<float, std::milli>(t1 - t0).count());
+      // segmentHead (the pipeline's front mask) on the same photo, unseeded.
+      {
+        const auto s0 = std::chrono::steady_clock::now();
+        auto seg = segmentHead(img, popt, {});
+        const auto s1 = std::chrono::steady_clock::now();
+        if (seg) seg_ms.push_back(std::chrono::duration<float, std::milli>(s1 - s0).count());
+      }
       if (!res) {
         failures[std::string(errorCodeName(res.code()))]++;
         std::fprintf(stderr, "head %zu variant %d: %s\n", h, variant,
@@ -261,9 +268,10 @@ int main(int argc, char** argv) {
       "%.3f, "
       "\"median_err_pct_outline_points\": %.3f, \"silhouette_iou\": %.4f, \"silhouette_iou_min\": "
       "%.4f, "
-      "\"facing_errors\": %d, \"failed_photos\": %d, \"ms_per_photo\": %.1f}\n",
+      "\"facing_errors\": %d, \"failed_photos\": %d, \"ms_per_photo\": %.1f, "
+      "\"segment_head_ms\": %.1f, \"image_rows\": %d}\n",
       photos, n_template, n_ict, median(errs_all), median(errs_outline), median(ious),
       ious.empty() ? 0.0f : *std::min_element(ious.begin(), ious.end()), facing_wrong,
-      photos - int(ious.size()), median(ms));
+      photos - int(ious.size()), median(ms), median(seg_ms), height);
   return 0;
 }
