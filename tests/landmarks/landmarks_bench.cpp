@@ -5,6 +5,11 @@
 //   landmarks_bench make-12mp IN OUT.jpg        a 4000x3000 JPEG for the timing
 //   landmarks_bench synthetic COUNT SHARED_DIR  NME per refinement on synthetic renders
 //   landmarks_bench make-test-images OUTDIR     the committed images of tests/landmarks/data
+//   landmarks_bench draw-synthetic COUNT SHARED_DIR OUTDIR   renders with net / snapped / true jaw
+//   landmarks_bench jaw-stats COUNT SHARED_DIR [snap]        per jaw point normal/tangent errors
+//   landmarks_bench jaw-debug IMAGE GT.json      the snap's move per jaw point on one photo
+//   landmarks_bench pose-response [HEADS]        estimated vs true yaw/pitch on template renders
+//   landmarks_bench template-ibug                the template's 68 iBUG points (pose model)
 #include <chrono>
 #include <cstdio>
 #include <ctime>
@@ -230,15 +235,17 @@ std::vector<synth::SynthPhoto> syntheticPhotos(int count, const std::string& sha
   return photos;
 }
 
-// The synthetic photos with the default pipeline's points (red, jaw snapped: yellow) and the
-// ground truth (green), cropped to the face, as OUTDIR/synth_NN.png.
+// The synthetic photos with the default pipeline's points without the jaw snap (red), the
+// snapped jaw (yellow) and the ground truth (green), cropped to the face, as
+// OUTDIR/synth_NN.png.
 int drawSynthetic(int count, const std::string& shared_dir, const std::string& dir) {
   const auto photos = syntheticPhotos(count, shared_dir);
   FrontLandmarksOptions opt;
   opt.pick_largest_face = true;
   opt.max_yaw_deg = 90;
+  opt.refine_jaw = false;
   FrontLandmarksOptions jaw_opt = opt;
-  jaw_opt.refine_jaw = !opt.refine_jaw;
+  jaw_opt.refine_jaw = true;
   auto lm = FrontLandmarker::load(opt);
   auto lj = FrontLandmarker::load(jaw_opt);
   if (!lm || !lj) return 1;
@@ -642,6 +649,8 @@ int main(int argc, char** argv) {
       stderr,
       "usage: landmarks_bench timing IMAGE [REPEAT] | draw IMAGE OUT.png [GT.json [jaw]] |\n"
       "       equivalence IMAGE... | make-12mp IN OUT.jpg | synthetic COUNT SHARED_DIR |\n"
-      "       make-test-images OUTDIR\n");
+      "       make-test-images OUTDIR | draw-synthetic COUNT SHARED_DIR OUTDIR |\n"
+      "       jaw-stats COUNT SHARED_DIR [snap] | jaw-debug IMAGE GT.json |\n"
+      "       pose-response [HEADS] | template-ibug\n");
   return 2;
 }
