@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # bench/run fitting [fitting_bench flags]: ICT-FaceKit oracle benchmark of the template fit.
-# Last line: JSON with heads, unfitted/global/full median and mean error (mm), fit_ms.
+# Last line: JSON with heads, unfitted/global/full median and mean error (mm), fit_ms (wall) and
+# fit_cpu_ms (thread CPU). Diagnostics: --regions (per-region error and signed depth error on
+# stderr), --error-map PREFIX (PNG maps of the per-vertex error), --drop A-B (leave out ibug
+# landmarks); other flags override FitOptions (see fitting_bench.cpp).
 set -euo pipefail
 shared="${PHOTOHEAD_SHARED_DIR:-$PHOTOHEAD_ROOT/../shared}"
 if [ ! -f "$shared/datasets/ict-facekit/generic_neutral_mesh.obj" ]; then

@@ -2,12 +2,14 @@
 // Calibrates the generic template head to one person from a front and a profile photo
 // (Lai, Sun, Wang 2004, section 2, done without hand work):
 //  1. photo alignment and global fit: a camera per photo (orthographic, or pinhole with a known
-//     focal length) with the head pose (roll and yaw in the front, pitch in the profile) and one
-//     anisotropic scale of the template, fitted to the landmarks and the silhouettes together;
+//     focal length) with the head pose (roll and yaw in the front, pitch in the profile) and an
+//     anisotropic scale of the template that may taper with height (plus a depth shear), fitted
+//     to the landmarks and the silhouettes together;
 //  2. non-rigid fit: ARAP deformation (CGAL) driven by the feature points and by correspondences
-//     between the mesh's contour vertices and the photo silhouettes, re-found every round
-//     (2D non-rigid ICP). Feature handles drag a graded patch of neighbours; rigid parts (eyes,
-//     teeth ...) follow by a similarity of their surroundings; left/right symmetry is a soft prior.
+//     between the mesh's occluding-contour vertices and the photo silhouettes, re-found every
+//     round (2D non-rigid ICP). Feature handles drag a graded patch of neighbours; a landmark seen
+//     in one photo only slides along the surface; rigid parts (eyes, teeth ...) follow by a
+//     similarity of their surroundings; left/right symmetry is a soft prior.
 // Everything is deterministic: the same inputs give bit-identical outputs.
 
 #include <string>
