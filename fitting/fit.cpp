@@ -895,7 +895,7 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
         }
       }
       for (const auto& [v, sv] : slide)
-        if (sv.second != 3) normal[v].first += sv.first;
+        if (sv.second != 3 || options.landmark_slide_both_views) normal[v].first += sv.first;
       std::map<int, Vec3f> targets;
       for (auto& [v, ab] : normal) {
         Mat3f A = ab.first;

@@ -97,6 +97,9 @@ struct FitOptions {
   // surface's tangent plane (the template point slides along the surface instead of denting it),
   // with this weight relative to the observation, >= 0 (0: the unseen coordinate stays).
   float landmark_slide_weight = 0.5f;
+  // Also for landmarks both photos see: trades landmark exactness for less denting where the
+  // template's landmark is not quite the person's anatomical point.
+  bool landmark_slide_both_views = false;
   bool use_outline_features = true;  // constrain FitTemplate::outline_features in the front
   // Region of the silhouettes: front contours are used above this fraction of the chin-to-eye
   // height (the jaw below the jaw angle is inside the neck's silhouette), profile contours above

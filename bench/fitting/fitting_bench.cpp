@@ -167,7 +167,9 @@ int main(int argc, char** argv) {
       const size_t dash = r.find('-');
       drop_lo = std::stoi(r.substr(0, dash));
       drop_hi = dash == std::string::npos ? drop_lo : std::stoi(r.substr(dash + 1));
-    } else if (a == "--sre")
+    } else if (a == "--slide-both")
+      options.landmark_slide_both_views = true;
+    else if (a == "--sre")
       options.arap.rotation_smoothing = std::stod(next());
     else if (a == "--no-taper")
       options.global_taper = false;
