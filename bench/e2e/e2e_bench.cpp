@@ -56,8 +56,11 @@ double median(std::vector<double> v) {
 
 int main(int argc, char** argv) {
   int heads = 10;
-  for (int i = 1; i + 1 < argc; ++i)
+  int segmentation_rows = 0;  // 0: the pipeline's default
+  for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--heads") heads = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--segmentation-rows") segmentation_rows = std::atoi(argv[i + 1]);
+  }
   const char* shared = std::getenv("PHOTOHEAD_SHARED_DIR");
   const fs::path ict_dir = fs::path(shared ? shared : "../shared") / "datasets/ict-facekit";
   if (!fs::exists(ict_dir / "generic_neutral_mesh.obj")) {
@@ -73,6 +76,7 @@ int main(int argc, char** argv) {
   PipelineOptions options;
   options.texture_size = 1024;
   options.thumbnails = false;
+  if (segmentation_rows > 0) options.segmentation_rows = segmentation_rows;
   auto pipeline = Pipeline::create(options);
   if (!pipeline) {
     std::cerr << pipeline.error().toString() << "\n";
