@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
@@ -202,9 +203,29 @@ std::vector<FaceDetection> runCascade(cv::CascadeClassifier& cascade, const cv::
 
 }  // namespace
 
+// The Haar cascades are fallbacks that most photos never need; parsing their XML costs ~30 ms,
+// so each is parsed on first use. load() still checks that the files are installed.
+class LazyCascade {
+ public:
+  void setPath(std::string path) { path_ = std::move(path); }
+  bool configured() const { return !path_.empty(); }
+  // nullptr when not configured or when the file does not parse.
+  cv::CascadeClassifier* get() {
+    if (path_.empty()) return nullptr;
+    std::call_once(once_, [&] { loaded_ = cascade_.load(path_); });
+    return loaded_ ? &cascade_ : nullptr;
+  }
+
+ private:
+  std::string path_;
+  std::once_flag once_;
+  bool loaded_ = false;
+  cv::CascadeClassifier cascade_;
+};
+
 struct FaceDetector::Impl {
   std::vector<BlazeModel> blaze;
-  cv::CascadeClassifier frontal, profile;
+  LazyCascade frontal, profile;
 };
 
 Expected<FaceDetector> FaceDetector::load(const FaceDetectorOptions& options) {
@@ -232,13 +253,11 @@ Expected<FaceDetector> FaceDetector::load(const FaceDetectorOptions& options) {
   if (options.method != "blazeface") {
     auto f = findAsset("models/haarcascades/haarcascade_frontalface_alt2.xml");
     if (!f) return f.error();
-    if (!impl->frontal.load(f->string()))
-      return makeError(ErrorCode::kAssetCorrupt, "cannot parse " + f->string());
+    impl->frontal.setPath(f->string());
   }
   auto p = findAsset("models/haarcascades/haarcascade_profileface.xml");
   if (!p) return p.error();
-  if (!impl->profile.load(p->string()))
-    return makeError(ErrorCode::kAssetCorrupt, "cannot parse " + p->string());
+  impl->profile.setPath(p->string());
   FaceDetector d;
   d.impl_ = std::move(impl);
   d.options_ = options;
@@ -266,12 +285,14 @@ std::vector<FaceDetection> FaceDetector::detect(const Image& image) {
     }
   }
   std::vector<FaceDetection> faces = weightedNms(std::move(all), options_.nms_overlap);
-  if (!faces.empty() || impl_->frontal.empty()) return faces;
+  if (!faces.empty() || !impl_->frontal.configured()) return faces;
+  cv::CascadeClassifier* frontal = impl_->frontal.get();
+  if (!frontal) return faces;
 
   float to_image = 1.0f;
   cv::Mat gray = internal::toGrayMat(image, options_.cascade_max_side, &to_image);
   cv::equalizeHist(gray, gray);
-  faces = runCascade(impl_->frontal, gray, to_image, "haar_frontal");
+  faces = runCascade(*frontal, gray, to_image, "haar_frontal");
   std::sort(faces.begin(), faces.end(),
             [](const auto& a, const auto& b) { return a.score > b.score; });
   return faces;
@@ -282,8 +303,10 @@ std::vector<FaceDetection> FaceDetector::detectProfileFaces(const Image& image) 
   cv::Mat gray = internal::toGrayMat(image, options_.cascade_max_side, &to_image);
   cv::equalizeHist(gray, gray);
   // The cascade knows one facing direction; the mirrored image finds the other.
-  auto faces = runCascade(impl_->profile, gray, to_image, "haar_profile");
-  auto flipped = runCascade(impl_->profile, gray, to_image, "haar_profile", true);
+  cv::CascadeClassifier* profile = impl_->profile.get();
+  if (!profile) return {};
+  auto faces = runCascade(*profile, gray, to_image, "haar_profile");
+  auto flipped = runCascade(*profile, gray, to_image, "haar_profile", true);
   faces.insert(faces.end(), flipped.begin(), flipped.end());
   return faces;
 }

@@ -66,7 +66,8 @@ Vec3f sampleUv(const Image& img, const Vec2f& uv) {
 // Offset inside the logarithm so black pixels have a finite log-colour.
 constexpr float kLogEps = 0.02f;
 
-uint8_t toByte(float v) { return uint8_t(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
+// Round to nearest without a libm call (this runs for every texel channel).
+uint8_t toByte(float v) { return uint8_t(std::clamp(v, 0.0f, 1.0f) * 255.0f + 0.5f); }
 
 // What one photo contributes: per-vertex camera-space positions and view cosines, plus the
 // depth and triangle-id buffers of the fitted mesh seen from that camera.
