@@ -379,6 +379,11 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   auto tex = m.texture_builder->build(fit->mesh, front_photo, profile_photo);
   if (!tex) return inStage(tex.error(), "texturing");
   timings["texture"] = msSince(t);
+  report["texture_cpu_ms"] = {{"visibility", tex->stats.ms_visibility},
+                              {"projection", tex->stats.ms_projection},
+                              {"seam", tex->stats.ms_seam},
+                              {"fill", tex->stats.ms_fill},
+                              {"total", tex->stats.cpu_ms_total}};
 
   // Rig.
   t = Clock::now();
