@@ -2,7 +2,8 @@
 # bench/run profile: detectProfile on 90-degree synthetic renders (deformed template and, when
 # ../shared is present, ICT-FaceKit identities) over plain and cluttered backgrounds, some with
 # hair strands, half mirrored. Last line: JSON with median_err_pct_head_height, silhouette_iou,
-# ms_per_photo (one thread).
+# ms_per_photo (one thread) at 600 rows, and median_err_pct_head_height_800 /
+# silhouette_iou_800 from a second run at the pipeline's segmentation size (640 x 800).
 #   env: PROFILE_BENCH_TEMPLATE (heads, default 8), PROFILE_BENCH_ICT (heads, default 8)
 set -euo pipefail
 build="${PHOTOHEAD_BUILD_DIR:-$PHOTOHEAD_ROOT/build}"
@@ -13,5 +14,19 @@ cmake --build "$build" --target profile_bench >&2
 args=(--template "${PROFILE_BENCH_TEMPLATE:-8}" --ict "${PROFILE_BENCH_ICT:-8}")
 ict="$PHOTOHEAD_SHARED_DIR/datasets/ict-facekit"
 if [ -d "$ict" ]; then args+=(--ict-dir "$ict"); else echo "no $ict: ICT renders skipped" >&2; fi
-OMP_NUM_THREADS=1 PHOTOHEAD_ASSET_DIR="${PHOTOHEAD_ASSET_DIR:-$PHOTOHEAD_ROOT/.cache/assets}" \
-  "$build/bench/profile_bench" "${args[@]}"
+export OMP_NUM_THREADS=1 PHOTOHEAD_ASSET_DIR="${PHOTOHEAD_ASSET_DIR:-$PHOTOHEAD_ROOT/.cache/assets}"
+# The 800-row run's table goes to stderr; its JSON figures join the headline line.
+json800="$("$build/bench/profile_bench" "${args[@]}" --width 640 --height 800 2>/dev/null | tail -1)"
+echo "800 rows: $json800" >&2
+out="$("$build/bench/profile_bench" "${args[@]}")"
+head -n -1 <<<"$out"
+python3 - "$(tail -1 <<<"$out")" "$json800" <<'PY'
+import json, sys
+a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+a["median_err_pct_head_height_800"] = b["median_err_pct_head_height"]
+a["median_err_pct_outline_points_800"] = b["median_err_pct_outline_points"]
+a["silhouette_iou_800"] = b["silhouette_iou"]
+a["failed_photos_800"] = b["failed_photos"]
+a["facing_errors_800"] = b["facing_errors"]
+print(json.dumps(a))
+PY

@@ -19,6 +19,23 @@ namespace {
 
 constexpr float kPi = std::numbers::pi_v<float>;
 
+// GrabCut seeds its colour models' k-means from OpenCV's (thread-local) global RNG, so results
+// would depend on whatever ran before. A fixed seed for the duration of one call makes them
+// repeatable; the caller's RNG state is put back afterwards. The seed is cv::RNG's default
+// (what a fresh thread starts with), not one picked on the benchmark: across seeds the bench
+// median moves by about +-0.08% of head height, so the segmentation is seed-sensitive.
+class ScopedRngSeed {
+ public:
+  static constexpr uint64_t kSeed = 0xFFFFFFFFull;
+  ScopedRngSeed() : saved_(cv::theRNG().state) { cv::theRNG().state = kSeed; }
+  ~ScopedRngSeed() { cv::theRNG().state = saved_; }
+  ScopedRngSeed(const ScopedRngSeed&) = delete;
+  ScopedRngSeed& operator=(const ScopedRngSeed&) = delete;
+
+ private:
+  uint64_t saved_;
+};
+
 cv::Mat toRgb(const Image& image) {
   const int type = image.channels == 1 ? CV_8UC1 : image.channels == 3 ? CV_8UC3 : CV_8UC4;
   cv::Mat m(image.height, image.width, type, const_cast<uint8_t*>(image.pixels.data()));
@@ -479,6 +496,7 @@ Status ProfileOptions::check() const {
 Expected<Raster<uint8_t>> segmentHead(const Image& image, const ProfileOptions& o,
                                       const std::vector<Eigen::AlignedBox2f>& seeds) {
   PH_RETURN_IF_ERROR(o.check());
+  const ScopedRngSeed rng_seed;
   if (image.empty() || image.width < 32 || image.height < 32 ||
       (image.channels != 1 && image.channels != 3 && image.channels != 4))
     return makeError(ErrorCode::kInvalidArgument,
@@ -509,6 +527,7 @@ Expected<Raster<uint8_t>> segmentHead(const Image& image, const ProfileOptions& 
 
 Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& o) {
   PH_RETURN_IF_ERROR(o.check());
+  const ScopedRngSeed rng_seed;
   if (image.empty() || image.width < 32 || image.height < 32 ||
       (image.channels != 1 && image.channels != 3 && image.channels != 4))
     return makeError(ErrorCode::kInvalidArgument,

@@ -162,6 +162,25 @@ TEST(ProfileLandmarksTest, MirroredPhotoFacesRight) {
   EXPECT_NE(findLandmark(b->landmarks, "fdp.8.4"), nullptr);  // the person's right side
 }
 
+// GrabCut's k-means seeding draws from OpenCV's global RNG, which every call advances: without a
+// local seed, two calls on the same photo start from different states and differ slightly.
+TEST(ProfileLandmarksTest, RepeatedCallsGiveIdenticalResults) {
+  const Image img = load("profile_clutter.png");
+  auto a = detectProfile(img);
+  auto b = detectProfile(img);
+  auto c = segmentHead(img, ProfileOptions{}, {});
+  auto d = segmentHead(img, ProfileOptions{}, {});
+  ASSERT_TRUE(a.ok() && b.ok() && c.ok() && d.ok());
+  EXPECT_EQ(a->mask.data, b->mask.data);
+  EXPECT_EQ(c->data, d->data);
+  ASSERT_EQ(a->landmarks.size(), b->landmarks.size());
+  for (size_t i = 0; i < a->landmarks.size(); ++i) {
+    EXPECT_EQ(a->landmarks[i].id, b->landmarks[i].id);
+    EXPECT_EQ(a->landmarks[i].position, b->landmarks[i].position) << a->landmarks[i].id;
+    EXPECT_EQ(a->landmarks[i].confidence, b->landmarks[i].confidence) << a->landmarks[i].id;
+  }
+}
+
 TEST(ProfileLandmarksTest, FrontPhotoIsWrongView) {
   auto r = detectProfile(load("profile_front.png"));
   EXPECT_EQ(r.code(), ErrorCode::kWrongView)
