@@ -542,6 +542,8 @@ Status FitOptions::check() const {
     return bad("feature_patch_radius must be in [0, 1]");
   if (!(landmark_slide_weight >= 0 && std::isfinite(landmark_slide_weight)))
     return bad("landmark_slide_weight must be >= 0");
+  if (!(landmark_slide_min_cos >= 0 && landmark_slide_min_cos <= 1))
+    return bad("landmark_slide_min_cos must be in [0, 1]");
   if (!(symmetry_weight >= 0 && symmetry_weight <= 1))
     return bad("symmetry_weight must be in [0, 1]");
   if (!(front_contour_min_height >= -1 && front_contour_min_height <= 1))
@@ -889,8 +891,11 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
           // used only when a single view sees the vertex's landmarks (else all 3D is observed).
           const Vec3f& n = vn[size_t(o.vertex)];
           auto& [S, views] = slide.try_emplace(o.vertex, Mat3f::Zero(), 0).first->second;
-          S += options.landmark_slide_weight * 0.5f * w2 * (J.transpose() * J).trace() *
-               (n * n.transpose());
+          // Sliding keeps n . d = 0, so the unseen depth moves by (image move) * tan(angle to the
+          // view ray): near the silhouette a pixel of correction becomes a long spike.
+          if (std::abs((M * n).dot(cam.viewDirection())) >= options.landmark_slide_min_cos)
+            S += options.landmark_slide_weight * 0.5f * w2 * (J.transpose() * J).trace() *
+                 (n * n.transpose());
           views |= 1 << o.view;
         }
       }

@@ -97,6 +97,9 @@ struct FitOptions {
   // surface's tangent plane (the template point slides along the surface instead of denting it),
   // with this weight relative to the observation, >= 0 (0: the unseen coordinate stays).
   float landmark_slide_weight = 0.5f;
+  // Sliding applies only where the surface faces the view within acos(this) (0.3: 73 degrees);
+  // closer to the silhouette it would turn small image corrections into long depth spikes.
+  float landmark_slide_min_cos = 0.3f;  // 0 .. 1
   // Also for landmarks both photos see: trades landmark exactness for less denting where the
   // template's landmark is not quite the person's anatomical point.
   bool landmark_slide_both_views = false;

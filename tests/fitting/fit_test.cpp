@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "fitting/arap_deformer.h"
@@ -259,6 +260,52 @@ TEST(FitHead, SingleViewLandmarksSlideAlongTheSurface) {
   std::printf("landmark vertex off the sphere: fixed depth %.2f mm, sliding %.2f mm\n", 1e3 * da,
               1e3 * db);
   EXPECT_LT(db, 0.5f * da);
+}
+
+// Near the front silhouette the tangent plane nearly contains the view ray: sliding there would
+// turn a small image correction into a long depth spike (seen as a flap under the jaw).
+TEST(FitHead, SlidingIsOffNearTheSilhouette) {
+  FitCase c;
+  const auto rest = c.h.tmpl.mesh.positions();
+  c.person.assign(rest.begin(), rest.end());
+  // A landmark on the side of the head, its surface turned ~80 degrees from the front camera
+  // (like a jaw landmark on the face's outline), seen in the front photo only.
+  const std::vector<Vec3f> normals = c.h.tmpl.mesh.vertexNormals();
+  const std::string id = "test.side";
+  int v = -1;
+  float best = 1.0f;
+  for (int i = 0; i < c.h.head_vertices; ++i) {
+    const Vec3f& n = normals[size_t(i)];
+    const float score = std::abs(std::abs(n.z()) - 0.17f) + std::abs(n.y());
+    if (n.x() > 0 && n.z() > 0 && score < best) best = score, v = i;
+  }
+  ASSERT_GE(v, 0);
+  FeaturePoint side;
+  side.id = id;
+  side.point.vertices = Vec3i(v, -1, -1);
+  c.h.tmpl.features.push_back(side);
+  c.inputs = test::oracleInputs(c.h, c.person);
+  ASSERT_TRUE(std::any_of(c.inputs.front.landmarks.begin(), c.inputs.front.landmarks.end(),
+                          [&](const Landmark2D& l) { return l.id == id; }));
+  const float min_nz = std::abs(normals[size_t(v)].z());
+  std::erase_if(c.inputs.profile.landmarks, [&](const Landmark2D& l) { return l.id == id; });
+  for (Landmark2D& l : c.inputs.front.landmarks)
+    if (l.id == id) l.position.x() -= 3e-3f * c.inputs.front.camera.fx;  // 3 mm sideways
+  FitOptions fixed_depth;
+  fixed_depth.landmark_slide_weight = 0;
+  FitOptions unguarded;
+  unguarded.landmark_slide_min_cos = 0;
+  auto a = fitHead(c.h.tmpl, c.inputs, fixed_depth);
+  auto b = fitHead(c.h.tmpl, c.inputs, unguarded);
+  auto d = fitHead(c.h.tmpl, c.inputs);  // defaults
+  ASSERT_TRUE(a.ok() && b.ok() && d.ok());
+  const float za = a->mesh.positions()[size_t(v)].z();
+  const float spike_unguarded = std::abs(b->mesh.positions()[size_t(v)].z() - za);
+  const float spike_default = std::abs(d->mesh.positions()[size_t(v)].z() - za);
+  std::printf("%s (|n.z| %.2f) depth change from sliding: unguarded %.2f mm, default %.2f mm\n",
+              id.c_str(), min_nz, 1e3 * spike_unguarded, 1e3 * spike_default);
+  EXPECT_LT(spike_default, 1e-3f);           // under a millimetre
+  EXPECT_GT(spike_unguarded, 2.0f * 3e-3f);  // the spike the guard prevents: > 2 x the move
 }
 
 TEST(FitHead, PinholeCamerasWork) {
