@@ -3,6 +3,10 @@
 // half of them mirrored. Prints per-id errors and, last, one JSON line.
 //
 // usage: profile_bench [--ict-dir DIR] [--template N] [--ict N] [--width W] [--height H]
+//                      [--resample-height R]
+// --resample-height: render at W x H, then resize the photo, its mask and points to R rows, so
+// that two resolutions can be compared on the same scenes (the synthesiser's backgrounds and
+// hair depend on the render size).
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -53,7 +57,7 @@ int main(int argc, char** argv) {
   using namespace ph;
   ProfileOptions popt;            // --work-height, --iterations override the defaults
   std::string ict_dir, dump_dir;  // --dump DIR: overlays and per-point errors for inspection
-  int n_template = 8, n_ict = 8, width = 480, height = 600;
+  int n_template = 8, n_ict = 8, width = 480, height = 600, resample_height = 0;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--ict-dir") ict_dir = argv[i + 1];
@@ -64,6 +68,7 @@ int main(int argc, char** argv) {
     if (a == "--ict") n_ict = std::atoi(argv[i + 1]);
     if (a == "--width") width = std::atoi(argv[i + 1]);
     if (a == "--height") height = std::atoi(argv[i + 1]);
+    if (a == "--resample-height") resample_height = std::atoi(argv[i + 1]);
   }
   cv::setNumThreads(1);
   // --image FILE: run the detector on one photo and print its JSON (for inspection).
@@ -144,6 +149,27 @@ int main(int argc, char** argv) {
       Image img = photo->image;
       Raster<uint8_t> gt_mask = photo->mask;
       Landmarks2D gt = photo->landmarks;
+      float head_height = photo->head_height_px;
+      if (resample_height > 0 && resample_height != img.height) {
+        const double f = double(resample_height) / img.height;
+        const cv::Size size(int(std::lround(img.width * f)), resample_height);
+        cv::Mat src(img.height, img.width, CV_8UC3, img.pixels.data()), dst;
+        cv::resize(src, dst, size, 0, 0, f < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+        Image small(size.width, size.height, 3);
+        std::memcpy(small.pixels.data(), dst.data, small.pixels.size());
+        cv::Mat msrc(gt_mask.height, gt_mask.width, CV_8U, gt_mask.data.data()), mdst;
+        cv::resize(msrc, mdst, size, 0, 0, cv::INTER_LINEAR);
+        Raster<uint8_t> small_mask(size.width, size.height, 0);
+        for (int y = 0; y < size.height; ++y)
+          for (int x = 0; x < size.width; ++x)
+            small_mask.at(x, y) = mdst.at<uint8_t>(y, x) >= 128 ? 255 : 0;
+        // Pixel centres: x' + 0.5 = f (x + 0.5).
+        for (Landmark2D& l : gt)
+          l.position = (float(f) * (l.position + Vec2f(0.5f, 0.5f))) - Vec2f(0.5f, 0.5f);
+        img = std::move(small);
+        gt_mask = std::move(small_mask);
+        head_height *= float(f);
+      }
       if (mirror) {
         for (int y = 0; y < img.height; ++y)
           for (int x = 0; x < img.width / 2; ++x) {
@@ -231,16 +257,15 @@ int main(int argc, char** argv) {
           failures["missing " + l.id]++;
           continue;
         }
-        const float e = 100.0f * (d->position - l.position).norm() / photo->head_height_px;
+        const float e = 100.0f * (d->position - l.position).norm() / head_height;
         if (!dump_dir.empty()) {
           // Signed error towards the face (+) and down (+), % of head height.
           const float s = mirror ? 1.0f : -1.0f;
           std::fprintf(stderr, "pt %zu %d %s %.2f %.2f %.2f %s %.2f %.2f\n", h, variant,
-                       l.id.c_str(),
-                       100.0f * s * (d->position.x() - l.position.x()) / photo->head_height_px,
-                       100.0f * (d->position.y() - l.position.y()) / photo->head_height_px, e,
-                       heads[h].source.c_str(), 100.0f * s * l.position.x() / photo->head_height_px,
-                       100.0f * l.position.y() / photo->head_height_px);
+                       l.id.c_str(), 100.0f * s * (d->position.x() - l.position.x()) / head_height,
+                       100.0f * (d->position.y() - l.position.y()) / head_height, e,
+                       heads[h].source.c_str(), 100.0f * s * l.position.x() / head_height,
+                       100.0f * l.position.y() / head_height);
           cv::circle(overlay, cv::Point(int(l.position.x()), int(l.position.y())), 2, {0, 255, 0},
                      cv::FILLED);
           cv::line(overlay, cv::Point(int(l.position.x()), int(l.position.y())),

@@ -632,11 +632,31 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
         const cv::Vec3b c = labAt(y, std::clamp(x, 0, W - 1));
         return std::hypot(float(c[1]) - ra, float(c[2]) - rb) < 18.0f;
       };
+      // A skin-like background region that GrabCut joined to the face hides the nose in the
+      // mask's extent, so a row whose outline is not skin-coloured is measured at its outermost
+      // run of skin instead (within a quarter head height), and does not vote when none is seen.
+      const int reach = std::max(4, int(0.25f * hb));
+      auto skinEdge = [&](int from, int step, int y) {
+        int run = 0;
+        for (int k = 0, x = from; k < reach && x >= 0 && x < W; ++k, x += step) {
+          run = mask.at<uint8_t>(y, x) && skinAt(x, y) ? run + 1 : 0;
+          if (run == 3) return x - 2 * step;
+        }
+        return -1;
+      };
       for (int y = band0; y < band1; ++y) {
         const auto [lo, hi] = ext[size_t(y)];
         if (lo < 0) continue;
         skin_left[size_t(y)] = skinAt(lo + in, y);
         skin_right[size_t(y)] = skinAt(hi - in, y);
+        if (!skin_left[size_t(y)]) {
+          const int x = skinEdge(lo, 1, y);
+          if (x >= 0) left[size_t(y)] = float(-x), skin_left[size_t(y)] = 1;
+        }
+        if (!skin_right[size_t(y)]) {
+          const int x = skinEdge(hi, -1, y);
+          if (x >= 0) right[size_t(y)] = float(x), skin_right[size_t(y)] = 1;
+        }
       }
     }
   }
