@@ -43,13 +43,17 @@ Status PipelineOptions::check() const {
 }
 
 std::string PipelineOptions::fingerprint() const {
-  // Everything that changes the outputs (GLB, report, thumbnails); threads do not.
+  // Everything that changes the outputs (GLB, report, thumbnails); threads do not. The version
+  // goes up when stage defaults change, so a resumed batch rebuilds older heads.
   std::ostringstream s;
-  s << "v1 tex=" << texture_size << " largest=" << pick_largest_face
+  s << "v2 tex=" << texture_size << " largest=" << pick_largest_face
     << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
     << "x" << thumbnail_size << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop
     << " mirror=" << front.mirror_average << " icp=" << fit.icp_rounds
-    << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight;
+    << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight
+    << " jitter=" << front.jitter_crops << " slide=" << fit.landmark_slide_weight << "/"
+    << fit.landmark_slide_min_cos << " seg=" << segmentation_rows
+    << " minconf=" << min_profile_confidence;
   return s.str();
 }
 
