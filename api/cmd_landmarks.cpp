@@ -26,7 +26,7 @@ constexpr const char* kUsage =
     "  --no-mirror         skip mirrored-crop averaging\n"
     "  --no-recrop         skip the second crop placed from the first estimate\n"
     "  --jitter N          average N extra jittered crops (default 0)\n"
-    "  --refine-jaw        snap the jaw points to the face edge\n";
+    "  --no-refine-jaw     keep the net's jaw points (no snap to the face edge)\n";
 
 nlohmann::json point(const Vec2f& p) { return nlohmann::json::array({p.x(), p.y()}); }
 
@@ -78,7 +78,7 @@ nlohmann::json frontJson(const FrontLandmarks& r, const Image& img, const std::s
 
 int runLandmarks(const Args& args) {
   auto parsed = ParsedArgs::parse(
-      args, {"--json", "--help", "--pick-largest", "--no-mirror", "--no-recrop", "--refine-jaw"});
+      args, {"--json", "--help", "--pick-largest", "--no-mirror", "--no-recrop", "--no-refine-jaw"});
   if (!parsed) return reportError(parsed.error());
   if (parsed->has("--help")) {
     std::cout << kUsage;
@@ -121,7 +121,7 @@ int runLandmarks(const Args& args) {
   opt.jitter_crops = *jitter;
   if (parsed->has("--no-mirror")) opt.mirror_average = false;
   if (parsed->has("--no-recrop")) opt.recrop = false;
-  if (parsed->has("--refine-jaw")) opt.refine_jaw = true;
+  if (parsed->has("--no-refine-jaw")) opt.refine_jaw = false;
   if (auto st = opt.check(); !st) return reportError(st.error());
 
   auto img = readImage(path);
