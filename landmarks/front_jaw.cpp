@@ -11,6 +11,7 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "landmarks/internal/cv_image.h"
 #include "landmarks/internal/front_geometry.h"
 
 namespace ph::internal {
@@ -70,7 +71,7 @@ JawSnapResult refineJaw(const cv::Mat& rgb, std::vector<Vec2f>& pts, std::vector
   cv::Mat lab;
   rgb(roi).convertTo(lab, CV_32FC3, 1.0 / 255.0);
   cv::GaussianBlur(lab, lab, cv::Size(), std::max(0.7, 0.012 * iod));
-  cv::cvtColor(lab, lab, cv::COLOR_RGB2Lab);
+  internal::rgbToLab(lab, lab);
   const float ox = float(roi.x), oy = float(roi.y);
   auto at = [&](const Vec2f& p, cv::Vec3f* v) { return sample(lab, p.x() - ox, p.y() - oy, v); };
 

@@ -13,4 +13,10 @@ cv::Mat toRgbMat(const Image& image);
 // *to_image receives image pixels per returned pixel.
 cv::Mat toGrayMat(const Image& image, int max_side, float* to_image);
 
+// CIE Lab (D65) of sRGB, with cv::cvtColor(COLOR_RGB2Lab)'s value conventions: CV_32FC3 input
+// in 0..1 gives L 0..100 and a, b about -128..127; CV_8UC3 gives L * 255 / 100, a + 128, b + 128.
+// OpenCV's own conversion builds its tables with software floats on first use (~30 ms per
+// process), more than the small regions photohead converts.
+void rgbToLab(const cv::Mat& rgb, cv::Mat& lab);
+
 }  // namespace ph::internal
