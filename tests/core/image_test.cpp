@@ -83,12 +83,8 @@ TEST(Image, BadInputsHaveSpecificCodes) {
   EXPECT_EQ(decodeImage(png, bad).code(), ErrorCode::kInvalidArgument);
 }
 
-// Inserts a minimal EXIF APP1 segment holding only Orientation after the JPEG's SOI marker.
-std::vector<uint8_t> withOrientation(std::vector<uint8_t> jpeg, uint8_t orientation) {
-  const std::vector<uint8_t> tiff = {
-      'M',  'M',  0, 42, 0, 0, 0, 8,  // big-endian header, IFD at 8
-      0,    1,                        // one entry
-      0x01, 0x12, 0, 3,  0, 0, 0, 1, 0, orientation, 0, 0, 0, 0, 0, 0};  // no next IFD
+// Inserts an EXIF APP1 segment carrying `tiff` after the JPEG's SOI marker.
+std::vector<uint8_t> withExif(std::vector<uint8_t> jpeg, const std::vector<uint8_t>& tiff) {
   std::vector<uint8_t> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
   app1.insert(app1.end(), tiff.begin(), tiff.end());
   const size_t len = app1.size() - 2;
@@ -96,6 +92,15 @@ std::vector<uint8_t> withOrientation(std::vector<uint8_t> jpeg, uint8_t orientat
   app1[3] = uint8_t(len & 0xFF);
   jpeg.insert(jpeg.begin() + 2, app1.begin(), app1.end());
   return jpeg;
+}
+
+// Inserts a minimal EXIF APP1 segment holding only Orientation after the JPEG's SOI marker.
+std::vector<uint8_t> withOrientation(std::vector<uint8_t> jpeg, uint8_t orientation) {
+  const std::vector<uint8_t> tiff = {
+      'M',  'M',  0, 42, 0, 0, 0, 8,  // big-endian header, IFD at 8
+      0,    1,                        // one entry
+      0x01, 0x12, 0, 3,  0, 0, 0, 1, 0, orientation, 0, 0, 0, 0, 0, 0};  // no next IFD
+  return withExif(std::move(jpeg), tiff);
 }
 
 TEST(Image, ExifOrientationIsApplied) {
@@ -175,13 +180,7 @@ std::vector<uint8_t> withFocalLength(std::vector<uint8_t> jpeg, uint16_t focal_3
                                0,
                                0,
                                0};
-  std::vector<uint8_t> app1 = {0xFF, 0xE1, 0, 0, 'E', 'x', 'i', 'f', 0, 0};
-  app1.insert(app1.end(), tiff.begin(), tiff.end());
-  const size_t len = app1.size() - 2;
-  app1[2] = uint8_t(len >> 8);
-  app1[3] = uint8_t(len & 0xFF);
-  jpeg.insert(jpeg.begin() + 2, app1.begin(), app1.end());
-  return jpeg;
+  return withExif(std::move(jpeg), tiff);
 }
 
 TEST(Image, ExifFocalLengthIsRead) {
