@@ -739,8 +739,13 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     for (size_t i = 0; i < std::min<size_t>(c.size(), 200); ++i) s += c[i].x();
     return s / double(std::min<size_t>(c.size(), 200));
   };
-  std::vector<Vec2f> front = smooth(meanX(a) > meanX(b) ? a : b, 1.5f);
-  std::vector<Vec2f> back = smooth(meanX(a) > meanX(b) ? b : a, 1.5f);
+  // Smoothing in head heights, not pixels, so that a larger photo is not read at a finer scale
+  // (1.5 px was 0.0045 hb at 600 rows). Bench medians (600 / 800 rows) by the fraction: 0.0045
+  // 1.57 / 1.59, 0.005 1.50 / 1.52, 0.006 1.50 / 1.73, 0.01 1.73 / 1.74; noisy, so 0.005 is
+  // partly the bench's luck.
+  const float outline_sigma = std::max(1.5f, 0.005f * hb);
+  std::vector<Vec2f> front = smooth(meanX(a) > meanX(b) ? a : b, outline_sigma);
+  std::vector<Vec2f> back = smooth(meanX(a) > meanX(b) ? b : a, outline_sigma);
   const float top_yc = front.front().y();
 
   const float conf = seg_conf;
