@@ -297,6 +297,7 @@ int main(int argc, char** argv) {
       "\"segment_head_ms\": %.1f, \"image_rows\": %d}\n",
       photos, n_template, n_ict, median(errs_all), median(errs_outline), median(ious),
       ious.empty() ? 0.0f : *std::min_element(ious.begin(), ious.end()), facing_wrong,
-      photos - int(ious.size()), median(ms), median(seg_ms), height);
+      photos - int(ious.size()), median(ms), median(seg_ms),
+      resample_height > 0 ? resample_height : height);
   return 0;
 }
