@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "core/assets.h"
+#include "landmarks/internal/cv_image.h"
 
 namespace ph {
 
@@ -613,7 +614,7 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   {
     // Lab of the band rows only (row index offset by band0).
     cv::Mat lab_band;
-    cv::cvtColor(rgb.rowRange(band0, std::max(band0 + 1, band1)), lab_band, cv::COLOR_RGB2Lab);
+    internal::rgbToLab(rgb.rowRange(band0, std::max(band0 + 1, band1)), lab_band);
     auto labAt = [&](int y, int x) { return lab_band.at<cv::Vec3b>(y - band0, x); };
     std::vector<uint8_t> va, vb;
     for (int y = band0; y < band1; y += 2)
@@ -934,7 +935,7 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   // Hairline: going up from the glabella, where the colour just inside the outline stops
   // looking like the face's skin.
   cv::Mat lab;
-  cv::cvtColor(crgb, lab, cv::COLOR_RGB2Lab);
+  internal::rgbToLab(crgb, lab);
   auto labAt = [&](const Vec2f& p) {
     const int x = std::clamp(int(p.x()), 0, W - 1), y = std::clamp(int(p.y()), 0, H - 1);
     return cv::Vec3f(lab.at<cv::Vec3b>(y, x));
