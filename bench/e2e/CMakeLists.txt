@@ -1,2 +1,2 @@
 add_executable(e2e_bench e2e_bench.cpp)
-target_link_libraries(e2e_bench PRIVATE photohead_flags photohead_services photohead_synth photohead_head)
+target_link_libraries(e2e_bench PRIVATE photohead_flags photohead_services photohead_synth photohead_head photohead_render)

@@ -2,7 +2,9 @@
 // whole pipeline with detected landmarks, and compared with the true surface. After a
 // similarity alignment on the landmarks 17..67, the distance from each true point of ICT's
 // narrow face area to the fitted skin, in mm, over the points within 100 mm and 60 mm of the
-// true nose tip. Last line: JSON.
+// true nose tip; and, against spikes, the 95th percentile and maximum of the distance from the
+// outer fitted skin within 60 mm to the true skin (E2E_LIST_FAR=1 lists vertices > 5 mm).
+// Last line: JSON.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +16,7 @@
 #include <vector>
 
 #include "head/template_head.h"
+#include "render/renderer.h"
 #include "services/pipeline.h"
 #include "synth/synth.h"
 
@@ -23,6 +26,7 @@ using namespace ph;
 namespace fs = std::filesystem;
 
 constexpr int kNarrowFaceLast = 6705;
+constexpr int kHeadAndNeckLast = 11247;  // face 0..9408, head and neck 9409..11247
 
 float pointTriangleDistance2(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
   // Ericson, Real-Time Collision Detection, 5.1.5 (closest point on triangle).
@@ -46,11 +50,13 @@ float pointTriangleDistance2(const Vec3f& p, const Vec3f& a, const Vec3f& b, con
   return (p - (a + ab * (vb * denom) + ac * (vc * denom))).squaredNorm();
 }
 
-double median(std::vector<double> v) {
+double percentile(std::vector<double> v, double q) {
   if (v.empty()) return -1;
-  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-  return v[v.size() / 2];
+  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size())));
+  std::nth_element(v.begin(), v.begin() + long(k), v.end());
+  return v[k];
 }
+double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
 
 }  // namespace
 
@@ -88,7 +94,7 @@ int main(int argc, char** argv) {
   const std::vector<int> skin_faces = tmpl->mesh.partFaces("skin");
 
   const fs::path work = fs::temp_directory_path() / ("photohead_e2e_" + std::to_string(::getpid()));
-  std::vector<double> all100, all60, per_head100;
+  std::vector<double> all100, all60, per_head100, reverse60;
   nlohmann::json failures = nlohmann::json::object();
   int built = 0;
   for (int h = 0; h < heads; ++h) {
@@ -107,9 +113,11 @@ int main(int argc, char** argv) {
       if (photo) (void)synth::writePhoto(*photo, dir, stem, "jpg", "ict");
     }
     Mesh fitted;
-    auto r = pipeline->build(dir / "front.jpg", dir / "profile.jpg", {dir / "head.glb", {}, {}}, nullptr, &fitted);
+    auto r = pipeline->build(dir / "front.jpg", dir / "profile.jpg", {dir / "head.glb", {}, {}},
+                             nullptr, &fitted);
     if (!r) {
-      failures[std::string(errorCodeName(r.error().code))] = failures.value(std::string(errorCodeName(r.error().code)), 0) + 1;
+      failures[std::string(errorCodeName(r.error().code))] =
+          failures.value(std::string(errorCodeName(r.error().code)), 0) + 1;
       std::cerr << "head " << h << ": " << r.error().toString() << "\n";
       continue;
     }
@@ -124,8 +132,11 @@ int main(int argc, char** argv) {
     }
     const Eigen::Matrix4f T = Eigen::umeyama(src, dst, true);
     std::vector<Vec3f> aligned(fpos.size());
-    for (size_t i = 0; i < fpos.size(); ++i) aligned[i] = T.block<3, 3>(0, 0) * fpos[i] + T.block<3, 1>(0, 3);
-    struct Tri { Vec3f a, b, c, lo, hi; };
+    for (size_t i = 0; i < fpos.size(); ++i)
+      aligned[i] = T.block<3, 3>(0, 0) * fpos[i] + T.block<3, 1>(0, 3);
+    struct Tri {
+      Vec3f a, b, c, lo, hi;
+    };
     std::vector<Tri> tris;
     for (int f : skin_faces) {
       const Vec3i t = fitted.triangles()[size_t(f)];
@@ -151,14 +162,69 @@ int main(int argc, char** argv) {
       all100.push_back(mm);
       if (r_nose <= 0.06f) all60.push_back(mm);
     }
+    // The other direction, against spikes that one-sided true -> fitted distances cannot see:
+    // fitted skin vertices within 60 mm of the nose tip that renders from outside show (not the
+    // template's inner eyelid and lip surfaces, which ICT's face lacks) to the true face, head
+    // and neck.
+    std::vector<char> seen(fpos.size(), 0);
+    {
+      const Eigen::AlignedBox3f box = fitted.bounds();
+      for (float yaw : {0.0f, 45.0f, -45.0f, 90.0f, -90.0f}) {
+        const Camera cam = Camera::orbitOrthographic(yaw, 0, box.center(),
+                                                     480.0f / box.sizes().maxCoeff(), 512, 512);
+        RenderOptions ro;
+        ro.shade = false;
+        auto view = renderMesh(fitted, cam, ro);
+        if (!view) continue;
+        for (int32_t f : view->triangle_id.data)
+          if (f >= 0)
+            for (int k = 0; k < 3; ++k) seen[size_t(fitted.triangles()[size_t(f)][k])] = 1;
+      }
+    }
+    std::vector<char> is_skin(fpos.size(), 0);
+    for (int f : skin_faces)
+      for (int k = 0; k < 3; ++k) is_skin[size_t(fitted.triangles()[size_t(f)][k])] = 1;
+    struct TrueTri {
+      Vec3f a, b, c, lo, hi;
+    };
+    std::vector<TrueTri> true_tris;
+    for (const Vec3i& t : head->mesh.triangles()) {
+      if (t.maxCoeff() > kHeadAndNeckLast) continue;
+      TrueTri tr{tpos[size_t(t[0])], tpos[size_t(t[1])], tpos[size_t(t[2])], {}, {}};
+      tr.lo = tr.a.cwiseMin(tr.b).cwiseMin(tr.c);
+      tr.hi = tr.a.cwiseMax(tr.b).cwiseMax(tr.c);
+      true_tris.push_back(tr);
+    }
+    for (size_t v = 0; v < aligned.size(); ++v) {
+      if (!is_skin[v] || !seen[v] || (aligned[v] - nose).norm() > 0.06f) continue;
+      float best = 1e9f;
+      for (const TrueTri& t : true_tris) {
+        const Vec3f q = aligned[v].cwiseMax(t.lo).cwiseMin(t.hi);
+        if ((q - aligned[v]).squaredNorm() >= best) continue;
+        best = std::min(best, pointTriangleDistance2(aligned[v], t.a, t.b, t.c));
+      }
+      reverse60.push_back(1000.0 * std::sqrt(best));
+      if (std::getenv("E2E_LIST_FAR") && reverse60.back() > 5.0) {
+        const Vec3f d = aligned[v] - nose;
+        std::fprintf(stderr,
+                     "head %d: fitted vertex %zu is %.1f mm off, at (%.0f, %.0f, %.0f) mm from the "
+                     "nose tip\n",
+                     h, v, reverse60.back(), 1e3 * d.x(), 1e3 * d.y(), 1e3 * d.z());
+      }
+    }
     per_head100.push_back(median(d100));
     std::fprintf(stderr, "head %d: median %.3f mm within 100 mm of the nose tip, quality %.2f\n", h,
                  per_head100.back(), r->quality);
   }
   std::error_code ec;
   fs::remove_all(work, ec);
-  nlohmann::json out = {{"e2e_heads", heads}, {"e2e_built", built}, {"e2e_failed_by_code", failures},
-                        {"e2e_median_mm", median(all100)}, {"e2e_median_mm_60", median(all60)}};
+  nlohmann::json out = {{"e2e_heads", heads},
+                        {"e2e_built", built},
+                        {"e2e_failed_by_code", failures},
+                        {"e2e_median_mm", median(all100)},
+                        {"e2e_median_mm_60", median(all60)},
+                        {"e2e_fitted_to_true_p95_mm_60", percentile(reverse60, 0.95)},
+                        {"e2e_fitted_to_true_max_mm_60", percentile(reverse60, 1.0)}};
   std::cout << out.dump() << "\n";
   return 0;
 }
