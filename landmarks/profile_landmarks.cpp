@@ -37,19 +37,6 @@ class ScopedRngSeed {
   uint64_t saved_;
 };
 
-cv::Mat toRgb(const Image& image) {
-  const int type = image.channels == 1 ? CV_8UC1 : image.channels == 3 ? CV_8UC3 : CV_8UC4;
-  cv::Mat m(image.height, image.width, type, const_cast<uint8_t*>(image.pixels.data()));
-  cv::Mat rgb;
-  if (image.channels == 1)
-    cv::cvtColor(m, rgb, cv::COLOR_GRAY2RGB);
-  else if (image.channels == 4)
-    cv::cvtColor(m, rgb, cv::COLOR_RGBA2RGB);
-  else
-    rgb = m.clone();
-  return rgb;
-}
-
 // Skin by the classic YCrCb box; 255 where skin.
 cv::Mat skinMask(const cv::Mat& rgb) {
   cv::Mat ycrcb;
@@ -502,7 +489,7 @@ Expected<Raster<uint8_t>> segmentHead(const Image& image, const ProfileOptions& 
       (image.channels != 1 && image.channels != 3 && image.channels != 4))
     return makeError(ErrorCode::kInvalidArgument,
                      "the image is empty or has an unsupported layout");
-  const cv::Mat rgb = toRgb(image);
+  const cv::Mat rgb = internal::toRgbMat(image);  // read-only view
   const float scale = std::min(1.0f, float(o.work_height) / float(rgb.rows));
   cv::Mat small;
   cv::resize(rgb, small,
@@ -533,7 +520,7 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
       (image.channels != 1 && image.channels != 3 && image.channels != 4))
     return makeError(ErrorCode::kInvalidArgument,
                      "the profile image is empty or has an unsupported layout");
-  const cv::Mat rgb = toRgb(image);
+  const cv::Mat rgb = internal::toRgbMat(image);  // read-only view
   const int W = rgb.cols, H = rgb.rows;
   const float scale = std::min(1.0f, float(o.work_height) / float(H));
   cv::Mat small;
