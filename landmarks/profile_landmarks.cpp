@@ -109,25 +109,98 @@ std::vector<cv::Rect> detectProfileFaces(const cv::Mat& gray, bool flipped) {
   return faces;
 }
 
+// Pixels where the colour changes by more than `step` (RGB distance, 8-bit units) to the
+// right or down neighbour; both pixels of such a step are marked. 255 where an edge.
+cv::Mat colourSteps(const cv::Mat& rgb, float step) {
+  cv::Mat e = cv::Mat::zeros(rgb.size(), CV_8U);
+  const float s2 = step * step;
+  auto d2 = [](const cv::Vec3b& a, const cv::Vec3b& b) {
+    const float r = float(a[0]) - b[0], g = float(a[1]) - b[1], bl = float(a[2]) - b[2];
+    return r * r + g * g + bl * bl;
+  };
+  for (int y = 0; y < rgb.rows; ++y) {
+    const cv::Vec3b* row = rgb.ptr<cv::Vec3b>(y);
+    const cv::Vec3b* below = y + 1 < rgb.rows ? rgb.ptr<cv::Vec3b>(y + 1) : nullptr;
+    uint8_t* er = e.ptr<uint8_t>(y);
+    uint8_t* eb = below ? e.ptr<uint8_t>(y + 1) : nullptr;
+    for (int x = 0; x < rgb.cols; ++x) {
+      if (x + 1 < rgb.cols && d2(row[x], row[x + 1]) > s2) er[x] = er[x + 1] = 255;
+      if (below && d2(row[x], below[x]) > s2) er[x] = eb[x] = 255;
+    }
+  }
+  return e;
+}
+
+// The skin region that is the head. Skin-coloured background (a wall, a wooden door, a box
+// behind the person) often touches the face, and a skin core that includes it becomes sure
+// foreground that GrabCut cannot undo. So the skin mask is first cut along colour steps (the
+// head's outline against a background of another skin-like hue is such a step; shading on
+// the face is not), and the parts are scored by area, with cascade hits counting extra. A part
+// that meets the top or a side of the frame over a long run is background in all but cropped
+// photos (a head enters the frame from below, through the neck), so it counts a fifth; such
+// parts that are not chosen are returned in `frame_parts` to be marked as sure background.
+cv::Mat headSkinCore(const cv::Mat& small, const cv::Mat& skin, const std::vector<cv::Rect>& faces,
+                     cv::Mat& frame_parts, std::vector<int>* areas_out = nullptr) {
+  const int w = small.cols, h = small.rows;
+  // 24 units: well above the pixel noise and shading of a face at the work size, well below the
+  // step between two different skin-like hues (skin against orange or khaki is 60 and more).
+  const cv::Mat parts = skin & ~colourSteps(small, 24.0f);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(parts, labels, stats, centroids, 4);
+  std::vector<int> edge_run(size_t(n), 0), overlap(size_t(n), 0);
+  for (int y = 0; y < h; ++y) {
+    const int* l = labels.ptr<int>(y);
+    if (y <= 1)
+      for (int x = 0; x < w; ++x) ++edge_run[size_t(l[x])];
+    for (int x : {0, 1, w - 2, w - 1})
+      if (x >= 0 && x < w) ++edge_run[size_t(l[x])];
+  }
+  for (const cv::Rect& r : faces)
+    for (int y = std::max(0, r.y); y < std::min(h, r.y + r.height); ++y)
+      for (int x = std::max(0, r.x); x < std::min(w, r.x + r.width); ++x)
+        ++overlap[size_t(labels.at<int>(y, x))];
+  const int long_run = std::max(6, h / 10);  // counted twice (two border rows / columns)
+  int best = -1;
+  double best_score = 0;
+  std::vector<double> score(size_t(n), 0);
+  for (int i = 1; i < n; ++i) {
+    const double area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (areas_out) areas_out->push_back(int(area));
+    if (!faces.empty() && overlap[size_t(i)] == 0) continue;
+    score[size_t(i)] =
+        (area + 4.0 * overlap[size_t(i)]) * (edge_run[size_t(i)] > long_run ? 0.2 : 1);
+    if (score[size_t(i)] > best_score) {
+      best_score = score[size_t(i)];
+      best = i;
+    }
+  }
+  if (areas_out) std::sort(areas_out->rbegin(), areas_out->rend());
+  frame_parts = cv::Mat::zeros(small.size(), CV_8U);
+  cv::Mat core = cv::Mat::zeros(small.size(), CV_8U);
+  if (best < 0) return core;
+  core = labels == best;
+  for (int i = 1; i < n; ++i)
+    if (i != best && edge_run[size_t(i)] > long_run) frame_parts |= labels == i;
+  return core;
+}
+
 // Coarse GrabCut on the working image. Returns 255 on the head or an empty Mat.
 // `find_faces` (work-image boxes where the face is) is only called when the skin is ambiguous:
-// a second skin region at least a third the size of the largest.
+// a second skin part at least a third the size of the largest.
 template <typename FindFaces>
 cv::Mat segmentCoarse(const cv::Mat& small, const ProfileOptions& o, FindFaces find_faces) {
   const int w = small.cols, h = small.rows;
   cv::Mat skin = skinMask(small);
-  std::vector<cv::Rect> faces;
-  {
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(skin, labels, stats, centroids, 8);
-    std::vector<int> areas;
-    for (int i = 1; i < n; ++i) areas.push_back(stats.at<int>(i, cv::CC_STAT_AREA));
-    std::sort(areas.rbegin(), areas.rend());
-    if (areas.size() >= 2 && 3 * areas[1] >= areas[0]) faces = find_faces();
+  cv::Mat frame_parts;
+  std::vector<int> areas;
+  cv::Mat core = headSkinCore(small, skin, {}, frame_parts, &areas);
+  if (areas.size() >= 2 && 3 * areas[1] >= areas[0]) {
+    const std::vector<cv::Rect> faces = find_faces();
+    if (!faces.empty()) {
+      cv::Mat seeded = headSkinCore(small, skin, faces, frame_parts);
+      if (cv::countNonZero(seeded) > 0) core = seeded;
+    }
   }
-  cv::Mat seed_hint = cv::Mat::zeros(small.size(), CV_8U);
-  for (const cv::Rect& r : faces) cv::rectangle(seed_hint, r, 255, cv::FILLED);
-  cv::Mat core = largestComponent(skin, faces.empty() ? cv::Mat() : seed_hint);
   const int core_area = cv::countNonZero(core);
   const float min_side = o.min_head_fraction * float(h);
   if (core_area < 0.15f * min_side * min_side) return {};
@@ -152,6 +225,7 @@ cv::Mat segmentCoarse(const cv::Mat& small, const ProfileOptions& o, FindFaces f
   cv::Mat near_core;
   cv::dilate(core, near_core, cv::getStructuringElement(cv::MORPH_ELLIPSE, {9, 9}));
   gc.setTo(cv::GC_BGD, border & ~near_core);
+  gc.setTo(cv::GC_BGD, frame_parts);
   cv::Mat sure;
   cv::erode(core, sure, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
   gc.setTo(cv::GC_FGD, sure);
@@ -440,7 +514,10 @@ int findNoseTip(const std::vector<Vec2f>& front, float top_y, float hb, SkinLike
   for (int y = lo; y <= hi; ++y) {
     if (!std::isfinite(fx[size_t(y)]) || !std::isfinite(fx[size_t(y - d2)])) continue;
     // Both scales must protrude: a notch-and-spike at the eye protrudes only at the small one.
-    const float s1 = fx[size_t(y)] - 0.5f * (fx[size_t(y - d)] + fx[size_t(y + d)]);
+    // At the small scale the tip must lead both neighbours, not just their mean: the corner
+    // where a vertical chin meets a level jaw underside leads the mean by far but not the row
+    // above it.
+    const float s1 = fx[size_t(y)] - std::max(fx[size_t(y - d)], fx[size_t(y + d)]);
     const float s2 = fx[size_t(y)] - 0.5f * (fx[size_t(y - d2)] + fx[size_t(y + d2)]);
     if (!skin_like(Vec2f(fx[size_t(y)], float(y0 + y) + 0.5f))) continue;
     score[size_t(y)] = std::min(s1, s2);

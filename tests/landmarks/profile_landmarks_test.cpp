@@ -108,11 +108,9 @@ TEST(ProfileLandmarksTest, PlainBackgroundMatchesGroundTruth) {
   EXPECT_EQ(findLandmark(r->landmarks, "fdp.10.2"), nullptr);
 }
 
-// Known weakness (see the report): on this cluttered fixture a skin-coloured background
-// rectangle sits on the crown (joined along a wide, convex-ish run, so neither the thin-leak
-// opening nor the crop check's opening removes it) and flips the facing decision. Enable once
-// it passes.
-TEST(ProfileLandmarksTest, DISABLED_ClutteredBackgroundWithHair) {
+// A skin-coloured background rectangle sits on the crown and others touch the head: the
+// skin core is cut along colour steps so that they do not become sure foreground.
+TEST(ProfileLandmarksTest, ClutteredBackgroundWithHair) {
   auto r = detectProfile(load("profile_clutter.png"));
   ASSERT_TRUE(r.ok()) << r.error().toString();
   const Truth t = truth("profile_clutter.json");
