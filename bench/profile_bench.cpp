@@ -239,6 +239,8 @@ int main(int argc, char** argv) {
         uni += a || b;
       }
       ious.push_back(uni > 0 ? float(inter / uni) : 0.0f);
+      if (ious.back() < 0.95f)
+        std::fprintf(stderr, "head %zu variant %d: silhouette IoU %.3f\n", h, variant, ious.back());
       cv::Mat overlay;
       if (!dump_dir.empty()) {
         std::filesystem::create_directories(dump_dir);

@@ -110,7 +110,8 @@ std::vector<cv::Rect> detectProfileFaces(const cv::Mat& gray, bool flipped) {
 }
 
 // Pixels where the colour changes by more than `step` (RGB distance, 8-bit units) to the
-// right or down neighbour; both pixels of such a step are marked. 255 where an edge.
+// right or down neighbour (both pixels marked), or across two pixels (the middle one marked: a
+// downsampled, anti-aliased outline spreads its step over two pixels). 255 where an edge.
 cv::Mat colourSteps(const cv::Mat& rgb, float step) {
   cv::Mat e = cv::Mat::zeros(rgb.size(), CV_8U);
   const float s2 = step * step;
@@ -121,11 +122,14 @@ cv::Mat colourSteps(const cv::Mat& rgb, float step) {
   for (int y = 0; y < rgb.rows; ++y) {
     const cv::Vec3b* row = rgb.ptr<cv::Vec3b>(y);
     const cv::Vec3b* below = y + 1 < rgb.rows ? rgb.ptr<cv::Vec3b>(y + 1) : nullptr;
+    const cv::Vec3b* below2 = y + 2 < rgb.rows ? rgb.ptr<cv::Vec3b>(y + 2) : nullptr;
     uint8_t* er = e.ptr<uint8_t>(y);
     uint8_t* eb = below ? e.ptr<uint8_t>(y + 1) : nullptr;
     for (int x = 0; x < rgb.cols; ++x) {
       if (x + 1 < rgb.cols && d2(row[x], row[x + 1]) > s2) er[x] = er[x + 1] = 255;
+      if (x + 2 < rgb.cols && d2(row[x], row[x + 2]) > s2) er[x + 1] = 255;
       if (below && d2(row[x], below[x]) > s2) er[x] = eb[x] = 255;
+      if (below2 && d2(row[x], below2[x]) > s2) eb[x] = 255;
     }
   }
   return e;
@@ -178,9 +182,38 @@ cv::Mat headSkinCore(const cv::Mat& small, const cv::Mat& skin, const std::vecto
   frame_parts = cv::Mat::zeros(small.size(), CV_8U);
   cv::Mat core = cv::Mat::zeros(small.size(), CV_8U);
   if (best < 0) return core;
+  // Shading and the face's own edges (eye, lips, ear, jaw line) also cut the skin into parts:
+  // parts near the chosen one with the same chroma (Lab a, b means; shading changes lightness)
+  // join it, skin-like background of another hue does not.
+  cv::Mat lab;
+  internal::rgbToLab(small, lab);
+  std::vector<cv::Vec2d> chroma(size_t(n), cv::Vec2d(0, 0));
+  for (int y = 0; y < h; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const cv::Vec3b* c = lab.ptr<cv::Vec3b>(y);
+    for (int x = 0; x < w; ++x) chroma[size_t(l[x])] += cv::Vec2d(c[x][1], c[x][2]);
+  }
+  for (int i = 1; i < n; ++i) chroma[size_t(i)] *= 1.0 / stats.at<int>(i, cv::CC_STAT_AREA);
   core = labels == best;
-  for (int i = 1; i < n; ++i)
-    if (i != best && edge_run[size_t(i)] > long_run) frame_parts |= labels == i;
+  cv::Mat near;
+  cv::dilate(core, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {7, 7}));
+  std::vector<uint8_t> touches(size_t(n), 0);
+  for (int y = 0; y < h; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const uint8_t* m = near.ptr<uint8_t>(y);
+    for (int x = 0; x < w; ++x)
+      if (m[x]) touches[size_t(l[x])] = 1;
+  }
+  // 6 units of a or b: skin tones of one face under different light stay within it, skin
+  // against pink, orange or khaki differs by 10 and more.
+  for (int i = 1; i < n; ++i) {
+    if (i == best) continue;
+    const bool frame = edge_run[size_t(i)] > long_run;
+    if (!frame && touches[size_t(i)] && cv::norm(chroma[size_t(i)] - chroma[size_t(best)]) < 6.0)
+      core |= labels == i;
+    else if (frame)
+      frame_parts |= labels == i;
+  }
   return core;
 }
 
@@ -215,9 +248,20 @@ cv::Mat segmentCoarse(const cv::Mat& small, const ProfileOptions& o, FindFaces f
   cv::dilate(core, near,
              cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * reach + 1, 2 * reach + 1}));
   gc.setTo(cv::GC_PR_BGD, near);
-  cv::Mat grown;
-  cv::dilate(core, grown, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
-  gc.setTo(cv::GC_PR_FGD, grown);
+  // Not a dilated core: the ring around the skin is the background next to the head, and in
+  // the foreground model it made GrabCut take in boxes of those colours that touch the head.
+  gc.setTo(cv::GC_PR_FGD, core);
+  // Hair, though, is not skin: dark pixels on the ring over the upper part of the core (the
+  // scalp) are probable foreground so that the model learns the hair's colours.
+  {
+    cv::Mat ring, gray;
+    cv::dilate(core, ring, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+    ring &= ~core;
+    ring.rowRange(std::min(h, box.y + int(0.6f * float(box.height))), h).setTo(0);
+    cv::cvtColor(small, gray, cv::COLOR_RGB2GRAY);
+    const double skin_luma = cv::mean(gray, core)[0];
+    gc.setTo(cv::GC_PR_FGD, ring & (gray < 0.55 * skin_luma));
+  }
   // Border: background unless the head evidence reaches it (then the head may be cropped).
   const int band = std::max(2, w / 50);
   cv::Mat border = cv::Mat::zeros(small.size(), CV_8U);
@@ -379,6 +423,25 @@ float protrusion(const std::vector<float>& x, int y0, int y1, float sigma,
       sx += wgt * x[size_t(yy)];
     }
     if (counts.empty() || counts[size_t(y)]) best = std::max(best, float(x[size_t(y)] - sx / sw));
+  }
+  return best;
+}
+
+// How sharply a side's outline leads its neighbours over rows [y0, y1): per row the smaller of
+// its lead over both rows `d` away (each, not their mean: a smooth skull leads by a fraction
+// of a pixel, a nose by a few percent of the head height) and over the mean of the rows `2d`
+// away. Rows leading by more than `max_lead` are leaks (a bar or a box corner joined to the
+// head), not a nose, and do not count; nor do rows that `counts` (#rows, optional) excludes.
+float sharpLead(const std::vector<float>& x, int y0, int y1, int d, float max_lead,
+                const std::vector<uint8_t>& counts = {}) {
+  float best = 0;
+  for (int y = y0 + 2 * d; y < y1 - 2 * d; ++y) {
+    if (!counts.empty() && !counts[size_t(y)]) continue;
+    const float v = x[size_t(y)];
+    const float s1 = v - std::max(x[size_t(y - d)], x[size_t(y + d)]);
+    const float s2 = v - 0.5f * (x[size_t(y - 2 * d)] + x[size_t(y + 2 * d)]);
+    const float s = std::min(s1, s2);
+    if (s <= max_lead) best = std::max(best, s);
   }
   return best;
 }
@@ -670,7 +733,7 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   }
   const float sigma = std::max(2.0f, 0.08f * hb);
   // Only the nose band: background blobs joined to the crown must not outvote the nose.
-  const int band0 = y0 + int(0.4f * hb), band1 = std::min(y1, y0 + int(0.8f * hb));
+  const int band0 = y0 + int(0.3f * hb), band1 = std::min(y1, y0 + int(0.95f * hb));
   // Only skin-coloured outline rows may vote: a background leak of another colour that GrabCut
   // joined to the back of the head must not outvote the nose. Chroma (Lab a, b) against the
   // face's median, so that shading does not matter.
@@ -680,22 +743,25 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     cv::Mat lab_band;
     internal::rgbToLab(rgb.rowRange(band0, std::max(band0 + 1, band1)), lab_band);
     auto labAt = [&](int y, int x) { return lab_band.at<cv::Vec3b>(y - band0, x); };
-    std::vector<uint8_t> va, vb;
+    std::vector<uint8_t> vl, va, vb;
     for (int y = band0; y < band1; y += 2)
       for (int x = 0; x < W; x += 2)
         if (mask.at<uint8_t>(y, x)) {
           const cv::Vec3b c = labAt(y, x);
+          vl.push_back(c[0]);
           va.push_back(c[1]);
           vb.push_back(c[2]);
         }
     if (!va.empty()) {
+      std::nth_element(vl.begin(), vl.begin() + vl.size() / 2, vl.end());
       std::nth_element(va.begin(), va.begin() + va.size() / 2, va.end());
       std::nth_element(vb.begin(), vb.begin() + vb.size() / 2, vb.end());
-      const float ra = va[va.size() / 2], rb = vb[vb.size() / 2];
+      const float rl = vl[vl.size() / 2], ra = va[va.size() / 2], rb = vb[vb.size() / 2];
       const int in = std::max(2, int(0.01f * hb));
+      // Dark brown hair has nearly the chroma of skin: lightness tells them apart.
       auto skinAt = [&](int x, int y) {
         const cv::Vec3b c = labAt(y, std::clamp(x, 0, W - 1));
-        return std::hypot(float(c[1]) - ra, float(c[2]) - rb) < 18.0f;
+        return std::hypot(float(c[1]) - ra, float(c[2]) - rb) < 18.0f && c[0] >= 0.5f * rl;
       };
       // A skin-like background region that GrabCut joined to the face hides the nose in the
       // mask's extent, so a row whose outline is not skin-coloured is measured at its outermost
@@ -727,7 +793,14 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   }
   const float prot_left = protrusion(left, band0, std::max(band0 + 1, band1), sigma, skin_left);
   const float prot_right = protrusion(right, band0, std::max(band0 + 1, band1), sigma, skin_right);
-  const bool facing_left = prot_left >= prot_right;
+  // The nose is the sharpest lead on either side; the smoothed protrusion (a wider view of the
+  // outline) decides only when neither side shows one.
+  const int lead_d = std::max(2, int(std::lround(0.05f * hb)));
+  const int lead0 = std::max(y0, band0 - 2 * lead_d), lead1 = std::min(y1, band1 + 2 * lead_d);
+  const float lead_left = sharpLead(left, lead0, lead1, lead_d, 0.12f * hb, skin_left);
+  const float lead_right = sharpLead(right, lead0, lead1, lead_d, 0.12f * hb, skin_right);
+  const bool facing_left = std::max(lead_left, lead_right) > 0.005f * hb ? lead_left >= lead_right
+                                                                         : prot_left >= prot_right;
   // The view check looks at the whole face side (a nose outside the band still counts).
   const float prot =
       std::max(prot_left, prot_right) > 0
