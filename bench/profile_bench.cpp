@@ -3,7 +3,9 @@
 // half of them mirrored. Prints per-id errors and, last, one JSON line.
 //
 // usage: profile_bench [--ict-dir DIR] [--template N] [--ict N] [--width W] [--height H]
-//                      [--resample-height R]
+//                      [--resample-height R] [--pitch DEG] [--nod DEG]
+// --nod: turn each photo (mask and points too) in its plane about the image centre, as a head
+// nodding in a 90-degree profile does; borders are replicated.
 // --resample-height: render at W x H, then resize the photo, its mask and points to R rows, so
 // that two resolutions can be compared on the same scenes (the synthesiser's backgrounds and
 // hair depend on the render size).
@@ -58,6 +60,8 @@ int main(int argc, char** argv) {
   ProfileOptions popt;            // --work-height, --iterations override the defaults
   std::string ict_dir, dump_dir;  // --dump DIR: overlays and per-point errors for inspection
   int n_template = 8, n_ict = 8, width = 480, height = 600, resample_height = 0;
+  float pitch_deg = 0;  // --pitch: camera pitch of every render (> 0 looks from above)
+  float nod_deg = 0;    // --nod: the photo turned in its plane (the head nodding), degrees
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--ict-dir") ict_dir = argv[i + 1];
@@ -69,6 +73,8 @@ int main(int argc, char** argv) {
     if (a == "--width") width = std::atoi(argv[i + 1]);
     if (a == "--height") height = std::atoi(argv[i + 1]);
     if (a == "--resample-height") resample_height = std::atoi(argv[i + 1]);
+    if (a == "--pitch") pitch_deg = float(std::atof(argv[i + 1]));
+    if (a == "--nod") nod_deg = float(std::atof(argv[i + 1]));
   }
   cv::setNumThreads(1);
   // --image FILE: run the detector on one photo and print its JSON (for inspection).
@@ -136,6 +142,7 @@ int main(int argc, char** argv) {
       po.width = width;
       po.height = height;
       po.yaw_deg = 90;
+      po.pitch_deg = pitch_deg;
       po.seed = uint64_t(1000 + 10 * h + variant);
       po.background = variant % 2 ? synth::Background::kCluttered : synth::Background::kPlain;
       po.hair_strands = variant >= 2 ? 40 : 0;
@@ -169,6 +176,24 @@ int main(int argc, char** argv) {
         img = std::move(small);
         gt_mask = std::move(small_mask);
         head_height *= float(f);
+      }
+      if (nod_deg != 0) {
+        const cv::Point2f c(0.5f * float(img.width), 0.5f * float(img.height));
+        const cv::Mat R = cv::getRotationMatrix2D(c, nod_deg, 1.0);
+        cv::Mat src(img.height, img.width, CV_8UC3, img.pixels.data()), dst;
+        cv::warpAffine(src, dst, R, src.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+        std::memcpy(img.pixels.data(), dst.data, img.pixels.size());
+        cv::Mat msrc(gt_mask.height, gt_mask.width, CV_8U, gt_mask.data.data()), mdst;
+        cv::warpAffine(msrc, mdst, R, msrc.size(), cv::INTER_LINEAR, cv::BORDER_CONSTANT, 0);
+        for (int y = 0; y < img.height; ++y)
+          for (int x = 0; x < img.width; ++x)
+            gt_mask.at(x, y) = mdst.at<uint8_t>(y, x) >= 128 ? 255 : 0;
+        for (Landmark2D& l : gt) {
+          const double x = l.position.x() + 0.5, y = l.position.y() + 0.5;
+          l.position = Vec2f(
+              float(R.at<double>(0, 0) * x + R.at<double>(0, 1) * y + R.at<double>(0, 2) - 0.5),
+              float(R.at<double>(1, 0) * x + R.at<double>(1, 1) * y + R.at<double>(1, 2) - 0.5));
+        }
       }
       if (mirror) {
         for (int y = 0; y < img.height; ++y)

@@ -525,14 +525,15 @@ int argBest(const std::vector<Vec2f>& c, int i0, int i1, Score score) {
   return best;
 }
 
-// Deepest point between i0 < i1 below the chord, measured towards -x (into the head).
-int deepest(const std::vector<Vec2f>& c, int i0, int i1) {
+// Deepest point between i0 < i1 below the chord, measured towards -x (into the head); with
+// `ahead`, the point furthest ahead of the chord (towards +x) instead.
+int deepest(const std::vector<Vec2f>& c, int i0, int i1, bool ahead = false) {
   if (i0 < 0 || i1 <= i0 + 1) return -1;
   const Vec2f a = c[size_t(i0)], b = c[size_t(i1)];
   Vec2f nrm(-(b - a).y(), (b - a).x());
   if (nrm.norm() < 1e-6f) return -1;
   nrm.normalize();
-  if (nrm.x() > 0) nrm = -nrm;
+  if ((nrm.x() > 0) != ahead) nrm = -nrm;
   return argBest(c, i0 + 1, i1 - 1, [&](const Vec2f& p) { return nrm.dot(p - a); });
 }
 
@@ -955,13 +956,6 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   // the head height above the tip, below the brow line).
   int nasion = argBestIf(0, tip - 1, inRows(tipp.y() - 0.24f * hh, tipp.y() - 0.07f * hh),
                          [](const Vec2f& p) { return -p.x(); });
-  // Glabella: the most anterior point above it, up to the lower forehead.
-  int glabella = -1;
-  if (nasion >= 0) {
-    const float yn = front[size_t(nasion)].y();
-    glabella = argBestIf(0, nasion - 1, inRows(yn - 0.16f * hh, yn - 0.02f * hh),
-                         [](const Vec2f& p) { return p.x(); });
-  }
 
   // Local maxima of x below the tip: lip midpoints and chin, assigned by their expected heights.
   const int i_low = firstWithY(front, tip, tipp.y() + 0.5f * hb);
@@ -1023,7 +1017,56 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   }
   const int subnasale = deepest(front, tip, ul);
   const int stomion = deepest(front, ul, ll);
+
+  // Head pitch. In a level head (Frankfort plane horizontal) the soft-tissue facial line from
+  // the nasion to the pogonion is close to vertical: Holdaway's soft-tissue facial angle (FH to
+  // N'-Pog') has a norm of about 90-92 degrees with a spread of several degrees between people.
+  // So only the part of that line's tilt beyond 7 degrees is taken as the photo's pitch: a
+  // person's own chin position does not turn the frame, a head tipped up or down does.
+  // `ant` points forward in the head's frame, `down` along its vertical.
+  Vec2f ant(1, 0), down(0, 1);
+  if (nasion >= 0 && pog > nasion) {
+    const Vec2f np = front[size_t(pog)] - front[size_t(nasion)];
+    const float tilt = std::atan2(np.x(), np.y());  // > 0: chin forward of the nasion
+    const float dead = 7.0f * kPi / 180.0f;
+    const float pitch = std::copysign(std::max(0.0f, std::abs(tilt) - dead), tilt);
+    ant = Vec2f(std::cos(pitch), -std::sin(pitch));
+    down = Vec2f(std::sin(pitch), std::cos(pitch));
+  }
+  auto antOf = [&](int i) { return ant.dot(front[size_t(i)]); };
+  auto downOf = [&](int i) { return down.dot(front[size_t(i)]); };
+
+  // Glabella: the most prominent (anterior, pitch-corrected) point between the brows above the
+  // nasion. The range ends 13% of the head height above the nasion: the brow ridge lies about
+  // 1.5-3 cm above the nasion, and a forehead that keeps advancing higher up is not glabella.
+  int glabella = -1;
+  if (nasion >= 0) {
+    const float dn = downOf(nasion);
+    float best = -INFINITY;
+    for (int i = nasion - 1; i >= 0 && downOf(i) >= dn - 0.13f * hh; --i)
+      if (downOf(i) <= dn - 0.015f * hh && antOf(i) > best) {
+        best = antOf(i);
+        glabella = i;
+      }
+  }
+
+  // Pogonion: the most anterior point of the chin below the labiomental fold (the deepest
+  // point between the lower lip and the chin), in the pitch-corrected frame; it ends where the
+  // outline turns back under the chin.
+  {
+    const int fold = deepest(front, ll, pog);
+    const int i0 = fold >= 0 ? fold : ll + 1;
+    const int i_end = firstWithY(front, i0, front[size_t(i0)].y() + 0.15f * hb);
+    int best = pog;
+    for (int i = i0; i <= i_end; ++i) {
+      if (antOf(i) < antOf(best) - 0.1f * hb) break;  // under the chin, towards the neck
+      if (antOf(i) > antOf(best)) best = i;
+    }
+    if (best > ll) pog = best;
+  }
+  // Menton: the extreme point along the direction 25 degrees forward of the head's down.
   const float c25 = std::cos(25.0f * kPi / 180.0f), s25 = std::sin(25.0f * kPi / 180.0f);
+  const Vec2f men_dir = c25 * down + s25 * ant;
   const Vec2f pogp = front[size_t(pog)];
   const int i_men_hi = firstWithY(front, pog, pogp.y() + 0.15f * hb);
   int menton = -1;
@@ -1031,8 +1074,8 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     float bs = -INFINITY;
     for (int i = pog; i <= i_men_hi; ++i) {
       const Vec2f& p = front[size_t(i)];
-      if (p.x() < pogp.x() - 0.15f * hb) break;  // reached the neck
-      const float s = p.y() * c25 + p.x() * s25;
+      if (ant.dot(p) < ant.dot(pogp) - 0.15f * hb) break;  // reached the neck
+      const float s = men_dir.dot(p);
       if (s > bs) {
         bs = s;
         menton = i;
