@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <set>
 
 #include "fitting/silhouette.h"
@@ -532,6 +533,9 @@ Status FitOptions::check() const {
     return bad("global_contour_weight must be >= 0");
   if (icp_rounds < 0 || icp_rounds > 20) return bad("icp_rounds must be in 0..20");
   PH_RETURN_IF_ERROR(arap.check());
+  if (soft_rounds < 0 || soft_rounds > 20) return bad("soft_rounds must be in 0..20");
+  if (!(soft_weight > 0 && std::isfinite(soft_weight))) return bad("soft_weight must be > 0");
+  PH_RETURN_IF_ERROR(soft.check());
   if (!(contour_max_distance > 0 && contour_max_distance <= 10))
     return bad("contour_max_distance must be in (0, 10]");
   if (contour_stride < 1) return bad("contour_stride must be >= 1");
@@ -767,7 +771,7 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
   // Stage 2: ARAP non-rigid ICP from the globally fitted shape.
   std::vector<Vec3f> x = global;
   std::vector<Obs> last_contour;
-  if (options.icp_rounds > 0) {
+  if (options.icp_rounds + options.soft_rounds > 0) {
     // Parts of the deformable set without any feature handle cannot be solved; they follow rigidly
     // like the rigid parts. Components via union-find over non-rigid triangles.
     std::vector<int> parent(static_cast<size_t>(nv));
@@ -803,11 +807,33 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
     rest.setPositions(global);
     auto deformer = ArapDeformer::create(rest, roi, options.arap);
     if (!deformer) return deformer.error();
-
     // Graded patches around each feature handle (on the global shape).
     const float face_h = ctx.frame.valid ? ctx.frame.eyeY(tmpl.features, global) -
                                                ctx.frame.chinY(tmpl.features, global)
                                          : 0.4f * rest.bounds().sizes().y();
+    std::optional<SoftArapSolver> soft;
+    if (options.soft_rounds > 0) {
+      // The soft stage moves the face: ROI vertices within soft_region_radius face heights of a
+      // matched landmark; the rest (back of the head, neck) keeps the ARAP result.
+      std::vector<int> soft_roi;
+      if (options.soft_region_radius > 0) {
+        std::vector<Vec3f> anchors;
+        for (const FeatureMatch& m : ctx.matches)
+          anchors.push_back(evalPoint(tmpl.features[size_t(m.feature)].point, global));
+        const float r2 = std::pow(options.soft_region_radius * face_h, 2.0f);
+        for (int v : roi)
+          for (const Vec3f& a : anchors)
+            if ((global[size_t(v)] - a).squaredNorm() < r2) {
+              soft_roi.push_back(v);
+              break;
+            }
+      } else {
+        soft_roi = roi;
+      }
+      auto s = SoftArapSolver::create(rest, soft_roi, options.soft);
+      if (!s) return s.error();
+      soft.emplace(std::move(*s));
+    }
     const float radius = options.feature_patch_radius * face_h;
     const std::vector<std::vector<int>> rings = rest.vertexNeighbors();
     std::map<int, std::vector<std::pair<int, float>>> patches;  // handle vertex -> (vertex, weight)
@@ -837,7 +863,8 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
     }
 
     const float sym_w = tmpl.symmetry.empty() ? 0.0f : options.symmetry_weight;
-    for (int round = 0; round < options.icp_rounds; ++round) {
+    for (int round = 0; round < options.icp_rounds + options.soft_rounds; ++round) {
+      const bool soft_round = round >= options.icp_rounds;
       std::vector<Obs> obs = landmarkObservations(ctx, x, cams.data());
       const size_t n_land = obs.size();
       std::vector<Obs> contour;
@@ -907,6 +934,44 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
         const float reg = 1e-4f * A.trace() + 1e-20f;
         A += reg * Mat3f::Identity();
         targets[v] = x[size_t(v)] + A.ldlt().solve(ab.second);
+      }
+      if (soft_round) {
+        // Soft refinement: the vertex's own observations as a penalty; directions no view
+        // observes are left to the shape term instead of being pinned.
+        std::vector<SoftConstraint> cons;
+        for (const auto& [v, ab] : normal)
+          cons.push_back({v, options.soft_weight * ab.first, targets[v]});
+        if (options.soft_isotropic)
+          for (SoftConstraint& c : cons) c.A = (0.5f * c.A.trace()) * Mat3f::Identity();
+        if (options.soft_patches) {
+          // Graded patches: a neighbour takes w times the handle's displacement, measured with
+          // the handle's own observation matrix (unseen directions stay free here too).
+          std::map<int, std::pair<Mat3f, Vec3f>> acc;  // vertex -> (sum w A, sum w A t)
+          for (const auto& [h, patch] : patches) {
+            auto it = normal.find(h);
+            if (it == normal.end()) continue;
+            const Mat3f& Ah = it->second.first;
+            const Vec3f d = targets[h] - x[size_t(h)];
+            for (const auto& [u, w] : patch) {
+              if (normal.count(u)) continue;
+              auto& [A, b] = acc.try_emplace(u, Mat3f::Zero(), Vec3f::Zero()).first->second;
+              A += w * Ah;
+              b += w * Ah * (x[size_t(u)] + d);
+            }
+          }
+          for (const auto& [u, ab] : acc) {
+            const Mat3f A = ab.first + (1e-4f * ab.first.trace() + 1e-20f) * Mat3f::Identity();
+            Mat3f W = options.soft_weight * options.soft_patch_weight * ab.first;
+            if (options.soft_isotropic) W = (0.5f * W.trace()) * Mat3f::Identity();
+            cons.push_back({u, W, A.ldlt().solve(ab.second)});
+          }
+        }
+        PH_RETURN_IF_ERROR(soft->setConstraints(cons));
+        auto solved = soft->solve(x);
+        if (!solved) return solved.error();
+        x = std::move(*solved);
+        placeRigid(followers, global, x);
+        continue;
       }
       // Graded patches: neighbours of a handle take w times its displacement (Shepard blend).
       std::map<int, std::pair<Vec3f, float>> patch_acc;

@@ -21,6 +21,7 @@
 #include "core/mesh.h"
 #include "core/types.h"
 #include "fitting/arap_deformer.h"
+#include "fitting/soft_deformer.h"
 #include "head/template_head.h"
 
 namespace ph {
@@ -77,6 +78,16 @@ struct FitOptions {
   // (Laplacian-like) interpolation of the handles, which fits faces better than full rigidity
   // (20 ICT heads: 2 iterations 1.00 mm median, 6 iterations 1.04 mm).
   ArapOptions arap = {2, 1e-4, 0.0};
+  // Soft refinement rounds after the ARAP rounds (re-found contours each round): the same
+  // observations as penalties of a soft-constrained ARAP (fitting/soft_deformer.h), so a 2D
+  // measurement no longer pins the unseen coordinate. 0..20
+  int soft_rounds = 0;
+  float soft_weight = 10.0f;  // observation penalty against the shape term, > 0
+  SoftArapOptions soft;
+  bool soft_isotropic = false;
+  float soft_region_radius = 0.0f;     // face heights around the landmarks; 0: the whole ROI
+  bool soft_patches = true;            // graded feature patches as penalties in the soft rounds
+  float soft_patch_weight = 1.0f;      // their weight relative to the handle's, >= 0
   float contour_max_distance = 0.08f;  // correspondences farther than this * face height are
                                        // dropped (face height: eye line to chin), > 0
   // Silhouette terms of the non-rigid stage per view (the global fit always uses both).

@@ -152,6 +152,30 @@ int main(int argc, char** argv) {
       template_kind = next();
     else if (a == "--rounds")
       options.icp_rounds = std::stoi(next());
+    else if (a == "--soft-rounds")
+      options.soft_rounds = std::stoi(next());
+    else if (a == "--soft-weight")
+      options.soft_weight = std::stof(next());
+    else if (a == "--soft-iterations")
+      options.soft.iterations = std::stoi(next());
+    else if (a == "--soft-no-patches")
+      options.soft_patches = false;
+    else if (a == "--soft-patch-weight")
+      options.soft_patch_weight = std::stof(next());
+    else if (a == "--soft-laplacian")
+      options.soft.laplacian_detail = true;
+    else if (a == "--soft-isotropic")
+      options.soft_isotropic = true;
+    else if (a == "--soft-cg")
+      options.soft.cg_max_iterations = std::stoi(next());
+    else if (a == "--soft-cg-tol")
+      options.soft.cg_tolerance = std::stod(next());
+    else if (a == "--soft-region")
+      options.soft_region_radius = std::stof(next());
+    else if (a == "--soft-uniform")
+      options.soft.cotangent = false;
+    else if (a == "--soft-reg")
+      options.soft.regularization = std::stod(next());
     else if (a == "--patch")
       options.feature_patch_radius = std::stof(next());
     else if (a == "--arap-iterations")
