@@ -988,8 +988,13 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     }
     cands.push_back({i, prom});
   }
-  // Expected offsets below the nose tip, fractions of the head height (ICT/template means).
-  const float prior[3] = {0.085f, 0.155f, 0.245f};
+  // Expected offsets below the nose tip, fractions of the head height, from adult soft-tissue
+  // norms (means of men and women): subnasale-labrale superius 1.45 cm, subnasale-stomion
+  // 2.5 cm, lower vermilion 1.4 cm (the lower lip's most anterior point about halfway down
+  // it), subnasale-menton 7.3 cm with the pogonion about 1.3 cm above the menton; the nose tip
+  // about 0.5 cm above the subnasale (an estimate); head height vertex-gnathion about 22.5 cm
+  // (Farkas 1994). Only used to tell the lips and chin apart, with a 3% tolerance.
+  const float prior[3] = {0.087f, 0.164f, 0.29f};
   int ul = -1, ll = -1, pog = -1;
   float best_cost = INFINITY;
   const int nc = int(cands.size());
@@ -1194,22 +1199,46 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
         break;
       }
     }
-    // Prior: the ICT-FaceKit mean, 11.5% of the head height behind the nose tip; a traced lip
-    // line that ends far from it followed shading, not the lips.
-    const float prior_x = tipp.x() - 0.115f * hv;
+    // Prior: the commissure lies about 1.2 cm (0.055 of the head height) behind the stomion, a
+    // geometric estimate, not a measured norm: the lips follow the dental arch, whose depth from
+    // the incisors back to the canines (where the corners of a 5.2-5.6 cm wide mouth sit) is
+    // about 1 cm, plus the lips' lead over the incisors. A traced lip line that ends far from
+    // it followed shading, not the lips.
+    const float prior_x = s.x() - 0.055f * hv * ant.x();
     const bool seen =
         last >= 0 && s.x() - last > 0.04f * head_h && std::abs(last - prior_x) < 0.035f * hv;
     const Vec2f corner =
         seen ? Vec2f(last + 0.5f, yline + 0.5f) : Vec2f(prior_x, s.y() + 0.005f * head_h);
     put(left_side ? fdpId(8, 3) : fdpId(8, 4), corner, conf * (seen ? 0.5f : 0.2f));
   }
-  // Ear: prior box where the template's ear sits relative to the nose tip (top 18% of the head
-  // height above it, lobe 5% below, centre halfway from the tip to the back of the head), moved
-  // to the strongest edge texture nearby.
+  // Ear and jaw angle from adult anthropometric norms (Farkas, Anthropometry of the Head and
+  // Face, 1994; means of men and women) in units of the face height nasion-menton F (about
+  // 12 cm), measured on this outline: the whole head height would carry the hair and the
+  // cranium's own proportions (0.46 to 0.52 of it is face on the template and ICT heads).
+  // Placed in the pitch-corrected frame from the nasion:
+  // - ear length superaurale-subaurale about 6.1 cm (0.51 F), ear width 0.56 of its length,
+  //   the ear's long axis leaning back about 17 degrees from the vertical;
+  // - the tragion about 3.2 cm (0.27 F) below the nasion: just under the porion, which lies on
+  //   the Frankfort plane with the orbitale, 2.5-3 cm below the nasion;
+  // - upper face depth tragion-nasion about 11.7 cm with half the bitragion width about 7 cm:
+  //   the tragion lies about 9 cm (0.75 F) behind the nasion in a profile;
+  // - the ear's centre at the tragion's height (the ear spans about the nasion-to-subnasale
+  //   height, the classical brow-to-nose-base canon) and about 1.1 cm (0.09 F) behind it: half
+  //   the 3.4 cm ear width less the tragion's 0.6 cm or so behind the ear's front attachment
+  //   (an estimate);
+  // - the gonion about one ramus height (5.5 cm, 0.46 F) below the tragion and 0.7 cm (0.06 F)
+  //   forward of it.
+  // The ear box then moves to the strongest edge texture nearby. No silhouette signature is
+  // used for the jaw angle.
   {
-    const float ytop = tipp.y() - 0.18f * hv, ybot = tipp.y() + 0.05f * hv;
-    const float eh = std::max(4.0f, ybot - ytop), ew = 0.55f * eh;
-    const float cx0 = tipp.x() - 0.5f * (tipp.x() - backp.x()), cy0 = 0.5f * (ytop + ybot);
+    const float face_h =
+        nasion >= 0 ? std::max(4.0f, down.dot(menp - front[size_t(nasion)])) : 0.52f * hv;
+    const Vec2f n0 =
+        nasion >= 0 ? front[size_t(nasion)] : tipp - 0.2f * face_h * ant - 0.4f * face_h * down;
+    const Vec2f tragion = n0 - 0.75f * face_h * ant + 0.27f * face_h * down;
+    float eh = std::max(4.0f, 0.51f * face_h), ew = 0.56f * eh;
+    const Vec2f c0 = tragion - 0.09f * face_h * ant;
+    const float cx0 = c0.x(), cy0 = c0.y();
     // Gradients only around the search area (full-image Sobel costs more than the rest here).
     const float reach0 = 0.08f * head_h;
     const cv::Rect area = cv::Rect(int(cx0 - ew / 2 - reach0) - 2, int(cy0 - eh / 2 - reach0) - 2,
@@ -1228,38 +1257,59 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     }
     cv::Mat integ;
     cv::integral(mag, integ, CV_64F);
-    auto boxSum = [&](float cx, float cy) {
-      const int x0 = std::clamp(int(cx - ew / 2), 0, W), x1 = std::clamp(int(cx + ew / 2), 0, W);
-      const int yy0 = std::clamp(int(cy - eh / 2), 0, H), yy1 = std::clamp(int(cy + eh / 2), 0, H);
+    auto boxSum = [&](float cx, float cy, float bw, float bh) {
+      const int x0 = std::clamp(int(cx - bw / 2), 0, W), x1 = std::clamp(int(cx + bw / 2), 0, W);
+      const int yy0 = std::clamp(int(cy - bh / 2), 0, H), yy1 = std::clamp(int(cy + bh / 2), 0, H);
       return integ.at<double>(yy1, x1) - integ.at<double>(yy0, x1) - integ.at<double>(yy1, x0) +
              integ.at<double>(yy0, x0);
     };
-    float bx = cx0, by = cy0;
-    double best = -1, base = boxSum(cx0, cy0);
+    // Position and size (ears vary by about +-10% around the norm): edge energy over the square
+    // root of the box area, so that neither the largest box nor the concha alone wins.
+    float bx = cx0, by = cy0, bscale = 1.0f;
+    const double base = boxSum(cx0, cy0, ew, eh) / std::sqrt(double(ew * eh));
+    double best = -1;
     const float reach = 0.08f * head_h;
     const float stp = std::max(1.0f, reach / 10.0f);
-    for (float dy = -reach; dy <= reach; dy += stp)
-      for (float dx = -reach; dx <= reach; dx += stp) {
-        // Gentle prior: prefer boxes near the expected place.
-        const double s =
-            boxSum(cx0 + dx, cy0 + dy) * (1.0 - 0.3 * (dx * dx + dy * dy) / (reach * reach));
-        if (s > best) {
-          best = s;
-          bx = cx0 + dx;
-          by = cy0 + dy;
+    for (const float sc : {0.8f, 0.9f, 1.0f, 1.1f})
+      for (float dy = -reach; dy <= reach; dy += stp)
+        for (float dx = -reach; dx <= reach; dx += stp) {
+          // Gentle prior: prefer boxes near the expected place.
+          const double v = boxSum(cx0 + dx, cy0 + dy, sc * ew, sc * eh) /
+                           std::sqrt(double(sc * ew * sc * eh)) *
+                           (1.0 - 0.3 * (dx * dx + dy * dy) / (reach * reach));
+          if (v > best) {
+            best = v;
+            bx = cx0 + dx;
+            by = cy0 + dy;
+            bscale = sc;
+          }
         }
-      }
+    eh *= bscale;
+    ew *= bscale;
     const float ear_conf = conf * (best > 1.3 * base ? 0.35f : 0.2f);
-    put(profileId("ear_center"), Vec2f(bx, by), ear_conf);
-    put(left_side ? fdpId(10, 1) : fdpId(10, 2), Vec2f(bx, by - eh / 2), ear_conf);
-    // The template's rearmost ear point sits above the box centre (the ear leans back).
-    put(left_side ? fdpId(10, 3) : fdpId(10, 4), Vec2f(bx - ew / 2, by - 0.13f * eh), ear_conf);
-    put(left_side ? fdpId(10, 5) : fdpId(10, 6), Vec2f(bx, by + eh / 2), ear_conf);
-    put(left_side ? fdpId(10, 9) : fdpId(10, 10), Vec2f(bx + ew / 2, by - eh / 3), ear_conf);
-    // Jaw angle (the template's 2.13/2.14): 26% of the head height behind the nose tip and
-    // 16% below it; no silhouette or appearance signature is used.
+    // The ear's axes: `along` down its length (leaning back at the top), `across` forward.
+    const float inc = 17.0f * kPi / 180.0f;
+    const Vec2f along = std::cos(inc) * down + std::sin(inc) * ant;
+    const Vec2f across = std::cos(inc) * ant - std::sin(inc) * down;
+    const Vec2f ec(bx, by);
+    put(profileId("ear_center"), ec, ear_conf);
+    // Superaurale, subaurale and postaurale are the highest, lowest and rearmost points of the
+    // ear: the extremes of an ellipse of the ear's length and width leaning by `inc`.
+    const float ea = 0.5f * eh, eb = 0.5f * ew, si = std::sin(inc), co = std::cos(inc);
+    const float v_ext = std::sqrt(ea * ea * co * co + eb * eb * si * si);
+    const float h_ext = std::sqrt(ea * ea * si * si + eb * eb * co * co);
+    const float shear = (ea * ea - eb * eb) * si * co;
+    const Vec2f top_off = -v_ext * down - (shear / v_ext) * ant;
+    put(left_side ? fdpId(10, 1) : fdpId(10, 2), ec + top_off, ear_conf);
+    put(left_side ? fdpId(10, 3) : fdpId(10, 4), ec - h_ext * ant - (shear / h_ext) * down,
+        ear_conf);
+    put(left_side ? fdpId(10, 5) : fdpId(10, 6), ec - top_off, ear_conf);
+    // Otobasion superius (the upper attachment to the face) a third of the length up the
+    // front edge.
+    put(left_side ? fdpId(10, 9) : fdpId(10, 10),
+        ec + 0.5f * ew * across - (1.0f / 6.0f) * eh * along, ear_conf);
     put(left_side ? fdpId(2, 13) : fdpId(2, 14),
-        Vec2f(tipp.x() - 0.26f * hv, tipp.y() + 0.16f * hv), conf * 0.15f);
+        tragion + 0.06f * face_h * ant + 0.46f * face_h * down, conf * 0.15f);
   }
 
   ProfileResult result;
