@@ -535,6 +535,12 @@ Status FitOptions::check() const {
   PH_RETURN_IF_ERROR(arap.check());
   if (soft_rounds < 0 || soft_rounds > 20) return bad("soft_rounds must be in 0..20");
   if (!(soft_weight > 0 && std::isfinite(soft_weight))) return bad("soft_weight must be > 0");
+  if (!(soft_contour_weight > 0 && std::isfinite(soft_contour_weight)))
+    return bad("soft_contour_weight must be > 0");
+  if (!(soft_region_radius >= 0 && std::isfinite(soft_region_radius)))
+    return bad("soft_region_radius must be >= 0");
+  if (!(soft_patch_weight >= 0 && std::isfinite(soft_patch_weight)))
+    return bad("soft_patch_weight must be >= 0");
   PH_RETURN_IF_ERROR(soft.check());
   if (!(contour_max_distance > 0 && contour_max_distance <= 10))
     return bad("contour_max_distance must be in (0, 10]");
@@ -874,7 +880,8 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
           continue;
         std::vector<Obs> c = contourObservations(ctx, x, cams[size_t(view)], view, 0.0f);
         for (Obs& o : c) {
-          o.weight = 1.0f / pixelsPerUnit(cams[size_t(view)]);
+          o.weight = (soft_round ? std::sqrt(options.soft_contour_weight) : 1.0f) /
+                     pixelsPerUnit(cams[size_t(view)]);
           const Vec2f p = cams[size_t(view)].project(x[size_t(o.vertex)]).head<2>();
           if (options.contour_step < 1) o.pixel = p + options.contour_step * (o.pixel - p);
         }
@@ -913,17 +920,28 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
         const float w2 = o.weight * o.weight;
         A += w2 * J.transpose() * J;
         b += w2 * J.transpose() * r;
-        if (o.landmark >= 0 && !vn.empty()) {
-          // Motion along the vertex normal is penalised, scaled like one observed direction;
-          // used only when a single view sees the vertex's landmarks (else all 3D is observed).
-          const Vec3f& n = vn[size_t(o.vertex)];
+        if (o.landmark >= 0 && (!vn.empty() || soft_round)) {
           auto& [S, views] = slide.try_emplace(o.vertex, Mat3f::Zero(), 0).first->second;
-          // Sliding keeps n . d = 0, so the unseen depth moves by (image move) * tan(angle to the
-          // view ray): near the silhouette a pixel of correction becomes a long spike.
-          if (std::abs((M * n).dot(cam.viewDirection())) >= options.landmark_slide_min_cos)
-            S += options.landmark_slide_weight * 0.5f * w2 * (J.transpose() * J).trace() *
-                 (n * n.transpose());
           views |= 1 << o.view;
+          const float scale = 0.5f * w2 * (J.transpose() * J).trace();
+          bool slid = false;
+          if (!vn.empty()) {
+            // Motion along the vertex normal is penalised, scaled like one observed direction;
+            // used only when a single view sees the vertex's landmarks (else all 3D is observed).
+            const Vec3f& n = vn[size_t(o.vertex)];
+            // Sliding keeps n . d = 0, so the unseen depth moves by (image move) * tan(angle to
+            // the view ray): near the silhouette a pixel of correction becomes a long spike.
+            if (std::abs((M * n).dot(cam.viewDirection())) >= options.landmark_slide_min_cos) {
+              S += options.landmark_slide_weight * scale * (n * n.transpose());
+              slid = true;
+            }
+          }
+          if (!slid && soft_round) {
+            // Not sliding: the unseen coordinate stays, as a hard ARAP target keeps it (a free
+            // one would follow the smoothness prior into a spike near the silhouette).
+            const Vec3f d = Vec3f(J.row(0).transpose()).cross(Vec3f(J.row(1).transpose()));
+            if (d.squaredNorm() > 0) S += scale * (d * d.transpose()) / d.squaredNorm();
+          }
         }
       }
       for (const auto& [v, sv] : slide)
@@ -941,8 +959,6 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
         std::vector<SoftConstraint> cons;
         for (const auto& [v, ab] : normal)
           cons.push_back({v, options.soft_weight * ab.first, targets[v]});
-        if (options.soft_isotropic)
-          for (SoftConstraint& c : cons) c.A = (0.5f * c.A.trace()) * Mat3f::Identity();
         if (options.soft_patches) {
           // Graded patches: a neighbour takes w times the handle's displacement, measured with
           // the handle's own observation matrix (unseen directions stay free here too).
@@ -961,9 +977,8 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
           }
           for (const auto& [u, ab] : acc) {
             const Mat3f A = ab.first + (1e-4f * ab.first.trace() + 1e-20f) * Mat3f::Identity();
-            Mat3f W = options.soft_weight * options.soft_patch_weight * ab.first;
-            if (options.soft_isotropic) W = (0.5f * W.trace()) * Mat3f::Identity();
-            cons.push_back({u, W, A.ldlt().solve(ab.second)});
+            cons.push_back({u, options.soft_weight * options.soft_patch_weight * ab.first,
+                            A.ldlt().solve(ab.second)});
           }
         }
         PH_RETURN_IF_ERROR(soft->setConstraints(cons));

@@ -56,6 +56,15 @@ struct FitTemplate {
 // The template head's parts mapped to fitter roles: eyes and teeth rigid, neck without contour.
 FitTemplate makeFitTemplate(const TemplateHead& head);
 
+// The fitter's soft-stage solver settings (see FitOptions::soft).
+inline SoftArapOptions softDefaults() {
+  SoftArapOptions o;
+  o.iterations = 1;           // the ARAP result's rotations are good; 2: 0.933 mm against 0.932
+  o.laplacian_detail = true;  // the ARAP edge energy instead: 0.998 mm
+  o.area_weight_power = 0.5;  // 0: 0.904 mm, 1: 0.919 (0.3: 0.897, not chosen: tuned)
+  return o;
+}
+
 struct FitOptions {
   // Global fit.
   bool anisotropic = true;      // per-axis scale of the template (else uniform)
@@ -73,19 +82,26 @@ struct FitOptions {
   int global_contour_rounds = 2;       // ICP rounds with silhouettes in the global fit, 0..10
   float global_contour_weight = 0.5f;  // contour vs landmark weight in the global fit, >= 0
   // Non-rigid fit.
-  int icp_rounds = 2;  // contour re-finding rounds (0: global fit only), 0..20
+  // ARAP (CGAL, hard handles) rounds, then soft rounds; contours are re-found every round.
+  // 20 ICT heads, median mm: 2 ARAP rounds 0.999; 1 ARAP + 1 soft 0.900 (see soft_rounds).
+  int icp_rounds = 1;  // ARAP rounds (0 and soft_rounds 0: global fit only), 0..20
   // ARAP per round: few local/global iterations keep the deformation close to a smooth
   // (Laplacian-like) interpolation of the handles, which fits faces better than full rigidity
   // (20 ICT heads: 2 iterations 1.00 mm median, 6 iterations 1.04 mm).
   ArapOptions arap = {2, 1e-4, 0.0};
-  // Soft refinement rounds after the ARAP rounds (re-found contours each round): the same
-  // observations as penalties of a soft-constrained ARAP (fitting/soft_deformer.h), so a 2D
-  // measurement no longer pins the unseen coordinate. 0..20
-  int soft_rounds = 0;
-  float soft_weight = 10.0f;  // observation penalty against the shape term, > 0
-  SoftArapOptions soft;
-  bool soft_isotropic = false;
-  float soft_region_radius = 0.0f;     // face heights around the landmarks; 0: the whole ROI
+  // Soft refinement on top of the ARAP result (fitting/soft_deformer.h): the round's
+  // observations become penalties (x - t)^T A (x - t) with A the observation's own normal
+  // matrix, so a 2D measurement no longer pins the unseen coordinate, against Laplacian detail
+  // preservation of the global shape (rotated by the ARAP result's rotations), whose squared
+  // operator spreads corrections smoothly where hard ARAP handles leave tents and bulges.
+  int soft_rounds = 1;  // 0..20 (2 rounds: 0.921 mm, 1.5x the time)
+  float soft_weight =
+      10.0f;  // observation penalty against the shape term, > 0 (3: 0.935, 30: 0.919)
+  SoftArapOptions soft = softDefaults();
+  float soft_contour_weight = 1.0f;  // silhouette penalties relative to landmark ones, > 0
+  // The soft stage moves the vertices within this many face heights of a matched landmark (the
+  // back of the head and the neck keep the ARAP result; halves the solver's cost); 0: all.
+  float soft_region_radius = 1.2f;     // >= 0 (1.0: 0.945 mm; 1.5: 0.923; 0: 0.932 with 1.4x time)
   bool soft_patches = true;            // graded feature patches as penalties in the soft rounds
   float soft_patch_weight = 1.0f;      // their weight relative to the handle's, >= 0
   float contour_max_distance = 0.08f;  // correspondences farther than this * face height are
@@ -118,7 +134,9 @@ struct FitOptions {
   // Region of the silhouettes: front contours are used above this fraction of the chin-to-eye
   // height (the jaw below the jaw angle is inside the neck's silhouette), profile contours above
   // the chin minus `profile_contour_below_chin` face heights.
-  float front_contour_min_height = 0.45f;  // -1 .. 1
+  // 0.45 (the jaw angle) suited hard handles, which bulged at jaw contours; the soft stage
+  // uses the jaw's outline down to the chin (20 ICT heads: 0.45 -> 0.0: 0.923 -> 0.900 mm).
+  float front_contour_min_height = 0.0f;  // -1 .. 1
   // Front contours are used below this height (same units: 1 is the eye line); large: no limit.
   float front_contour_max_height = 100.0f;   // > front_contour_min_height
   float profile_contour_below_chin = 0.05f;  // 0 .. 1

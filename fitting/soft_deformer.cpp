@@ -28,6 +28,9 @@ Status SoftArapOptions::check() const {
                      "SoftArapOptions.regularization must be in [0, 1]");
   if (!(min_weight > 0 && min_weight <= 1))
     return makeError(ErrorCode::kInvalidArgument, "SoftArapOptions.min_weight must be in (0, 1]");
+  if (!(area_weight_power >= -2 && area_weight_power <= 2))
+    return makeError(ErrorCode::kInvalidArgument,
+                     "SoftArapOptions.area_weight_power must be in [-2, 2]");
   if (!(cg_tolerance > 0 && cg_tolerance < 1))
     return makeError(ErrorCode::kInvalidArgument, "SoftArapOptions.cg_tolerance must be in (0, 1)");
   if (cg_max_iterations < 1 || cg_max_iterations > 10000)
@@ -72,7 +75,8 @@ struct SoftArapSolver::Impl {
   std::vector<Vec3d> data_rhs;  // per block: sum of A t
   // Laplacian detail: rows (vertex, its normalised Laplacian as (vertex, coefficient) pairs).
   std::vector<int> rows;
-  SpMat lap;  // rows x ROI
+  std::vector<double> row_scale;  // square root of the row's weight
+  SpMat lap;                      // rows x ROI
   std::vector<std::vector<std::pair<int, double>>> row_coeffs;
   int factorizations = 0;
 };
@@ -145,6 +149,23 @@ Expected<SoftArapSolver> SoftArapSolver::create(const Mesh& rest, std::span<cons
   if (options.laplacian_detail) {
     // Rows: every vertex whose Laplacian involves a ROI vertex. S = L^T L over the ROI columns.
     std::vector<Eigen::Triplet<double>> lt;
+    // Row weights (vertex area / mean area)^p, applied as their square roots to L.
+    std::vector<double> scale(static_cast<size_t>(nv), 1.0);
+    if (options.area_weight_power != 0) {
+      std::vector<double> area(static_cast<size_t>(nv), 0.0);
+      for (const Vec3i& t : rest.triangles()) {
+        const Vec3d& a = m->rest[size_t(t[0])];
+        const double third =
+            (m->rest[size_t(t[1])] - a).cross(m->rest[size_t(t[2])] - a).norm() / 6;
+        for (int k = 0; k < 3; ++k) area[size_t(t[k])] += third;
+      }
+      double mean = 0;
+      for (int v : m->roi) mean += area[size_t(v)] / double(std::max<size_t>(1, m->roi.size()));
+      mean = std::max(mean, 1e-30);
+      for (int v = 0; v < nv; ++v)
+        scale[size_t(v)] = std::pow(std::max(area[size_t(v)], 1e-3 * mean) / mean,
+                                    0.5 * options.area_weight_power);
+    }
     for (int v = 0; v < nv; ++v) {
       if (m->incident[size_t(v)].empty()) continue;
       double W = 0;
@@ -157,7 +178,8 @@ Expected<SoftArapSolver> SoftArapSolver::create(const Mesh& rest, std::span<cons
       const int r = int(m->rows.size());
       m->rows.push_back(v);
       for (const auto& [u, w] : c)
-        if (m->index[size_t(u)] >= 0) lt.emplace_back(r, m->index[size_t(u)], w);
+        if (m->index[size_t(u)] >= 0) lt.emplace_back(r, m->index[size_t(u)], w * scale[size_t(v)]);
+      m->row_scale.push_back(scale[size_t(v)]);
       m->row_coeffs.push_back(std::move(c));
     }
     m->lap.resize(long(m->rows.size()), n);
@@ -274,7 +296,7 @@ Expected<std::vector<Vec3f>> SoftArapSolver::solve(std::span<const Vec3f> start)
           lr += w * m.rest[size_t(u)];
           if (m.index[size_t(u)] < 0) fixed += w * x[size_t(u)];
         }
-        target.row(long(r)) = (R[size_t(m.rows[r])] * lr - fixed).transpose();
+        target.row(long(r)) = m.row_scale[r] * (R[size_t(m.rows[r])] * lr - fixed).transpose();
       }
       const Eigen::MatrixXd lt = m.lap.transpose() * target;  // n x 3
       for (int i = 0; i < n; ++i) rhs.segment<3>(3 * i) += lt.row(i).transpose();

@@ -34,6 +34,9 @@ struct SoftArapOptions {
   // sum_i |L(x)_i - R_i L(r)_i|^2 with the normalised (weights / their sum) Laplacian, whose
   // squared operator interpolates between constraints smoothly instead of in tents.
   bool laplacian_detail = false;
+  // Laplacian detail rows weighted by (vertex area / mean area)^p: 0 weighs every row alike (the
+  // densely meshed eyes and lips then dominate), 1 is the area-weighted integral. -2..2
+  double area_weight_power = 0.0;
   // Anisotropic penalties: conjugate gradients stop at this relative residual or iteration count.
   double cg_tolerance = 1e-6;   // (0, 1)
   int cg_max_iterations = 200;  // 1..10000

@@ -164,14 +164,18 @@ int main(int argc, char** argv) {
       options.soft_patch_weight = std::stof(next());
     else if (a == "--soft-laplacian")
       options.soft.laplacian_detail = true;
-    else if (a == "--soft-isotropic")
-      options.soft_isotropic = true;
+    else if (a == "--soft-area-power")
+      options.soft.area_weight_power = std::stod(next());
     else if (a == "--soft-cg")
       options.soft.cg_max_iterations = std::stoi(next());
     else if (a == "--soft-cg-tol")
       options.soft.cg_tolerance = std::stod(next());
     else if (a == "--soft-region")
       options.soft_region_radius = std::stof(next());
+    else if (a == "--profile-below")
+      options.profile_contour_below_chin = std::stof(next());
+    else if (a == "--soft-contour-weight")
+      options.soft_contour_weight = std::stof(next());
     else if (a == "--soft-uniform")
       options.soft.cotangent = false;
     else if (a == "--soft-reg")

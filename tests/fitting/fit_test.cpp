@@ -60,7 +60,7 @@ TEST(FitOptions, DefaultsAreValidAndBadValuesAreRejected) {
   EXPECT_TRUE(rejects([](FitOptions& o) { o.landmark_slide_weight = NAN; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_normal_max_cos = 0; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_step = 1.5f; }));
-  EXPECT_TRUE(rejects([](FitOptions& o) { o.front_contour_max_height = 0.1f; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.front_contour_max_height = -0.1f; }));
 }
 
 TEST(ArapDeformer, ControlsReachTargetsAndRigidMotionIsReproduced) {
