@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "fitting/arap_deformer.h"
+#include "fitting/soft_deformer.h"
 #include "tests/fitting/synthetic.h"
 
 namespace ph {
@@ -126,6 +127,125 @@ TEST(ArapDeformer, LocalPullStaysLocal) {
                                          h.head_vertices, Vec3f(0, 0.02f, 0.098f));
     EXPECT_GT((*out)[size_t(near)].z() - rest[size_t(near)].z(), 0.002f) << smoothing;
   }
+}
+
+// Image-plane penalty matrices of the two views: the front sees x and y, the side z and y.
+const Mat3f kFrontA = Vec3f(1, 1, 0).asDiagonal();
+const Mat3f kSideA = Vec3f(0, 1, 1).asDiagonal();
+
+TEST(SoftArapSolver, RestShapeIsAFixedPoint) {
+  const test::SyntheticHead h = test::makeSyntheticHead();
+  const auto rest = h.tmpl.mesh.positions();
+  std::vector<int> roi;
+  for (int v = 0; v < h.head_vertices; v += 1)
+    if (rest[size_t(v)].z() > -0.05f) roi.push_back(v);  // the back stays fixed
+  std::vector<SoftConstraint> cons;
+  for (int v = 0; v < h.head_vertices; v += 37)
+    cons.push_back({v, v % 2 ? kFrontA : kSideA, rest[size_t(v)]});
+  for (bool detail : {false, true}) {
+    SoftArapOptions o;
+    o.laplacian_detail = detail;
+    o.area_weight_power = detail ? 0.5 : 0.0;
+    o.iterations = 3;
+    auto out = deformSoftArap(h.tmpl.mesh, roi, cons, rest, o);
+    ASSERT_TRUE(out.ok()) << out.error().toString();
+    double worst = 0;
+    for (size_t v = 0; v < rest.size(); ++v)
+      worst = std::max(worst, double(((*out)[v] - rest[v]).norm()));
+    EXPECT_LT(worst, 1e-6) << detail;  // 1 micrometre on a 10 cm head
+  }
+}
+
+// Targets from a known rigid motion, each seen in one view only (rank-2 penalties): the
+// iterations must recover the motion everywhere, including the unseen coordinates.
+TEST(SoftArapSolver, RecoversARigidMotionFromImagePlanePenalties) {
+  const test::SyntheticHead h = test::makeSyntheticHead();
+  const auto rest = h.tmpl.mesh.positions();
+  std::vector<int> roi;
+  for (int v = 0; v < h.head_vertices; ++v) roi.push_back(v);
+  const Mat3f R = Eigen::AngleAxisf(0.15f, Vec3f(1, 2, 3).normalized()).toRotationMatrix();
+  const Vec3f t(0.004f, -0.006f, 0.003f);
+  std::vector<SoftConstraint> cons;
+  for (int v = 0; v < h.head_vertices; v += 23)
+    cons.push_back({v, 10.0f * (v % 2 ? kFrontA : kSideA), R * rest[size_t(v)] + t});
+  for (bool detail : {false, true}) {
+    SoftArapOptions o;
+    o.laplacian_detail = detail;
+    o.iterations = 60;
+    o.cg_tolerance = 1e-9;
+    auto solver = SoftArapSolver::create(h.tmpl.mesh, roi, o);
+    ASSERT_TRUE(solver.ok());
+    ASSERT_TRUE(solver->setConstraints(cons).ok());
+    auto out = solver->solve(rest);
+    ASSERT_TRUE(out.ok());
+    double worst = 0;
+    for (int v = 0; v < h.head_vertices; ++v)
+      worst = std::max(worst, double(((*out)[size_t(v)] - (R * rest[size_t(v)] + t)).norm()));
+    std::printf("soft %s: rigid motion recovered to %.3f mm\n", detail ? "detail" : "arap",
+                1e3 * worst);
+    EXPECT_LT(worst, 2e-4) << detail;  // 0.2 mm after a 15 degree turn of a 10 cm sphere
+    // Outside the ROI (the eyeball) nothing moves.
+    for (int v = h.head_vertices; v < int(rest.size()); ++v)
+      EXPECT_EQ((*out)[size_t(v)], rest[size_t(v)]);
+    // Re-solving reuses the factorisation; new penalties factorise once more.
+    ASSERT_TRUE(solver->solve(rest).ok());
+    EXPECT_EQ(solver->numFactorizations(), 1);
+    ASSERT_TRUE(solver->setConstraints(std::span(cons).first(cons.size() - 1)).ok());
+    EXPECT_EQ(solver->numFactorizations(), 2);
+  }
+}
+
+// A single image-plane pull: the pulled vertex reaches its target in the seen coordinates (up to
+// the softness), and the target's unseen coordinate is ignored instead of pinned (a hard ARAP
+// control would pin it).
+TEST(SoftArapSolver, PenaltiesAreSoftAndIgnoreUnseenCoordinates) {
+  const test::SyntheticHead h = test::makeSyntheticHead();
+  const auto rest = h.tmpl.mesh.positions();
+  std::vector<Vec3f> pos(rest.begin(), rest.end());
+  std::vector<int> roi;
+  for (int v = 0; v < h.head_vertices; ++v) roi.push_back(v);
+  const int front = test::nearestVertex(pos, h.head_vertices, Vec3f(0, 0, 0.1f));
+  auto pull = [&](float target_dz) {
+    std::vector<SoftConstraint> cons = {
+        {front, 100.0f * kFrontA, pos[size_t(front)] + Vec3f(0, 0.01f, target_dz)}};
+    for (int v = 0; v < h.head_vertices; ++v)
+      if (pos[size_t(v)].z() < -0.02f) cons.push_back({v, Mat3f::Identity(), pos[size_t(v)]});
+    SoftArapOptions o;
+    o.laplacian_detail = true;
+    o.iterations = 5;
+    o.cg_tolerance = 1e-9;
+    return deformSoftArap(h.tmpl.mesh, roi, cons, rest, o);
+  };
+  auto a = pull(0.0f), b = pull(0.05f);  // the second target's depth is 5 cm off
+  ASSERT_TRUE(a.ok() && b.ok());
+  const Vec3f moved = (*a)[size_t(front)] - pos[size_t(front)];
+  EXPECT_GT(moved.y(), 0.008f);  // most of the 1 cm
+  EXPECT_LT(moved.y(), 0.0101f);
+  EXPECT_NEAR(moved.x(), 0.0f, 1e-4f);
+  double worst = 0;
+  for (size_t v = 0; v < pos.size(); ++v)
+    worst = std::max(worst, double(((*a)[v] - (*b)[v]).norm()));
+  EXPECT_LT(worst, 1e-5);
+  const int side = test::nearestVertex(pos, h.head_vertices, Vec3f(0.1f, 0, 0));
+  EXPECT_LT(((*a)[size_t(side)] - pos[size_t(side)]).norm(), 0.004f);
+}
+
+TEST(SoftArapSolver, RejectsBadInputs) {
+  const test::SyntheticHead h = test::makeSyntheticHead();
+  EXPECT_TRUE(SoftArapOptions{}.check().ok());
+  SoftArapOptions bad;
+  bad.iterations = 0;
+  EXPECT_EQ(SoftArapSolver::create(h.tmpl.mesh, {}, bad).code(), ErrorCode::kInvalidArgument);
+  const std::vector<int> out_of_range = {-1};
+  EXPECT_EQ(SoftArapSolver::create(h.tmpl.mesh, out_of_range).code(), ErrorCode::kInvalidArgument);
+  auto s = SoftArapSolver::create(h.tmpl.mesh, {});
+  ASSERT_TRUE(s.ok());
+  const auto rest = h.tmpl.mesh.positions();
+  EXPECT_EQ(s->solve(rest).code(), ErrorCode::kInvalidArgument);  // before setConstraints
+  const std::vector<SoftConstraint> far = {{int(rest.size()), Mat3f::Identity(), Vec3f::Zero()}};
+  EXPECT_EQ(s->setConstraints(far).code(), ErrorCode::kInvalidArgument);
+  const std::vector<SoftConstraint> nan = {{0, Mat3f::Identity(), Vec3f(NAN, 0, 0)}};
+  EXPECT_EQ(s->setConstraints(nan).code(), ErrorCode::kInvalidArgument);
 }
 
 struct FitCase {
