@@ -10,12 +10,15 @@ namespace ph::cli {
 namespace {
 
 int runBatchCommand(const Args& args) {
-  auto parsed = ParsedArgs::parse(args, {"--largest-face", "--help", "--no-thumbnails", "--no-progress"});
+  auto parsed =
+      ParsedArgs::parse(args, {"--largest-face", "--help", "--no-thumbnails", "--no-progress"});
   if (!parsed) return reportError(parsed.error());
   if (parsed->has("--help") || parsed->positionals().size() != 1 || !parsed->get("--out")) {
-    std::cerr << "usage: photohead batch MANIFEST.csv --out DIR [--jobs N] [--texture-size 1024|2048|4096]\n"
+    std::cerr << "usage: photohead batch MANIFEST.csv --out DIR [--jobs N] [--texture-size "
+                 "1024|2048|4096]\n"
                  "       [--largest-face] [--no-thumbnails] [--no-progress]\n"
-                 "MANIFEST.csv has a header naming the columns id, front, profile.\n";
+                 "MANIFEST.csv has a header naming the columns id, front, profile, and optionally\n"
+                 "landmarks (a reviewer's corrections file per row).\n";
     return parsed->has("--help") ? 0 : 2;
   }
   auto options = pipelineOptionsFrom(*parsed);
@@ -33,12 +36,19 @@ int runBatchCommand(const Args& args) {
   batch.jobs = *n_jobs;
   batch.progress = !parsed->has("--no-progress");
   batch.options_fingerprint = options->fingerprint();
-  const HeadBuilder builder = [&](const BatchJob& job, const std::filesystem::path& dir) -> Expected<BatchHeadOutcome> {
+  const HeadBuilder builder = [&](const BatchJob& job,
+                                  const std::filesystem::path& dir) -> Expected<BatchHeadOutcome> {
     PipelineOutputs out;
     out.glb = dir / "head.glb";
     out.report = dir / "report.json";
     out.thumbnail_dir = options->thumbnails ? dir : std::filesystem::path();
-    auto r = pipeline->build(job.front, job.profile, out);
+    LandmarkCorrections corrections;
+    if (!job.landmarks.empty()) {
+      auto c = readLandmarkCorrections(job.landmarks);
+      if (!c) return c.error();
+      corrections = std::move(*c);
+    }
+    auto r = pipeline->build(job.front, job.profile, out, nullptr, nullptr, &corrections);
     if (!r) return r.error();
     return BatchHeadOutcome{r->quality};
   };
@@ -51,5 +61,6 @@ int runBatchCommand(const Args& args) {
 }
 
 }  // namespace
-PHOTOHEAD_COMMAND("batch", "build many heads from a CSV manifest, resumable, with a summary", runBatchCommand);
+PHOTOHEAD_COMMAND("batch", "build many heads from a CSV manifest, resumable, with a summary",
+                  runBatchCommand);
 }  // namespace ph::cli

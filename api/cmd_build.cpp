@@ -1,5 +1,6 @@
 // photohead build --front FRONT --profile PROFILE -o head.glb [--report report.json]
 //                 [--texture-size 2048] [--threads N] [--thumbnails DIR] [--largest-face]
+//                 [--landmarks corrections.json]
 #include <iostream>
 
 #include "api/args.h"
@@ -12,9 +13,16 @@ namespace {
 int runBuild(const Args& args) {
   auto parsed = ParsedArgs::parse(args, {"--largest-face", "--help", "--no-thumbnails"});
   if (!parsed) return reportError(parsed.error());
-  if (parsed->has("--help") || !parsed->get("--front") || !parsed->get("--profile") || !parsed->get("-o")) {
-    std::cerr << "usage: photohead build --front FRONT --profile PROFILE -o head.glb [--report report.json]\n"
-                 "       [--texture-size 1024|2048|4096] [--threads N] [--thumbnails DIR] [--largest-face]\n";
+  if (parsed->has("--help") || !parsed->get("--front") || !parsed->get("--profile") ||
+      !parsed->get("-o")) {
+    std::cerr
+        << "usage: photohead build --front FRONT --profile PROFILE -o head.glb [--report "
+           "report.json]\n"
+           "       [--texture-size 1024|2048|4096] [--threads N] [--thumbnails DIR] "
+           "[--largest-face]\n"
+           "       [--landmarks corrections.json]   reviewer's landmarks over the detected ones\n"
+           "                                         (format: docs/report.md, \"Landmark "
+           "corrections\")\n";
     return parsed->has("--help") ? 0 : 2;
   }
   auto options = pipelineOptionsFrom(*parsed);
@@ -25,7 +33,14 @@ int runBuild(const Args& args) {
   out.glb = *parsed->get("-o");
   out.report = parsed->getOr("--report", "");
   out.thumbnail_dir = parsed->getOr("--thumbnails", "");
-  auto result = pipeline->build(*parsed->get("--front"), *parsed->get("--profile"), out);
+  LandmarkCorrections corrections;
+  if (auto path = parsed->get("--landmarks")) {
+    auto c = readLandmarkCorrections(*path);
+    if (!c) return reportError(c.error());
+    corrections = std::move(*c);
+  }
+  auto result = pipeline->build(*parsed->get("--front"), *parsed->get("--profile"), out, nullptr,
+                                nullptr, &corrections);
   if (!result) return reportError(result.error());
   std::cout << "wrote " << out.glb.string() << " (" << result->glb_bytes / 1024 << " KiB) in "
             << int(result->wall_ms) << " ms, quality " << result->quality << "\n";
@@ -33,5 +48,6 @@ int runBuild(const Args& args) {
 }
 
 }  // namespace
-PHOTOHEAD_COMMAND("build", "build a rigged, textured GLB head from a front and a profile photo", runBuild);
+PHOTOHEAD_COMMAND("build", "build a rigged, textured GLB head from a front and a profile photo",
+                  runBuild);
 }  // namespace ph::cli

@@ -301,4 +301,20 @@ Expected<FrontLandmarks> detectFrontLandmarks(const Image& image,
   return l->run(image);
 }
 
+Expected<Landmarks2D> fdpFromIbug(const Image& image, const Landmarks2D& ibug, bool find_pupils) {
+  std::vector<Vec2f> pts(68);
+  std::vector<float> conf(68);
+  std::vector<char> have(68, 0);
+  for (const Landmark2D& l : ibug)
+    if (auto n = ibugIndex(l.id); n && *n >= 0 && *n < 68) {
+      pts[size_t(*n)] = l.position;
+      conf[size_t(*n)] = l.confidence;
+      have[size_t(*n)] = 1;
+    }
+  for (int i = 0; i < 68; ++i)
+    if (!have[size_t(i)])
+      return makeError(ErrorCode::kInvalidArgument, "fdpFromIbug: " + ibugId(i) + " is missing");
+  return internal::fdpFromIbug(internal::toRgbMat(image), pts, conf, find_pupils);
+}
+
 }  // namespace ph

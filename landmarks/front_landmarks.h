@@ -108,6 +108,12 @@ class FrontLandmarker {
 Expected<FrontLandmarks> detectFrontLandmarks(const Image& image,
                                               const FrontLandmarksOptions& options = {});
 
+// The FDP points derived from 68 iBUG points (e.g. after a reviewer corrected some), as
+// FrontLandmarks::fdp: `ibug` holds "ibug.0".."ibug.67" in any order, pixels of `image`.
+// Errors: INVALID_ARGUMENT when a point is missing.
+Expected<Landmarks2D> fdpFromIbug(const Image& image, const Landmarks2D& ibug,
+                                  bool find_pupils = true);
+
 // The iBUG index that the mirror image of point i lands on (e.g. 36 <-> 45).
 int ibugMirror(int index);
 // 68 points (image pixels, iBUG order) -> head pose, using a generic mean face and a pinhole

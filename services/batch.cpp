@@ -5,7 +5,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <nlohmann/json.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -14,6 +13,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 
@@ -85,6 +85,7 @@ std::string fingerprint(const BatchJob& job, const std::string& options_fingerpr
   uint64_t h = 1469598103934665603ULL;
   h = hashFile(job.front, h);
   h = hashFile(job.profile, h);
+  if (!job.landmarks.empty()) h = hashFile(job.landmarks, h);
   for (char c : options_fingerprint) {
     h ^= static_cast<unsigned char>(c);
     h *= 1099511628211ULL;
@@ -133,8 +134,9 @@ struct Worker {
       if (outcome.ok()) {
         msg["code"] = "OK";
         msg["quality"] = outcome->quality;
-        std::ofstream(dir / kDoneFile) << Json{{"fingerprint", fingerprint(job, options.options_fingerprint)},
-                                               {"quality", outcome->quality}}.dump();
+        std::ofstream(dir / kDoneFile) << Json{
+            {"fingerprint", fingerprint(job, options.options_fingerprint)},
+            {"quality", outcome->quality}}.dump();
       } else {
         msg["code"] = std::string(errorCodeName(outcome.error().code));
         msg["message"] = outcome.error().message;
@@ -143,7 +145,8 @@ struct Worker {
       msg["code"] = "INTERNAL";
       msg["message"] = std::string("exception: ") + e.what();
     }
-    msg["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    msg["seconds"] =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (!writeAll(out_fd, msg.dump() + "\n")) break;
   }
   ::_exit(0);
@@ -158,7 +161,8 @@ Expected<Worker> spawnWorker(const std::vector<BatchJob>& jobs, const BatchOptio
   std::cout.flush();
   std::cerr.flush();
   const pid_t pid = ::fork();
-  if (pid < 0) return makeError(ErrorCode::kInternal, std::string("fork failed: ") + std::strerror(errno));
+  if (pid < 0)
+    return makeError(ErrorCode::kInternal, std::string("fork failed: ") + std::strerror(errno));
   if (pid == 0) {
     ::close(down[1]);
     ::close(up[0]);
@@ -188,7 +192,9 @@ void stopWorker(Worker& w) {
 std::string describeDeath(pid_t pid) {
   int status = 0;
   ::waitpid(pid, &status, 0);
-  if (WIFSIGNALED(status)) return "worker crashed with signal " + std::to_string(WTERMSIG(status)) + " (" + strsignal(WTERMSIG(status)) + ")";
+  if (WIFSIGNALED(status))
+    return "worker crashed with signal " + std::to_string(WTERMSIG(status)) + " (" +
+           strsignal(WTERMSIG(status)) + ")";
   if (WIFEXITED(status)) return "worker exited with status " + std::to_string(WEXITSTATUS(status));
   return "worker died";
 }
@@ -198,17 +204,19 @@ void drawProgress(int finished, int total, int failed, double elapsed) {
   const double frac = total ? double(finished) / total : 1.0;
   const int filled = int(std::lround(frac * width));
   const double eta = finished ? elapsed / finished * (total - finished) : 0.0;
-  std::cerr << "\r[" << std::string(size_t(filled), '#') << std::string(size_t(width - filled), '.') << "] "
-            << finished << "/" << total << " failed " << failed << "  " << std::fixed << std::setprecision(1)
-            << elapsed << " s, ETA " << eta << " s   " << std::flush;
+  std::cerr << "\r[" << std::string(size_t(filled), '#') << std::string(size_t(width - filled), '.')
+            << "] " << finished << "/" << total << " failed " << failed << "  " << std::fixed
+            << std::setprecision(1) << elapsed << " s, ETA " << eta << " s   " << std::flush;
 }
 
 }  // namespace
 
 Status BatchOptions::check() const {
-  if (out_dir.empty()) return makeError(ErrorCode::kInvalidArgument, "batch needs an output folder");
+  if (out_dir.empty())
+    return makeError(ErrorCode::kInvalidArgument, "batch needs an output folder");
   if (jobs < 1 || jobs > 64) return makeError(ErrorCode::kInvalidArgument, "--jobs must be 1..64");
-  if (jobs_per_worker < 1) return makeError(ErrorCode::kInvalidArgument, "jobs_per_worker must be >= 1");
+  if (jobs_per_worker < 1)
+    return makeError(ErrorCode::kInvalidArgument, "jobs_per_worker must be >= 1");
   return {};
 }
 
@@ -216,16 +224,19 @@ Expected<std::vector<BatchJob>> readManifest(const fs::path& manifest) {
   std::ifstream f(manifest);
   if (!f) return makeError(ErrorCode::kIoError, "cannot read manifest " + manifest.string());
   std::string line;
-  if (!std::getline(f, line)) return makeError(ErrorCode::kParseError, manifest.string() + " is empty");
+  if (!std::getline(f, line))
+    return makeError(ErrorCode::kParseError, manifest.string() + " is empty");
   const auto header = splitCsvLine(line);
-  int col_id = -1, col_front = -1, col_profile = -1;
+  int col_id = -1, col_front = -1, col_profile = -1, col_landmarks = -1;
   for (size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "id") col_id = int(i);
     if (header[i] == "front") col_front = int(i);
     if (header[i] == "profile") col_profile = int(i);
+    if (header[i] == "landmarks") col_landmarks = int(i);
   }
   if (col_id < 0 || col_front < 0 || col_profile < 0)
-    return makeError(ErrorCode::kParseError, manifest.string() + ": header must name the columns id, front, profile");
+    return makeError(ErrorCode::kParseError,
+                     manifest.string() + ": header must name the columns id, front, profile");
   const fs::path base = manifest.has_parent_path() ? manifest.parent_path() : fs::path(".");
   std::vector<BatchJob> jobs;
   std::set<std::string> seen;
@@ -236,13 +247,21 @@ Expected<std::vector<BatchJob>> readManifest(const fs::path& manifest) {
     const auto cells = splitCsvLine(line);
     const size_t needed = size_t(std::max({col_id, col_front, col_profile})) + 1;
     const std::string where = manifest.string() + ":" + std::to_string(line_no);
-    if (cells.size() < needed) return makeError(ErrorCode::kParseError, where + ": too few columns");
-    BatchJob job{cells[size_t(col_id)], cells[size_t(col_front)], cells[size_t(col_profile)]};
+    if (cells.size() < needed)
+      return makeError(ErrorCode::kParseError, where + ": too few columns");
+    BatchJob job{cells[size_t(col_id)], cells[size_t(col_front)], cells[size_t(col_profile)], {}};
     if (!safeId(job.id))
-      return makeError(ErrorCode::kParseError, where + ": id '" + job.id + "' must be 1-128 of [A-Za-z0-9._-]");
-    if (!seen.insert(job.id).second) return makeError(ErrorCode::kParseError, where + ": duplicate id " + job.id);
+      return makeError(ErrorCode::kParseError,
+                       where + ": id '" + job.id + "' must be 1-128 of [A-Za-z0-9._-]");
+    if (!seen.insert(job.id).second)
+      return makeError(ErrorCode::kParseError, where + ": duplicate id " + job.id);
     if (job.front.is_relative()) job.front = base / job.front;
     if (job.profile.is_relative()) job.profile = base / job.profile;
+    if (col_landmarks >= 0 && size_t(col_landmarks) < cells.size() &&
+        !cells[size_t(col_landmarks)].empty()) {
+      job.landmarks = cells[size_t(col_landmarks)];
+      if (job.landmarks.is_relative()) job.landmarks = base / job.landmarks;
+    }
     jobs.push_back(std::move(job));
   }
   return jobs;
@@ -253,9 +272,13 @@ Expected<BatchSummary> runBatch(const std::vector<BatchJob>& jobs, const BatchOp
   PH_RETURN_IF_ERROR(options.check());
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
-  if (ec) return makeError(ErrorCode::kIoError, "cannot create " + options.out_dir.string() + ": " + ec.message());
+  if (ec)
+    return makeError(ErrorCode::kIoError,
+                     "cannot create " + options.out_dir.string() + ": " + ec.message());
   const auto start = std::chrono::steady_clock::now();
-  const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  const auto elapsed = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  };
 
   BatchSummary summary;
   summary.total = int(jobs.size());
@@ -386,12 +409,19 @@ Expected<BatchSummary> runBatch(const std::vector<BatchJob>& jobs, const BatchOp
   if (options.progress && to_build > 0) std::cerr << "\n";
   summary.wall_seconds = elapsed();
 
-  Json out = {{"total", summary.total}, {"built", summary.built}, {"skipped", summary.skipped},
-              {"failed", summary.failed}, {"failed_by_code", summary.failed_by_code},
-              {"quality_histogram", summary.quality_histogram}, {"wall_seconds", summary.wall_seconds}};
+  Json out = {{"total", summary.total},
+              {"built", summary.built},
+              {"skipped", summary.skipped},
+              {"failed", summary.failed},
+              {"failed_by_code", summary.failed_by_code},
+              {"quality_histogram", summary.quality_histogram},
+              {"wall_seconds", summary.wall_seconds}};
   for (const auto& r : summary.results) {
-    Json j = {{"id", r.id}, {"code", std::string(errorCodeName(r.code))}, {"seconds", r.seconds},
-              {"quality", r.quality}, {"skipped", r.skipped}};
+    Json j = {{"id", r.id},
+              {"code", std::string(errorCodeName(r.code))},
+              {"seconds", r.seconds},
+              {"quality", r.quality},
+              {"skipped", r.skipped}};
     if (!r.message.empty()) j["message"] = r.message;
     out["heads"].push_back(j);
   }
@@ -405,13 +435,15 @@ std::string BatchSummary::table() const {
     << "built      " << built << "\n"
     << "skipped    " << skipped << " (already built with the same inputs and options)\n"
     << "failed     " << failed << "\n";
-  for (const auto& [code, n] : failed_by_code) s << "  " << std::left << std::setw(18) << code << n << "\n";
+  for (const auto& [code, n] : failed_by_code)
+    s << "  " << std::left << std::setw(18) << code << n << "\n";
   s << "quality    ";
   for (size_t b = 0; b < quality_histogram.size(); ++b)
-    s << std::fixed << std::setprecision(1) << b / 10.0 << "-" << (b + 1) / 10.0 << ":" << quality_histogram[b]
-      << (b + 1 < quality_histogram.size() ? "  " : "\n");
+    s << std::fixed << std::setprecision(1) << b / 10.0 << "-" << (b + 1) / 10.0 << ":"
+      << quality_histogram[b] << (b + 1 < quality_histogram.size() ? "  " : "\n");
   s << "wall time  " << std::fixed << std::setprecision(1) << wall_seconds << " s";
-  if (wall_seconds > 0 && built > 0) s << " (" << std::setprecision(1) << built * 60.0 / wall_seconds << " heads/min)";
+  if (wall_seconds > 0 && built > 0)
+    s << " (" << std::setprecision(1) << built * 60.0 / wall_seconds << " heads/min)";
   s << "\n";
   return s.str();
 }

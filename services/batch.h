@@ -13,12 +13,14 @@
 namespace ph {
 
 struct BatchJob {
-  std::string id;                  // unique, also the output sub-folder name
-  std::filesystem::path front;     // absolute, or relative to the manifest's folder
+  std::string id;               // unique, also the output sub-folder name
+  std::filesystem::path front;  // absolute, or relative to the manifest's folder
   std::filesystem::path profile;
+  std::filesystem::path landmarks;  // optional reviewer corrections (landmark_corrections.h)
 };
 
-// CSV with a header row naming at least the columns id, front and profile (any order).
+// CSV with a header row naming at least the columns id, front and profile (any order), and
+// optionally landmarks (a corrections file per row, may be empty).
 // Errors: IO_ERROR, PARSE_ERROR (missing column, empty or duplicate id, unsafe id).
 Expected<std::vector<BatchJob>> readManifest(const std::filesystem::path& manifest);
 
@@ -28,15 +30,16 @@ struct BatchHeadOutcome {
 };
 
 // Builds one head into `job_dir` (created by the caller). Runs inside a worker process.
-using HeadBuilder = std::function<Expected<BatchHeadOutcome>(const BatchJob& job, const std::filesystem::path& job_dir)>;
+using HeadBuilder = std::function<Expected<BatchHeadOutcome>(const BatchJob& job,
+                                                             const std::filesystem::path& job_dir)>;
 
 struct BatchOptions {
-  std::filesystem::path out_dir;   // one sub-folder per job id, plus summary.json
-  int jobs = 1;                    // worker processes, 1..64
+  std::filesystem::path out_dir;  // one sub-folder per job id, plus summary.json
+  int jobs = 1;                   // worker processes, 1..64
   // Identifies the build options; a head is rebuilt when it or the input files change.
   std::string options_fingerprint;
-  bool progress = true;            // progress bar with ETA on stderr
-  int jobs_per_worker = 200;       // a worker is replaced after this many heads (flat memory)
+  bool progress = true;       // progress bar with ETA on stderr
+  int jobs_per_worker = 200;  // a worker is replaced after this many heads (flat memory)
 
   Status check() const;
 };
@@ -47,7 +50,7 @@ struct BatchJobResult {
   std::string message;
   double seconds = 0.0;
   double quality = 0.0;
-  bool skipped = false;            // already built with the same inputs and options
+  bool skipped = false;  // already built with the same inputs and options
 };
 
 struct BatchSummary {
@@ -58,7 +61,7 @@ struct BatchSummary {
   std::map<std::string, int> failed_by_code;  // error name -> count
   std::vector<int> quality_histogram;         // 10 bins over [0,1], built and skipped heads
   double wall_seconds = 0.0;
-  std::vector<BatchJobResult> results;        // in manifest order
+  std::vector<BatchJobResult> results;  // in manifest order
 
   std::string table() const;  // human-readable summary for the terminal
 };

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <sstream>
 
 #include "core/image.h"
@@ -46,7 +47,7 @@ std::string PipelineOptions::fingerprint() const {
   // Everything that changes the outputs (GLB, report, thumbnails); threads do not. The version
   // goes up when stage defaults change, so a resumed batch rebuilds older heads.
   std::ostringstream s;
-  s << "v2 tex=" << texture_size << " largest=" << pick_largest_face
+  s << "v3 tex=" << texture_size << " largest=" << pick_largest_face
     << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
     << "x" << thumbnail_size << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop
     << " mirror=" << front.mirror_average << " icp=" << fit.icp_rounds
@@ -229,6 +230,30 @@ Camera scaledCamera(Camera c, float scale, int width, int height) {
   return c;
 }
 
+// The top of the head in the front photo from its head mask: the highest mask pixel over the
+// middle half of the face box. Both photos show it (the profile's fdp.11.4 comes from its
+// silhouette too), so it ties the two photos' vertical scales together where the profile's
+// lips and chin are unsure. Nothing when the head runs into the top edge or the mask ends
+// implausibly close above the eyes. `face_*`, `eye_y`, `chin_y`: mask pixels.
+std::optional<Landmark2D> frontHeadTop(const Raster<uint8_t>& mask, float face_x0, float face_x1,
+                                       float eye_y, float chin_y) {
+  const float w = face_x1 - face_x0;
+  const int x0 = std::max(0, int(face_x0 + 0.25f * w)),
+            x1 = std::min(mask.width - 1, int(face_x1 - 0.25f * w));
+  if (x1 <= x0 || chin_y <= eye_y) return std::nullopt;
+  for (int y = 0; y < mask.height; ++y) {
+    int n = 0;
+    double sx = 0;
+    for (int x = x0; x <= x1; ++x)
+      if (mask.at(x, y) >= 128) ++n, sx += x + 0.5;
+    if (n == 0) continue;
+    // y <= 1: cropped by the top edge; closer above the eyes than 0.6 eye-to-chin: not a head.
+    if (y <= 1 || eye_y - float(y) < 0.6f * (chin_y - eye_y)) return std::nullopt;
+    return Landmark2D{fdpId(11, 4), Vec2f(float(sx / n), float(y)), 0.8f};
+  }
+  return std::nullopt;
+}
+
 // A mask of the downscaled copy brought back to the photo's size (nearest neighbour).
 Raster<uint8_t> upscaleMask(const Raster<uint8_t>& mask, int width, int height) {
   if (mask.width == width && mask.height == height) return mask;
@@ -244,7 +269,7 @@ Raster<uint8_t> upscaleMask(const Raster<uint8_t>& mask, int width, int height) 
 
 Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::path& profile_path,
                                        const PipelineOutputs& outputs, Json* report_out,
-                                       Mesh* fitted_mesh) {
+                                       Mesh* fitted_mesh, const LandmarkCorrections* corrections) {
   Impl& m = *impl_;
   const auto t_start = Clock::now();
   Json report;
@@ -281,6 +306,27 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   t = Clock::now();
   auto lm = m.landmarker->run(*front);
   if (!lm) return inStage(lm.error(), "front landmarks");
+  Json corrected = {{"front", Json::array()}, {"profile", Json::array()}};
+  if (corrections != nullptr && !corrections->front.empty()) {
+    // Reviewer's points, from original to decoded pixels; corrected iBUG points re-derive the
+    // FDPs and the pose, explicit FDP corrections then win.
+    const float s = float(front->width) / float(std::max(1, front_info.width));
+    Landmarks2D ibug_fix, fdp_fix;
+    for (const Landmark2D& c : corrections->front) {
+      (ibugIndex(c.id) ? ibug_fix : fdp_fix).push_back(c);
+      corrected["front"].push_back(c.id);
+    }
+    if (!ibug_fix.empty()) {
+      applyCorrections(ibug_fix, s, lm->ibug);
+      auto fdp = fdpFromIbug(*front, lm->ibug, m.options.front.find_pupils);
+      if (!fdp) return inStage(fdp.error(), "landmark corrections");
+      lm->fdp = std::move(*fdp);
+      std::vector<Vec2f> pts;
+      for (const Landmark2D& l : lm->ibug) pts.push_back(l.position);
+      lm->pose = estimateHeadPose(pts, front->width, front->height);
+    }
+    applyCorrections(fdp_fix, s, lm->fdp);
+  }
   timings["front_landmarks"] = msSince(t);
   report["front"] = {
       {"faces_found", lm->faces_found},
@@ -305,6 +351,12 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   if (!prof) return inStage(prof.error(), "profile landmarks");
   for (Landmark2D& l : prof->landmarks) l.position /= small_profile.scale;
   prof->head_height_px /= small_profile.scale;
+  if (corrections != nullptr && !corrections->profile.empty()) {
+    applyCorrections(corrections->profile,
+                     float(profile->width) / float(std::max(1, profile_info.width)),
+                     prof->landmarks);
+    for (const Landmark2D& c : corrections->profile) corrected["profile"].push_back(c.id);
+  }
   const Raster<uint8_t> profile_mask_small = prof->mask;  // for the fit and QA
   const float small_profile_scale = small_profile.scale;
   prof->mask = upscaleMask(prof->mask, profile->width, profile->height);
@@ -313,6 +365,7 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
                        {"segmentation_confidence", prof->segmentation_confidence},
                        {"head_height_px", prof->head_height_px},
                        {"landmarks", landmarksJson(prof->landmarks)}};
+  report["corrected_landmarks"] = corrected;
 
   // Front head mask: silhouette term for the fit, texture mask and QA. Optional: a photo
   // whose head cannot be segmented is still built, without the front silhouette.
@@ -349,6 +402,18 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   inputs.front.landmarks = lm->ibug;
   inputs.front.landmarks.insert(inputs.front.landmarks.end(), lm->fdp.begin(), lm->fdp.end());
   for (Landmark2D& l : inputs.front.landmarks) l.position *= front_fit_scale;
+  if (!front_mask_small.empty() && findLandmark(inputs.front.landmarks, fdpId(11, 4)) == nullptr) {
+    const auto& f = inputs.front.landmarks;
+    const float eye_y = 0.5f * (f[36].position.y() + f[45].position.y());
+    if (auto top = frontHeadTop(front_mask_small, lm->face.min.x() * front_fit_scale,
+                                lm->face.max.x() * front_fit_scale, eye_y, f[8].position.y())) {
+      inputs.front.landmarks.push_back(*top);
+      Landmark2D in_photo = *top;
+      in_photo.position /= front_fit_scale;
+      lm->fdp.push_back(in_photo);
+      report["front"]["fdp"] = landmarksJson(lm->fdp);
+    }
+  }
   inputs.profile.camera = scaledCamera(intrinsicsFor(*profile, profile_info), profile_fit_scale,
                                        profile_mask_small.width, profile_mask_small.height);
   // Appearance-only profile points (ear, jaw angle, mouth corner) are priors with low

@@ -4,22 +4,22 @@
 
 #include <filesystem>
 #include <memory>
-#include <string>
-
 #include <nlohmann/json_fwd.hpp>
+#include <string>
 
 #include "core/error.h"
 #include "fitting/fit.h"
 #include "landmarks/front_landmarks.h"
 #include "landmarks/profile_landmarks.h"
 #include "rig/face_rig.h"
+#include "services/landmark_corrections.h"
 #include "texturing/texture_builder.h"
 
 namespace ph {
 
 struct PipelineOptions {
-  int texture_size = 2048;     // 1024, 2048 or 4096
-  int threads = 1;             // OpenCV/worker threads for one head, >= 1
+  int texture_size = 2048;         // 1024, 2048 or 4096
+  int threads = 1;                 // OpenCV/worker threads for one head, >= 1
   bool pick_largest_face = false;  // else MULTIPLE_FACES when two comparable faces are found
   // Photos are decoded at the smallest JPEG scale whose longer side reaches this; 0 picks
   // 3/4 of the texture size (the face covers well under half of the atlas).
@@ -27,7 +27,7 @@ struct PipelineOptions {
   int64_t max_pixels = 120'000'000;  // larger photos fail with IMAGE_TOO_LARGE
   bool thumbnails = true;            // front, 45 degree and side renders next to the GLB
   int thumbnail_size = 384;
-  int jpeg_quality = 90;             // embedded skin texture
+  int jpeg_quality = 90;         // embedded skin texture
   int segmentation_rows = 800;   // head segmentation and profile points run at most this high
   bool front_silhouette = true;  // segment the head in the front photo for fit, texture and QA
   float min_profile_confidence = 0.5f;  // profile landmarks below this do not constrain the fit
@@ -37,7 +37,9 @@ struct PipelineOptions {
   rig::RigOptions rig;
 
   Status check() const;
-  int decodeDimension() const { return decode_dimension > 0 ? decode_dimension : texture_size * 3 / 4; }
+  int decodeDimension() const {
+    return decode_dimension > 0 ? decode_dimension : texture_size * 3 / 4;
+  }
   // Identifies everything that changes the output; the batch rebuilds a head when it changes.
   std::string fingerprint() const;
 };
@@ -49,7 +51,7 @@ struct PipelineOutputs {
 };
 
 struct BuildSummary {
-  double quality = 0.0;     // overall QA score, 0..1
+  double quality = 0.0;  // overall QA score, 0..1
   double wall_ms = 0.0;
   size_t glb_bytes = 0;
 };
@@ -64,9 +66,12 @@ class Pipeline {
   ~Pipeline();
 
   // Every stage's error code comes through unchanged; the message names the stage and photo.
-  Expected<BuildSummary> build(const std::filesystem::path& front, const std::filesystem::path& profile,
-                               const PipelineOutputs& outputs, nlohmann::json* report = nullptr,
-                               Mesh* fitted_mesh = nullptr);
+  // `corrections` (optional) replace detected landmarks by id before the fit: a reviewer's
+  // refit (services/landmark_corrections.h).
+  Expected<BuildSummary> build(const std::filesystem::path& front,
+                               const std::filesystem::path& profile, const PipelineOutputs& outputs,
+                               nlohmann::json* report = nullptr, Mesh* fitted_mesh = nullptr,
+                               const LandmarkCorrections* corrections = nullptr);
 
   const PipelineOptions& options() const;
 

@@ -4,7 +4,9 @@
 // narrow face area to the fitted skin, in mm, over the points within 100 mm and 60 mm of the
 // true nose tip; and, against spikes, the 95th percentile and maximum of the distance from the
 // outer fitted skin within 60 mm to the true skin (E2E_LIST_FAR=1 lists vertices > 5 mm).
-// Last line: JSON.
+// --oracle front|profile|both feeds the rendered ground truth (front: the 68 iBUG points,
+// profile: the midline points) in as landmark corrections, to split the error between the
+// detectors and the fit. Last line: JSON.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -63,7 +65,16 @@ double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
 int main(int argc, char** argv) {
   int heads = 10;
   int segmentation_rows = 0;  // 0: the pipeline's default
+  std::string oracle = "none";
+  PipelineOptions options;
+  // Diagnostics: --no-outline (jaw points not as outline constraints), --min-profile-conf X.
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--no-outline") options.fit.use_outline_features = false;
   for (int i = 1; i + 1 < argc; ++i) {
+    if (std::string(argv[i]) == "--oracle") oracle = argv[i + 1];
+    if (std::string(argv[i]) == "--min-profile-conf")
+      options.min_profile_confidence = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--icp-rounds") options.fit.icp_rounds = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--heads") heads = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--segmentation-rows") segmentation_rows = std::atoi(argv[i + 1]);
   }
@@ -79,7 +90,6 @@ int main(int argc, char** argv) {
     std::cerr << (model ? tmpl.error() : model.error()).toString() << "\n";
     return 1;
   }
-  PipelineOptions options;
   options.texture_size = 1024;
   options.thumbnails = false;
   if (segmentation_rows > 0) options.segmentation_rows = segmentation_rows;
@@ -112,9 +122,20 @@ int main(int argc, char** argv) {
       auto photo = synth::renderPhoto(*head, po);
       if (photo) (void)synth::writePhoto(*photo, dir, stem, "jpg", "ict");
     }
+    LandmarkCorrections oracle_points;
+    if (oracle == "front" || oracle == "both")
+      if (auto t = synth::readGroundTruthLandmarks(dir / "front.json"))
+        for (const Landmark2D& l : *t)
+          if (ibugIndex(l.id)) oracle_points.front.push_back(l);
+    if (oracle == "profile" || oracle == "both")
+      if (auto t = synth::readGroundTruthLandmarks(dir / "profile.json"))
+        for (const Landmark2D& l : *t)
+          if (l.id.rfind("profile.", 0) == 0 ||
+              (l.id.rfind("fdp.", 0) == 0 && l.id != "fdp.8.3" && l.id != "fdp.8.4"))
+            oracle_points.profile.push_back(l);
     Mesh fitted;
     auto r = pipeline->build(dir / "front.jpg", dir / "profile.jpg", {dir / "head.glb", {}, {}},
-                             nullptr, &fitted);
+                             nullptr, &fitted, &oracle_points);
     if (!r) {
       failures[std::string(errorCodeName(r.error().code))] =
           failures.value(std::string(errorCodeName(r.error().code)), 0) + 1;
@@ -219,6 +240,7 @@ int main(int argc, char** argv) {
   std::error_code ec;
   fs::remove_all(work, ec);
   nlohmann::json out = {{"e2e_heads", heads},
+                        {"e2e_oracle", oracle},
                         {"e2e_built", built},
                         {"e2e_failed_by_code", failures},
                         {"e2e_median_mm", median(all100)},

@@ -29,7 +29,8 @@ class BatchTest : public ::testing::Test {
 };
 
 TEST_F(BatchTest, ManifestParsesAndResolvesRelativePaths) {
-  std::ofstream(dir_ / "m.csv") << "front,id,profile\nin/a.jpg,alice,\"in/a side.jpg\"\n\n/abs/b.jpg,bob,/abs/b2.jpg\n";
+  std::ofstream(dir_ / "m.csv")
+      << "front,id,profile\nin/a.jpg,alice,\"in/a side.jpg\"\n\n/abs/b.jpg,bob,/abs/b2.jpg\n";
   auto jobs = readManifest(dir_ / "m.csv");
   ASSERT_TRUE(jobs.ok()) << jobs.error().toString();
   ASSERT_EQ(jobs->size(), 2u);
@@ -37,6 +38,16 @@ TEST_F(BatchTest, ManifestParsesAndResolvesRelativePaths) {
   EXPECT_EQ((*jobs)[0].front, dir_ / "in/a.jpg");
   EXPECT_EQ((*jobs)[0].profile, dir_ / "in/a side.jpg");
   EXPECT_EQ((*jobs)[1].front, fs::path("/abs/b.jpg"));
+}
+
+TEST_F(BatchTest, ManifestTakesAnOptionalCorrectionsColumn) {
+  std::ofstream(dir_ / "m.csv")
+      << "id,front,profile,landmarks\na,a.jpg,a2.jpg,fix/a.json\nb,b.jpg,b2.jpg,\n";
+  auto jobs = readManifest(dir_ / "m.csv");
+  ASSERT_TRUE(jobs.ok()) << jobs.error().toString();
+  ASSERT_EQ(jobs->size(), 2u);
+  EXPECT_EQ((*jobs)[0].landmarks, dir_ / "fix/a.json");
+  EXPECT_TRUE((*jobs)[1].landmarks.empty());
 }
 
 TEST_F(BatchTest, ManifestErrorsAreSpecific) {
@@ -67,7 +78,10 @@ TEST_F(BatchTest, FailuresAndCrashesAreRecordedAndResumeSkipsFinishedHeads) {
   std::vector<BatchJob> jobs;
   const char* kinds[] = {"good", "noface", "good", "crash", "meh", "throw", "good", "noface"};
   for (int i = 0; i < 8; ++i)
-    jobs.push_back({"h" + std::to_string(i), writeFile("f" + std::to_string(i), kinds[i]), writeFile("p", "x")});
+    jobs.push_back({"h" + std::to_string(i),
+                    writeFile("f" + std::to_string(i), kinds[i]),
+                    writeFile("p", "x"),
+                    {}});
   BatchOptions opt;
   opt.out_dir = dir_ / "out";
   opt.jobs = 2;
@@ -101,6 +115,16 @@ TEST_F(BatchTest, FailuresAndCrashesAreRecordedAndResumeSkipsFinishedHeads) {
   ASSERT_TRUE(third.ok());
   EXPECT_EQ(third->built, 1);
   EXPECT_EQ(third->skipped, 3);
+  // A reviewer's corrections file, added or edited, rebuilds its head only.
+  jobs[2].landmarks = writeFile("fix2.json", "{}");
+  auto corrected = runBatch(jobs, opt, scriptedBuilder);
+  ASSERT_TRUE(corrected.ok());
+  EXPECT_EQ(corrected->built, 1);
+  EXPECT_EQ(corrected->skipped, 3);
+  writeFile("fix2.json", R"({"front": []})");
+  corrected = runBatch(jobs, opt, scriptedBuilder);
+  ASSERT_TRUE(corrected.ok());
+  EXPECT_EQ(corrected->built, 1);
   opt.options_fingerprint = "tex=2048";
   auto fourth = runBatch(jobs, opt, scriptedBuilder);
   ASSERT_TRUE(fourth.ok());

@@ -95,9 +95,25 @@ TEST_F(PipelineTest, BuildsAValidRiggedGlbWithAReport) {
   EXPECT_GT(report["qa"]["silhouette_iou"][1].get<double>(), 0.8);
   EXPECT_EQ(report["front"]["ibug"].size(), 68u);
   EXPECT_GT(report["fdp_model"].size(), 30u);
-  for (const char* stage : {"decode", "front_landmarks", "profile_landmarks", "fit", "texture", "rig", "glb", "total"})
+  // The top of the head in the front photo comes from its silhouette, where the truth has it.
+  auto truth = synth::readGroundTruthLandmarks(dir_ / "front.json");
+  ASSERT_TRUE(truth.ok());
+  const Landmark2D* top_truth = findLandmark(*truth, "fdp.11.4");
+  ASSERT_NE(top_truth, nullptr);
+  bool have_top = false;
+  const double s = report["photos"]["front"]["decode_scale"].get<double>();
+  for (const auto& f : report["front"]["fdp"])
+    if (f["id"] == "fdp.11.4") {
+      have_top = true;
+      EXPECT_NEAR(f["y"].get<double>() / s, top_truth->position.y(), 0.015 * 750);
+      EXPECT_NEAR(f["x"].get<double>() / s, top_truth->position.x(), 0.05 * 600);
+    }
+  EXPECT_TRUE(have_top);
+  for (const char* stage :
+       {"decode", "front_landmarks", "profile_landmarks", "fit", "texture", "rig", "glb", "total"})
     EXPECT_TRUE(report["timings_ms"].contains(stage)) << stage;
-  for (const char* thumb : {"front.png", "45.png", "side.png"}) EXPECT_TRUE(fs::exists(out.thumbnail_dir / thumb));
+  for (const char* thumb : {"front.png", "45.png", "side.png"})
+    EXPECT_TRUE(fs::exists(out.thumbnail_dir / thumb));
 
   // The GLB reads back with the rig and passes the Khronos validator.
   std::ifstream f(out.glb, std::ios::binary);
@@ -123,6 +139,58 @@ TEST_F(PipelineTest, InputErrorsKeepTheirCodes) {
   EXPECT_EQ(buildCode("front.jpg", "empty.jpg"), ErrorCode::kNoHead);
   EXPECT_EQ(buildCode("front.jpg", "front.jpg"), ErrorCode::kWrongView);
   EXPECT_FALSE(fs::exists(dir_ / "err.glb"));  // no partial output on failure
+}
+
+// A reviewer's corrected chin is honoured: the report shows it, the FDPs follow, and the
+// refitted head's chin moves by the correction (in the front camera's scale).
+TEST_F(PipelineTest, LandmarkCorrectionsMoveTheRefittedHead) {
+  nlohmann::json before, after;
+  Mesh fit_before, fit_after;
+  PipelineOutputs out{dir_ / "corr.glb", {}, {}};
+  ASSERT_TRUE(
+      pipeline_->build(dir_ / "front.jpg", dir_ / "profile.jpg", out, &before, &fit_before).ok());
+  const nlohmann::json chin = before["front"]["ibug"][8];
+  const double scale = before["photos"]["front"]["decode_scale"].get<double>();
+  const double shift_px = 0.04 * before["photos"]["front"]["height"].get<double>();  // original
+  LandmarkCorrections fix;
+  fix.front.push_back({"ibug.8",
+                       Vec2f(float(chin["x"].get<double>() / scale),
+                             float(chin["y"].get<double>() / scale + shift_px)),
+                       1.0f});
+  auto r =
+      pipeline_->build(dir_ / "front.jpg", dir_ / "profile.jpg", out, &after, &fit_after, &fix);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  EXPECT_EQ(after["corrected_landmarks"]["front"], nlohmann::json::array({"ibug.8"}));
+  EXPECT_NEAR(after["front"]["ibug"][8]["y"].get<double>(),
+              chin["y"].get<double>() + shift_px * scale, 1e-3);
+  for (const auto& f : after["front"]["fdp"])  // fdp.2.1 is derived from ibug.8
+    if (f["id"] == "fdp.2.1")
+      EXPECT_NEAR(f["y"].get<double>(), after["front"]["ibug"][8]["y"].get<double>(), 1e-3);
+  // The refit follows the correction: its chin reprojects near the corrected point, much
+  // closer than the correction's size (the uncorrected fit sat on the detected chin).
+  auto residual = [](const nlohmann::json& report, const std::string& id) {
+    for (const auto& e : report["qa"]["fit_residuals"])
+      if (e["id"] == id && e["view"] == 0) return e["px"].get<double>();
+    return 1e9;
+  };
+  const double shift_decoded = shift_px * scale;
+  EXPECT_LT(residual(before, "ibug.8"), 0.35 * shift_decoded);
+  EXPECT_LT(residual(after, "ibug.8"), 0.35 * shift_decoded)
+      << "correction " << shift_decoded << " px";
+  // The fitted heads differ in shape: the face is longer against the eye distance (the model's
+  // overall size trades with the camera's scale, its proportions do not).
+  auto head = loadTemplateHead();
+  auto point = [&](const Mesh& mesh, const std::string& id) {
+    for (const FeaturePoint& f : head->ibug)
+      if (f.id == id) return f.point.position(mesh);
+    return Vec3f(0, 0, 0);
+  };
+  auto proportion = [&](const Mesh& mesh) {
+    return (point(mesh, "ibug.27").y() - point(mesh, "ibug.8").y()) /
+           (point(mesh, "ibug.45") - point(mesh, "ibug.36")).norm();
+  };
+  EXPECT_GT(proportion(fit_after), 1.03f * proportion(fit_before))
+      << proportion(fit_after) << " vs " << proportion(fit_before);
 }
 
 TEST(PipelineOptions, Checked) {
