@@ -740,13 +740,17 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   // face's median, so that shading does not matter.
   std::vector<uint8_t> skin_left(size_t(H), 1), skin_right(size_t(H), 1);
   {
-    // Lab of the band rows only (row index offset by band0).
     cv::Mat lab_band;
-    internal::rgbToLab(rgb.rowRange(band0, std::max(band0 + 1, band1)), lab_band);
-    auto labAt = [&](int y, int x) { return lab_band.at<cv::Vec3b>(y - band0, x); };
+    // Lab of the band rows within the head's columns only (the conversion is most of this
+    // step's cost); indices are offset by (bbox.x, band0).
+    const int bx0 = bbox.x, bx1 = bbox.x + bbox.width - 1;
+    internal::rgbToLab(rgb(cv::Rect(bx0, band0, bbox.width, std::max(1, band1 - band0))), lab_band);
+    auto labAt = [&](int y, int x) {
+      return lab_band.at<cv::Vec3b>(y - band0, std::clamp(x, bx0, bx1) - bx0);
+    };
     std::vector<uint8_t> vl, va, vb;
     for (int y = band0; y < band1; y += 2)
-      for (int x = 0; x < W; x += 2)
+      for (int x = bx0; x <= bx1; x += 2)
         if (mask.at<uint8_t>(y, x)) {
           const cv::Vec3b c = labAt(y, x);
           vl.push_back(c[0]);
@@ -761,7 +765,7 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
       const int in = std::max(2, int(0.01f * hb));
       // Dark brown hair has nearly the chroma of skin: lightness tells them apart.
       auto skinAt = [&](int x, int y) {
-        const cv::Vec3b c = labAt(y, std::clamp(x, 0, W - 1));
+        const cv::Vec3b c = labAt(y, x);
         return std::hypot(float(c[1]) - ra, float(c[2]) - rb) < 18.0f && c[0] >= 0.5f * rl;
       };
       // A skin-like background region that GrabCut joined to the face hides the nose in the
