@@ -432,16 +432,25 @@ float protrusion(const std::vector<float>& x, int y0, int y1, float sigma,
 // of a pixel, a nose by a few percent of the head height) and over the mean of the rows `2d`
 // away. Rows leading by more than `max_lead` are leaks (a bar or a box corner joined to the
 // head), not a nose, and do not count; nor do rows that `counts` (#rows, optional) excludes.
+// The lead must hold over d/4 rows either side (the least lead among them counts): a nose tip
+// is a rounded peak, a stray hair strand's row a spike.
 float sharpLead(const std::vector<float>& x, int y0, int y1, int d, float max_lead,
                 const std::vector<uint8_t>& counts = {}) {
-  float best = 0;
+  std::vector<float> lead(x.size(), -INFINITY);
   for (int y = y0 + 2 * d; y < y1 - 2 * d; ++y) {
     if (!counts.empty() && !counts[size_t(y)]) continue;
     const float v = x[size_t(y)];
     const float s1 = v - std::max(x[size_t(y - d)], x[size_t(y + d)]);
     const float s2 = v - 0.5f * (x[size_t(y - 2 * d)] + x[size_t(y + 2 * d)]);
     const float s = std::min(s1, s2);
-    if (s <= max_lead) best = std::max(best, s);
+    if (s <= max_lead) lead[size_t(y)] = s;
+  }
+  const int k = std::max(1, d / 4);
+  float best = 0;
+  for (int y = y0 + 2 * d + k; y < y1 - 2 * d - k; ++y) {
+    float m = INFINITY;
+    for (int j = y - k; j <= y + k; ++j) m = std::min(m, lead[size_t(j)]);
+    best = std::max(best, m);
   }
   return best;
 }
