@@ -432,7 +432,7 @@ float protrusion(const std::vector<float>& x, int y0, int y1, float sigma,
 // of a pixel, a nose by a few percent of the head height) and over the mean of the rows `2d`
 // away. Rows leading by more than `max_lead` are leaks (a bar or a box corner joined to the
 // head), not a nose, and do not count; nor do rows that `counts` (#rows, optional) excludes.
-// The lead must hold over d/4 rows either side (the least lead among them counts): a nose tip
+// The lead must hold over d/8 rows either side (the least lead among them counts): a nose tip
 // is a rounded peak, a stray hair strand's row a spike.
 float sharpLead(const std::vector<float>& x, int y0, int y1, int d, float max_lead,
                 const std::vector<uint8_t>& counts = {}) {
@@ -445,7 +445,7 @@ float sharpLead(const std::vector<float>& x, int y0, int y1, int d, float max_le
     const float s = std::min(s1, s2);
     if (s <= max_lead) lead[size_t(y)] = s;
   }
-  const int k = std::max(1, d / 4);
+  const int k = std::max(1, d / 8);
   float best = 0;
   for (int y = y0 + 2 * d + k; y < y1 - 2 * d - k; ++y) {
     float m = INFINITY;
@@ -807,14 +807,18 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   }
   const float prot_left = protrusion(left, band0, std::max(band0 + 1, band1), sigma, skin_left);
   const float prot_right = protrusion(right, band0, std::max(band0 + 1, band1), sigma, skin_right);
-  // The nose is the sharpest lead on either side; the smoothed protrusion (a wider view of the
-  // outline) decides only when neither side shows one.
+  // The nose is the sharpest lead on either side.
   const int lead_d = std::max(2, int(std::lround(0.05f * hb)));
   const int lead0 = std::max(y0, band0 - 2 * lead_d), lead1 = std::min(y1, band1 + 2 * lead_d);
   const float lead_left = sharpLead(left, lead0, lead1, lead_d, 0.12f * hb, skin_left);
   const float lead_right = sharpLead(right, lead0, lead1, lead_d, 0.12f * hb, skin_right);
-  const bool facing_left = std::max(lead_left, lead_right) > 0.005f * hb ? lead_left >= lead_right
-                                                                         : prot_left >= prot_right;
+  // A lead decides when it is clearly the larger (a third more) and more than a pixel; at low
+  // resolution or with a stub left by a cut leak the two are close, and the smoothed
+  // protrusion of the side decides.
+  const float lead_hi = std::max(lead_left, lead_right), lead_lo = std::min(lead_left, lead_right);
+  const bool facing_left = lead_hi > std::max(1.0f, 0.005f * hb) && lead_hi >= 1.33f * lead_lo
+                               ? lead_left >= lead_right
+                               : prot_left >= prot_right;
   // The view check looks at the whole face side (a nose outside the band still counts).
   const float prot =
       std::max(prot_left, prot_right) > 0
