@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # bench/run fitting [fitting_bench flags]: ICT-FaceKit oracle benchmark of the template fit.
 # Last line: JSON with heads, unfitted/global/full median and mean error (mm), fit_ms (wall) and
-# fit_cpu_ms (thread CPU). Diagnostics: --regions (per-region error and signed depth error on
+# fit_cpu_ms (thread CPU); not in the headline: *_fitted_to_true_{p95,max}_mm_60, the distance from
+# the fitted outer skin (z-buffer visible from 5 views) within 60 mm of the nose tip to the true
+# head and neck, against flaps and spikes (FIT_LIST_FAR=1 lists vertices > 4 mm). Diagnostics: --regions (per-region error and signed depth error on
 # stderr), --error-map PREFIX (PNG maps of the per-vertex error), --drop A-B (leave out ibug
 # landmarks); other flags override FitOptions (see fitting_bench.cpp).
 set -euo pipefail

@@ -111,6 +111,8 @@ Expected<SoftArapSolver> SoftArapSolver::create(const Mesh& rest, std::span<cons
   // Edge weights: half the sum of the cotangents of the opposite angles.
   std::vector<std::pair<std::pair<int, int>, double>> halves;  // one per triangle side
   for (const Vec3i& t : rest.triangles()) {
+    if (m->index[size_t(t[0])] < 0 && m->index[size_t(t[1])] < 0 && m->index[size_t(t[2])] < 0)
+      continue;  // no edge of it enters the energy
     for (int k = 0; k < 3; ++k) {
       const int a = t[k], b = t[(k + 1) % 3], c = t[(k + 2) % 3];
       double w = 1.0;

@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -77,6 +78,53 @@ Raster<uint8_t> rasterise(std::span<const Vec3f> pos, std::span<const Vec3i> tri
       }
   }
   return mask;
+}
+
+// Vertices of the triangles that a z-buffer shows from orthographic views around the head (the
+// mesh's outer surface, not e.g. the inner lips and eyelids that ICT's face lacks).
+std::vector<char> outerVertices(std::span<const Vec3f> pos, std::span<const Vec3i> tris) {
+  Eigen::AlignedBox3f box;
+  for (const Vec3f& p : pos) box.extend(p);
+  std::vector<char> seen(pos.size(), 0);
+  const int W = 512;
+  for (float yaw : {0.0f, 45.0f, -45.0f, 90.0f, -90.0f}) {
+    const Camera cam =
+        Camera::orbitOrthographic(yaw, 0, box.center(), 480.0f / box.sizes().maxCoeff(), W, W);
+    std::vector<float> depth(size_t(W) * W, std::numeric_limits<float>::max());
+    std::vector<int> id(size_t(W) * W, -1);
+    std::vector<Vec3f> q(pos.size());
+    for (size_t i = 0; i < pos.size(); ++i) q[i] = cam.project(pos[i]);
+    for (size_t f = 0; f < tris.size(); ++f) {
+      const Vec3f a = q[size_t(tris[f][0])], b = q[size_t(tris[f][1])], c = q[size_t(tris[f][2])];
+      const float area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
+      if (area == 0) continue;
+      const int x0 = std::max(0, int(std::floor(std::min({a.x(), b.x(), c.x()}))));
+      const int x1 = std::min(W - 1, int(std::ceil(std::max({a.x(), b.x(), c.x()}))));
+      const int y0 = std::max(0, int(std::floor(std::min({a.y(), b.y(), c.y()}))));
+      const int y1 = std::min(W - 1, int(std::ceil(std::max({a.y(), b.y(), c.y()}))));
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          const float px = x + 0.5f, py = y + 0.5f;
+          const float w0 = ((b.x() - px) * (c.y() - py) - (b.y() - py) * (c.x() - px)) / area;
+          const float w1 = ((c.x() - px) * (a.y() - py) - (c.y() - py) * (a.x() - px)) / area;
+          const float w2 = 1 - w0 - w1;
+          if (w0 < 0 || w1 < 0 || w2 < 0) continue;
+          const float z = w0 * a.z() + w1 * b.z() + w2 * c.z();
+          const size_t k = size_t(y) * W + size_t(x);
+          if (z < depth[k]) depth[k] = z, id[k] = int(f);
+        }
+    }
+    for (int f : id)
+      if (f >= 0)
+        for (int k = 0; k < 3; ++k) seen[size_t(tris[size_t(f)][k])] = 1;
+  }
+  return seen;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, size_t(p * double(v.size() - 1) + 0.5))];
 }
 
 Vec3f evalPoint(const SurfacePoint& sp, std::span<const Vec3f> pos) {
@@ -331,6 +379,24 @@ int main(int argc, char** argv) {
   }
   std::cerr << "template: " << template_name << ", " << tmpl.mesh.numVertices() << " vertices\n";
 
+  // Template vertices whose fitted -> true distance is reported: skin (or, without parts, every
+  // non-rigid vertex).
+  std::vector<char> tmpl_skin(size_t(tmpl.mesh.numVertices()), 0);
+  {
+    const std::vector<int> skin_faces = tmpl.mesh.partFaces("skin");
+    for (int f : skin_faces)
+      for (int k = 0; k < 3; ++k) tmpl_skin[size_t(tmpl.mesh.triangles()[size_t(f)][k])] = 1;
+    if (skin_faces.empty()) {
+      std::fill(tmpl_skin.begin(), tmpl_skin.end(), 1);
+      for (int v : tmpl.rigid) tmpl_skin[size_t(v)] = 0;
+    }
+  }
+  constexpr int kHeadAndNeckLast = 11247;  // ICT: face 0..9408, head and neck 9409..11247
+  std::vector<Vec3i> ict_head_tris;
+  for (const Vec3i& t : ict_tris)
+    if (t.maxCoeff() <= kHeadAndNeckLast) ict_head_tris.push_back(t);
+  std::vector<double> reverse60[3];  // fitted -> true, outer skin within 60 mm of the nose tip
+
   std::vector<int> tmpl_lmk_features(68, -1);  // template feature index of ibug.N
   for (size_t f = 0; f < tmpl.features.size(); ++f)
     if (auto n = ibugIndex(tmpl.features[f].id); n && *n < 68 && tmpl_lmk_features[size_t(*n)] < 0)
@@ -438,6 +504,32 @@ int main(int argc, char** argv) {
           region_signed_z[s][region[size_t(v)]] += 1000.0 * (p.z() - tree.closest_point(q).z());
         }
       }
+      if (s > 0) {
+        // The other direction, against flaps and spikes the true -> fitted distance misses.
+        std::vector<Vec3f> aligned;
+        for (const Vec3f& p : pos) aligned.push_back(T.block<3, 3>(0, 0) * p + T.block<3, 1>(0, 3));
+        const std::vector<char> outer = outerVertices(aligned, meshes[s]->triangles());
+        std::vector<Tri> true_tris;
+        for (const Vec3i& t : ict_head_tris) {
+          const Vec3f &a = person[size_t(t[0])], &b = person[size_t(t[1])],
+                      &c = person[size_t(t[2])];
+          true_tris.emplace_back(K::Point_3(a.x(), a.y(), a.z()), K::Point_3(b.x(), b.y(), b.z()),
+                                 K::Point_3(c.x(), c.y(), c.z()));
+        }
+        Tree true_tree(true_tris.begin(), true_tris.end());
+        true_tree.accelerate_distance_queries();
+        const Vec3f nose = person[size_t(lmk[30])];
+        for (size_t v = 0; v < aligned.size(); ++v) {
+          if (!outer[v] || !tmpl_skin[v] || (aligned[v] - nose).norm() > 0.06f) continue;
+          const K::Point_3 q(aligned[v].x(), aligned[v].y(), aligned[v].z());
+          reverse60[s].push_back(1000.0 * std::sqrt(true_tree.squared_distance(q)));
+          if (std::getenv("FIT_LIST_FAR") && s == 2 && reverse60[s].back() > 4.0) {
+            const Vec3f d = aligned[v] - nose;
+            std::fprintf(stderr, "far: head %d vertex %zu %.1f mm at (%.0f, %.0f, %.0f) mm\n", h, v,
+                         reverse60[s].back(), 1e3 * d.x(), 1e3 * d.y(), 1e3 * d.z());
+          }
+        }
+      }
       stage[s].add(d);
       Stats one;
       one.add(d);
@@ -508,6 +600,11 @@ int main(int argc, char** argv) {
   out["full_median_mm"] = stage[2].median();
   out["full_mean_mm"] = stage[2].mean();
   out["full_vs_unfitted"] = stage[2].median() / stage[0].median();
+  // Diagnostics, not the headline: fitted outer skin within 60 mm of the nose tip -> truth.
+  out["global_fitted_to_true_p95_mm_60"] = percentile(reverse60[1], 0.95);
+  out["global_fitted_to_true_max_mm_60"] = percentile(reverse60[1], 1.0);
+  out["full_fitted_to_true_p95_mm_60"] = percentile(reverse60[2], 0.95);
+  out["full_fitted_to_true_max_mm_60"] = percentile(reverse60[2], 1.0);
   out["fit_ms"] = ms_mean;
   double cpu_mean = 0;
   for (double t : fit_cpu_ms) cpu_mean += t / double(fit_cpu_ms.size());
