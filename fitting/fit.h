@@ -79,7 +79,9 @@ struct FitOptions {
   // show), its pitch and scale stay fixed; false lets the joint fit refine them against the
   // template's shape (which biases the pitch when the person's profile differs).
   bool fix_profile_pose = true;
-  int global_contour_rounds = 2;       // ICP rounds with silhouettes in the global fit, 0..10
+  // ICP rounds with silhouettes in the global fit, 0..10 (20 ICT heads with the soft stage:
+  // 1 round 0.899 mm median, 2 rounds 0.900 and 12 ms more).
+  int global_contour_rounds = 1;
   float global_contour_weight = 0.5f;  // contour vs landmark weight in the global fit, >= 0
   // Non-rigid fit.
   // ARAP (CGAL, hard handles) rounds, then soft rounds; contours are re-found every round.
