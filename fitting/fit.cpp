@@ -81,6 +81,12 @@ struct Params {
   // 14 forward shear of z per face height up the face (forehead slope against chin).
   Eigen::Matrix<double, 15, 1> p = Eigen::Matrix<double, 15, 1>::Zero();
   float y0 = 0, face_h = 1;  // template height and face height the taper is measured from
+  // Once the profile is aligned to the front (landmarks both photos show), its scale follows
+  // the front camera's (profile logscale = p[4] + tie_log_ratio), so that the silhouette rounds,
+  // which refine the front's scale, keep the two photos at one vertical scale. Its vertical
+  // offset stays free (tying it too biased the front yaw on the posed test head).
+  bool tie_profile_scale = false;
+  double tie_log_ratio = 0;
   Vec3f axisScale() const {
     return Vec3f(float(std::exp(p[0])), float(std::exp(-p[0] - p[1])), float(std::exp(p[1])));
   }
@@ -112,7 +118,8 @@ Camera buildCamera(const ViewSetup& vs, const Params& P, int view) {
     logscale = p[4], tx = p[5], ty = p[6];
   } else {
     head = rotX(p[7]);
-    logscale = p[8], tx = p[9], ty = p[10];
+    logscale = P.tie_profile_scale ? p[4] + P.tie_log_ratio : p[8];
+    tx = p[9], ty = p[10];
   }
   cam.rotation = vs.base * head;
   if (cam.projection == Projection::kOrthographic) {
@@ -260,27 +267,33 @@ void alignProfileToFront(const std::vector<Vec3f>& front_points,
     }
     return r;
   };
-  const int idx[4] = {7, 8, 9, 10};
+  // Three shared points (e.g. top of head, nose tip, menton) fix scale and offset; the pitch
+  // needs a fourth, and without one the head is taken as level (the template's shape would
+  // bias a pitch fitted to it, see FitOptions::fix_profile_pose).
+  const int np = n >= 4 ? 4 : 3;
+  if (np == 3) P.p[7] = 0;
+  const int all_idx[4] = {7, 8, 9, 10};
+  const int* idx = np == 4 ? all_idx : all_idx + 1;
   Eigen::VectorXd r = residuals(P);
   double cost = r.squaredNorm(), lambda = 1e-3;
   for (int it = 0; it < 50; ++it) {
-    Eigen::MatrixXd J(r.size(), 4);
-    for (int c = 0; c < 4; ++c) {
+    Eigen::MatrixXd J(r.size(), np);
+    for (int c = 0; c < np; ++c) {
       const double h = 1e-5 * std::max(1.0, std::abs(P.p[idx[c]]));
       Params a = P, b = P;
       a.p[idx[c]] += h;
       b.p[idx[c]] -= h;
       J.col(c) = (residuals(a) - residuals(b)) / (2 * h);
     }
-    const Eigen::Matrix4d A = J.transpose() * J;
-    const Eigen::Vector4d g = J.transpose() * r;
+    const Eigen::MatrixXd A = J.transpose() * J;
+    const Eigen::VectorXd g = J.transpose() * r;
     bool improved = false;
     for (int tries = 0; tries < 10 && !improved; ++tries) {
-      Eigen::Matrix4d Ad = A;
-      for (int c = 0; c < 4; ++c) Ad(c, c) += lambda * A(c, c) + 1e-12;
-      const Eigen::Vector4d delta = Ad.ldlt().solve(-g);
+      Eigen::MatrixXd Ad = A;
+      for (int c = 0; c < np; ++c) Ad(c, c) += lambda * A(c, c) + 1e-12;
+      const Eigen::VectorXd delta = Ad.ldlt().solve(-g);
       Params q = P;
-      for (int c = 0; c < 4; ++c) q.p[idx[c]] += delta[c];
+      for (int c = 0; c < np; ++c) q.p[idx[c]] += delta[c];
       const Eigen::VectorXd rq = residuals(q);
       if (rq.squaredNorm() < cost) {
         improved = true;
@@ -729,9 +742,15 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
         front_points.push_back(x + dx);
         profile_pixels.push_back(m.pixel);
       }
-      if (front_points.size() >= 4) {
+      if (front_points.size() >= 3) {
         alignProfileToFront(front_points, profile_pixels, ctx.views[kProfile], P);
         profile_fixed = options.fix_profile_pose;
+        // Only like with like: an orthographic scale and a pinhole distance do not scale alike.
+        if (profile_fixed &&
+            ctx.views[kFront].intrinsics.projection == ctx.views[kProfile].intrinsics.projection) {
+          P.tie_profile_scale = true;
+          P.tie_log_ratio = P.p[8] - P.p[4];
+        }
         gp.solve(P, 50, profile_fixed);
       }
     }

@@ -284,6 +284,28 @@ TEST(FitHead, RecoversAKnownDeformation) {
   EXPECT_NEAR(fit->profile_pitch_deg, 0.0f, 1.0f);
 }
 
+// The sphere template's landmarks sit at other proportions than the person's, so the
+// landmark-only global fit overestimates the front camera's scale and the silhouettes pull it
+// back later. The profile, aligned to the front on the three points both photos show (nasion,
+// nose tip, chin), must follow, so the two photos keep one vertical scale, as the true cameras
+// do.
+TEST(FitHead, ProfileKeepsTheFrontScaleWithThreeSharedPoints) {
+  FitCase c;
+  c.person = personShape(c.h);
+  c.inputs = test::oracleInputs(c.h, c.person);
+  Landmarks2D shared;
+  for (const Landmark2D& l : c.inputs.profile.landmarks)
+    if (l.id == "ibug.27" || l.id == "ibug.30" || l.id == "ibug.8") shared.push_back(l);
+  ASSERT_EQ(shared.size(), 3u);
+  c.inputs.profile.landmarks = shared;
+  auto fit = fitHead(c.h.tmpl, c.inputs);
+  ASSERT_TRUE(fit.ok()) << fit.error().toString();
+  const float ratio = fit->profile_camera.fy / fit->front_camera.fy;
+  EXPECT_NEAR(ratio, 1.0f, 0.01f) << "front " << fit->front_camera.fy << " profile "
+                                  << fit->profile_camera.fy;
+  EXPECT_NEAR(fit->profile_pitch_deg, 0.0f, 1.0f);
+}
+
 TEST(FitHead, RemovesHeadPose) {
   FitCase c;
   c.person = personShape(c.h);
