@@ -83,10 +83,12 @@ struct Params {
   float y0 = 0, face_h = 1;  // template height and face height the taper is measured from
   // Once the profile is aligned to the front (landmarks both photos show), its scale follows
   // the front camera's (profile logscale = p[4] + tie_log_ratio), so that the silhouette rounds,
-  // which refine the front's scale, keep the two photos at one vertical scale. Its vertical
-  // offset stays free (tying it too biased the front yaw on the posed test head).
-  bool tie_profile_scale = false;
-  double tie_log_ratio = 0;
+  // which refine the front's scale, keep the two photos at one vertical scale. With only three
+  // shared points the profile's vertical offset is weakly held by the landmarks and drifts with
+  // the silhouettes, so it follows too (profile ty = tie_ty_gain * p[6] + tie_ty_offset); with
+  // four or more the joint fit keeps it, and freezing it biased the front yaw on a posed head.
+  bool tie_profile = false, tie_ty = false;
+  double tie_log_ratio = 0, tie_ty_gain = 1, tie_ty_offset = 0;
   Vec3f axisScale() const {
     return Vec3f(float(std::exp(p[0])), float(std::exp(-p[0] - p[1])), float(std::exp(p[1])));
   }
@@ -118,8 +120,12 @@ Camera buildCamera(const ViewSetup& vs, const Params& P, int view) {
     logscale = p[4], tx = p[5], ty = p[6];
   } else {
     head = rotX(p[7]);
-    logscale = P.tie_profile_scale ? p[4] + P.tie_log_ratio : p[8];
-    tx = p[9], ty = p[10];
+    if (P.tie_profile) {
+      logscale = p[4] + P.tie_log_ratio, tx = p[9];
+      ty = P.tie_ty ? P.tie_ty_gain * p[6] + P.tie_ty_offset : p[10];
+    } else {
+      logscale = p[8], tx = p[9], ty = p[10];
+    }
   }
   cam.rotation = vs.base * head;
   if (cam.projection == Projection::kOrthographic) {
@@ -194,7 +200,9 @@ struct GlobalProblem {
     const bool has_front = views[0].present, has_profile = views[1].present;
     if (has_front) free.insert(free.end(), {2, 3, 4, 5, 6});
     if (has_profile) {
-      if (profile_pose_fixed)
+      if (profile_pose_fixed && P.tie_profile && P.tie_ty)
+        free.insert(free.end(), {9});
+      else if (profile_pose_fixed)
         free.insert(free.end(), {9, 10});
       else
         free.insert(free.end(), {7, 8, 9, 10});
@@ -748,8 +756,13 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
         // Only like with like: an orthographic scale and a pinhole distance do not scale alike.
         if (profile_fixed &&
             ctx.views[kFront].intrinsics.projection == ctx.views[kProfile].intrinsics.projection) {
-          P.tie_profile_scale = true;
+          P.tie_profile = true;
           P.tie_log_ratio = P.p[8] - P.p[4];
+          // Orthographic offsets are pixels and scale with the camera; pinhole ones stay free.
+          P.tie_ty = front_points.size() < 4 &&
+                     ctx.views[kFront].intrinsics.projection == Projection::kOrthographic;
+          P.tie_ty_gain = std::exp(P.tie_log_ratio);
+          P.tie_ty_offset = P.p[10] - P.tie_ty_gain * P.p[6];
         }
         gp.solve(P, 50, profile_fixed);
       }

@@ -297,6 +297,7 @@ TEST(FitHead, ProfileKeepsTheFrontScaleWithThreeSharedPoints) {
   for (const Landmark2D& l : c.inputs.profile.landmarks)
     if (l.id == "ibug.27" || l.id == "ibug.30" || l.id == "ibug.8") shared.push_back(l);
   ASSERT_EQ(shared.size(), 3u);
+  const Landmarks2D all_profile = c.inputs.profile.landmarks;
   c.inputs.profile.landmarks = shared;
   auto fit = fitHead(c.h.tmpl, c.inputs);
   ASSERT_TRUE(fit.ok()) << fit.error().toString();
@@ -304,6 +305,20 @@ TEST(FitHead, ProfileKeepsTheFrontScaleWithThreeSharedPoints) {
   EXPECT_NEAR(ratio, 1.0f, 0.01f) << "front " << fit->front_camera.fy << " profile "
                                   << fit->profile_camera.fy;
   EXPECT_NEAR(fit->profile_pitch_deg, 0.0f, 1.0f);
+  // The profile's vertical offset follows the front's too: the withheld profile points
+  // reproject without a vertical bias.
+  double bias = 0;
+  int n = 0;
+  const auto fitted = fit->mesh.positions();
+  for (const Landmark2D& l : all_profile)
+    for (const FeaturePoint& f : c.h.tmpl.features)
+      if (f.id == l.id) {
+        bias +=
+            fit->profile_camera.project(fitted[size_t(f.point.vertices[0])]).y() - l.position.y();
+        ++n;
+      }
+  ASSERT_GE(n, 8);
+  EXPECT_LT(std::abs(bias / n), 0.5) << "mean vertical reprojection offset " << bias / n << " px";
 }
 
 TEST(FitHead, RemovesHeadPose) {
