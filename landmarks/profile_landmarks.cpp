@@ -37,12 +37,21 @@ class ScopedRngSeed {
   uint64_t saved_;
 };
 
-// Skin by the classic YCrCb box; 255 where skin.
+// Skin by the classic YCrCb box, or by hue and relative saturation; 255 where skin.
 cv::Mat skinMask(const cv::Mat& rgb) {
   cv::Mat ycrcb;
   cv::cvtColor(rgb, ycrcb, cv::COLOR_RGB2YCrCb);
   cv::Mat skin;
   cv::inRange(ycrcb, cv::Scalar(30, 136, 77), cv::Scalar(255, 180, 130), skin);
+  // The box bounds chroma in absolute units, and chroma shrinks with brightness: dark skin in
+  // shade and pale skin under grey light fall below its Cr bound. Hue (OpenCV's 0..180 scale)
+  // and saturation are brightness-free: skin is orange-red (HSV hue 0..38 degrees) and
+  // moderately saturated (0.12..0.65 of its value), which grey, blue and green backgrounds are
+  // not. Below a value of 40 the pixel noise decides the hue, so those stay out.
+  cv::Mat hsv, by_hue;
+  cv::cvtColor(rgb, hsv, cv::COLOR_RGB2HSV);
+  cv::inRange(hsv, cv::Scalar(0, 31, 40), cv::Scalar(19, 166, 255), by_hue);
+  skin |= by_hue;
   // Skin also orders its channels R > G > B (rules out pinks and magentas of the same chroma).
   std::vector<cv::Mat> ch;
   cv::split(rgb, ch);

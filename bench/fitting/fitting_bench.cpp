@@ -185,6 +185,7 @@ int main(int argc, char** argv) {
   int heads = 20;
   int drop_lo = -1, drop_hi = -1;  // ibug landmarks left out of the inputs (diagnostics)
   bool profile_midline = false;    // profile landmarks on the midline only
+  std::vector<char> profile_extra(68, 0);  // with --profile-midline: off-midline ibug kept too
   bool regions = false;            // per-region error breakdown on stderr
   std::string error_map;  // PNG prefix: per-vertex mean error of each stage drawn on the face
   std::string template_kind = "auto";
@@ -261,6 +262,16 @@ int main(int argc, char** argv) {
       options.front_contour_max_height = std::stof(next());
     else if (a == "--profile-midline")
       profile_midline = true;
+    else if (a == "--profile-extra") {  // e.g. 42-47,22-26: midline plus these off-midline points
+      profile_midline = true;
+      std::stringstream list(next());
+      for (std::string r; std::getline(list, r, ',');) {
+        const size_t dash = r.find('-');
+        const int lo = std::stoi(r.substr(0, dash));
+        const int hi = dash == std::string::npos ? lo : std::stoi(r.substr(dash + 1));
+        for (int k = lo; k <= hi && k < 68; ++k) profile_extra[size_t(k)] = 1;
+      }
+    }
     else if (a == "--max-dist")
       options.contour_max_distance = std::stof(next());
     else if (a == "--regions")
@@ -427,7 +438,7 @@ int main(int argc, char** argv) {
       if (i >= drop_lo && i <= drop_hi) continue;
       in.front.landmarks.push_back({ibugId(i), front.project(p).head<2>(), 1.0f});
       // The profile shows the midline and the person's left (+X) side.
-      if (i > 16 && p.x() > -0.003f && (!profile_midline || p.x() < 0.003f))
+      if (i > 16 && p.x() > -0.003f && (!profile_midline || p.x() < 0.003f || profile_extra[size_t(i)]))
         in.profile.landmarks.push_back({ibugId(i), profile.project(p).head<2>(), 1.0f});
     }
     in.front.mask = rasterise(person, ict_tris, front);

@@ -18,8 +18,10 @@ photohead_add_test(profile_landmarks_test SOURCES profile_landmarks_test.cpp
   LIBS photohead_landmarks nlohmann_json::nlohmann_json)
 target_compile_definitions(landmarks_bench PRIVATE PHOTOHEAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   PHOTOHEAD_NPM_DIR="${PROJECT_SOURCE_DIR}/.cache/npm")
-# The head-pose tests render the template head at known angles.
+# The head-pose tests and the skin-tone profile test render the template head.
 if(TARGET photohead_synth AND TARGET photohead_head)
-  target_link_libraries(landmarks_test PRIVATE photohead_synth photohead_head)
-  target_compile_definitions(landmarks_test PRIVATE PHOTOHEAD_HAVE_SYNTH)
+  foreach(t landmarks_test profile_landmarks_test)
+    target_link_libraries(${t} PRIVATE photohead_synth photohead_head)
+    target_compile_definitions(${t} PRIVATE PHOTOHEAD_HAVE_SYNTH)
+  endforeach()
 endif()

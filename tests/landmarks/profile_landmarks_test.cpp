@@ -11,6 +11,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/image.h"
+#ifdef PHOTOHEAD_HAVE_SYNTH
+#include "head/template_head.h"
+#include "synth/synth.h"
+#endif
 
 namespace ph {
 namespace {
@@ -213,6 +217,42 @@ TEST(ProfileLandmarksTest, RejectsBadOptionsAndImages) {
   EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
   EXPECT_EQ(detectProfile(Image(), ProfileOptions{}).code(), ErrorCode::kInvalidArgument);
 }
+
+#ifdef PHOTOHEAD_HAVE_SYNTH
+// Skin from very dark to pale, under the renderer's shading: the dark tones' shaded side and
+// the pale tones' grey-brown fall outside a fixed chroma box, and then only a sliver of the
+// head was found (facing and points wrong). Every tone must give the whole head.
+TEST(ProfileLandmarksTest, EverySkinToneGivesTheWholeHead) {
+  auto tmpl = loadTemplateHead();
+  if (!tmpl.ok()) GTEST_SKIP() << "template head asset missing";
+  synth::DeformOptions d;
+  d.num_bumps = 0;
+  d.scale_sd = 0;
+  auto head = synth::makeTemplateHead(*tmpl, d);
+  ASSERT_TRUE(head.ok());
+  std::fill(head->part_texture.begin(), head->part_texture.end(), -1);
+  // Linear skin colours, synth's ICT tone range (0.80, 0.60, 0.50) x 0.35 .. 1.
+  for (const float tone : {0.35f, 0.45f, 0.6f, 1.0f}) {
+    const Vec3f skin = tone * Vec3f(0.80f, 0.60f, 0.50f);
+    for (Vec3f& c : head->part_colors) c = skin;
+    synth::PhotoOptions po;
+    po.yaw_deg = 90;
+    auto photo = synth::renderPhoto(*head, po);
+    ASSERT_TRUE(photo.ok());
+    auto r = detectProfile(photo->image);
+    ASSERT_TRUE(r.ok()) << r.error().toString();
+    EXPECT_TRUE(r->facing_left) << skin.transpose();
+    Image truth_mask(photo->mask.width, photo->mask.height, 1, 0);
+    truth_mask.pixels = photo->mask.data;
+    EXPECT_GT(iou(r->mask, truth_mask), 0.95f) << skin.transpose();
+    const Landmark2D* nose = findLandmark(r->landmarks, "fdp.9.3");
+    const Landmark2D* true_nose = findLandmark(photo->landmarks, "fdp.9.3");
+    ASSERT_TRUE(nose && true_nose);
+    EXPECT_LT((nose->position - true_nose->position).norm(), 0.03f * photo->head_height_px)
+        << skin.transpose();
+  }
+}
+#endif
 
 }  // namespace
 }  // namespace ph
