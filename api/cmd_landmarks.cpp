@@ -77,8 +77,8 @@ nlohmann::json frontJson(const FrontLandmarks& r, const Image& img, const std::s
 }
 
 int runLandmarks(const Args& args) {
-  auto parsed = ParsedArgs::parse(args, {"--json", "--help", "--pick-largest", "--no-mirror",
-                                         "--no-recrop", "--no-refine-jaw"});
+  auto parsed = ParsedArgs::parse(
+      args, {"--json", "--help", "--pick-largest", "--no-mirror", "--no-recrop", "--no-refine-jaw"});
   if (!parsed) return reportError(parsed.error());
   if (parsed->has("--help")) {
     std::cout << kUsage;
@@ -91,20 +91,16 @@ int runLandmarks(const Args& args) {
   const std::string path = parsed->positionals()[0];
   const std::string view = parsed->getOr("--view", "front");
   if (view == "profile") {
+    // ---- PROFILE VIEW: owned by the profile helper (landmarks/profile_*). ----
     auto image = readImage(path);
     if (!image) return reportError(image.error());
-    const ProfileOptions options;
-    auto profile = detectProfile(*image, options);
+    auto profile = detectProfile(*image, ProfileOptions{});
     if (!profile) return reportError(profile.error());
-    auto front = FrontLandmarker::load();
-    if (!front) return reportError(front.error());
-    if (auto st = checkNotFrontal(*front, *image, options); !st) return reportError(st.error());
     if (parsed->has("--json")) {
       std::cout << profileResultJson(*profile) << "\n";
     } else {
       for (const Landmark2D& l : profile->landmarks)
-        std::cout << l.id << " " << l.position.x() << " " << l.position.y() << " " << l.confidence
-                  << "\n";
+        std::cout << l.id << " " << l.position.x() << " " << l.position.y() << " " << l.confidence << "\n";
     }
     return 0;
   }

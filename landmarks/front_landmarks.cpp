@@ -294,32 +294,6 @@ Expected<FrontLandmarks> FrontLandmarker::run(const Image& image) {
   return out;
 }
 
-Expected<float> FrontLandmarker::estimateYaw(const Image& image) {
-  if (image.empty()) return makeError(ErrorCode::kInvalidArgument, "empty image");
-  const std::vector<FaceDetection> faces = impl_->detector->detect(image);
-  if (faces.empty()) return makeError(ErrorCode::kNoFace, "no frontal face");
-  const FaceDetection face = *std::max_element(
-      faces.begin(), faces.end(), [](const auto& a, const auto& b) { return a.area() < b.area(); });
-  const cv::Mat rgb = internal::toRgbMat(image);
-  const WorkImage w = makeWorkImage(rgb, face);
-  const cv::Point2f c = w.toWork(cv::Point2f(face.center().x(), face.center().y()));
-  const float side =
-      impl_->options.crop_scale * std::max(face.size().x(), face.size().y()) * w.scale;
-  const Prediction pred = impl_->predict(w, c, side, false);
-  std::vector<Vec2f> pts(68);
-  for (int i = 0; i < 68; ++i) {
-    const cv::Point2f p = w.toImage(pred.mean[i]);
-    pts[i] = Vec2f(p.x, p.y);
-  }
-  const float pose_yaw = std::abs(estimateHeadPose(pts, image.width, image.height).yaw_deg);
-  // offset / width ~ 0.6 tan(yaw), as in run().
-  const float outline_w = pts[16].x() - pts[0].x();
-  const float nose_offset =
-      outline_w > 1 ? (pts[30].x() - 0.5f * (pts[0].x() + pts[16].x())) / outline_w : 1e3f;
-  const float offset_yaw = std::atan(std::abs(nose_offset) / 0.6f) * 180.0f / float(M_PI);
-  return std::max(pose_yaw, offset_yaw);
-}
-
 Expected<FrontLandmarks> detectFrontLandmarks(const Image& image,
                                               const FrontLandmarksOptions& options) {
   auto l = FrontLandmarker::load(options);

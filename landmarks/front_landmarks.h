@@ -97,11 +97,6 @@ class FrontLandmarker {
  public:
   static Expected<FrontLandmarker> load(const FrontLandmarksOptions& options = {});
   Expected<FrontLandmarks> run(const Image& image);
-  // |yaw| in degrees of the largest frontal face, from one crop of the landmark net (the pose
-  // fit and the nose's offset in the face outline; both read large turns low, so the larger
-  // counts). The check that a photo given as a profile is not a front or three-quarter view.
-  // Errors: INVALID_ARGUMENT, NO_FACE (no frontal face: what a true profile usually gives).
-  Expected<float> estimateYaw(const Image& image);
   const FrontLandmarksOptions& options() const;
 
  private:

@@ -12,7 +12,6 @@
 #include <optional>
 
 #include "core/assets.h"
-#include "landmarks/front_landmarks.h"
 #include "landmarks/internal/cv_image.h"
 
 namespace ph {
@@ -634,24 +633,10 @@ Status ProfileOptions::check() const {
     return makeError(ErrorCode::kInvalidArgument, "min_confidence must be 0..1");
   if (!(max_symmetry > 0 && max_symmetry <= 1))
     return makeError(ErrorCode::kInvalidArgument, "max_symmetry must be in (0, 1]");
-  if (!(min_yaw_deg >= 0 && min_yaw_deg < 90))
-    return makeError(ErrorCode::kInvalidArgument, "min_yaw_deg must be in [0, 90)");
   if (!(min_nose_protrusion >= 0 && min_nose_protrusion < 0.5f))
     return makeError(ErrorCode::kInvalidArgument, "min_nose_protrusion must be in [0, 0.5)");
   if (crop_margin_px < 0 || crop_margin_px > 64)
     return makeError(ErrorCode::kInvalidArgument, "crop_margin_px must be 0..64");
-  return {};
-}
-
-Status checkNotFrontal(FrontLandmarker& front, const Image& image, const ProfileOptions& o) {
-  PH_RETURN_IF_ERROR(o.check());
-  auto yaw = front.estimateYaw(image);
-  if (!yaw) return yaw.code() == ErrorCode::kNoFace ? Status{} : Status(yaw.error());
-  if (*yaw < o.min_yaw_deg)
-    return makeError(ErrorCode::kWrongView,
-                     "the profile photo shows a face turned only " +
-                         std::to_string(int(std::lround(*yaw))) +
-                         " degrees from the camera: give a side view (about 90 degrees)");
   return {};
 }
 

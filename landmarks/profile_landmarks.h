@@ -41,9 +41,6 @@ struct ProfileOptions {
   // Mirror-IoU of the head above which: WRONG_VIEW (a front view; fronts measure 0.96..0.99,
   // profiles up to 0.94 when the head nods).
   float max_symmetry = 0.95f;
-  // checkNotFrontal: a face the front landmarker reads as turned less than this is a front or
-  // three-quarter view (it reads 25..35 at 30 degrees, 40..47 at 45, 52..64 at 60..90).
-  float min_yaw_deg = 38.0f;
   // Nose tip ahead of its smoothed outline / head height; less means WRONG_VIEW.
   float min_nose_protrusion = 0.02f;
   int crop_margin_px = 1;  // head pixels this close to the top/left/right edge: HEAD_CROPPED
@@ -68,12 +65,6 @@ std::string profileResultJson(const ProfileResult& result, bool include_outline 
 // Errors: INVALID_ARGUMENT (options or an empty image), NO_HEAD, WRONG_VIEW, HEAD_CROPPED,
 // ASSET_MISSING only when use_cascade is set and the cascade is not installed.
 Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& options = {});
-
-class FrontLandmarker;
-// The second view check, for a photo in the profile slot: a frontal face that the front
-// landmarker finds turned less than options.min_yaw_deg gives WRONG_VIEW (a three-quarter view
-// passes the silhouette checks). OK when no frontal face is found, as in most profiles.
-Status checkNotFrontal(FrontLandmarker& front, const Image& image, const ProfileOptions& options);
 
 // The head (with hair and neck) segmented from the background in any view, by the same
 // skin-seeded GrabCut as detectProfile but without its view checks. `seeds` (image pixels, e.g.

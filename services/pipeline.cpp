@@ -349,8 +349,6 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   const Downscaled small_profile = downscaleForSegmentation(*profile, m.options.segmentation_rows);
   auto prof = detectProfile(small_profile.image, m.options.profile);
   if (!prof) return inStage(prof.error(), "profile landmarks");
-  if (auto st = checkNotFrontal(*m.landmarker, small_profile.image, m.options.profile); !st)
-    return inStage(st.error(), "profile landmarks");
   for (Landmark2D& l : prof->landmarks) l.position /= small_profile.scale;
   prof->head_height_px /= small_profile.scale;
   if (corrections != nullptr && !corrections->profile.empty()) {

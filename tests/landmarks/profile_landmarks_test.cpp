@@ -13,7 +13,6 @@
 #include "core/image.h"
 #ifdef PHOTOHEAD_HAVE_SYNTH
 #include "head/template_head.h"
-#include "landmarks/front_landmarks.h"
 #include "synth/synth.h"
 #endif
 
@@ -251,31 +250,6 @@ TEST(ProfileLandmarksTest, EverySkinToneGivesTheWholeHead) {
     ASSERT_TRUE(nose && true_nose);
     EXPECT_LT((nose->position - true_nose->position).norm(), 0.03f * photo->head_height_px)
         << skin.transpose();
-  }
-}
-
-// A three-quarter view in the profile slot: the silhouette checks can pass it, the front
-// landmarker's yaw does not. True profiles (no frontal face, or one read as turned far) pass.
-TEST(ProfileLandmarksTest, FrontAndThreeQuarterViewsAreNotProfiles) {
-  auto tmpl = loadTemplateHead();
-  if (!tmpl.ok()) GTEST_SKIP() << "template head asset missing";
-  auto front = FrontLandmarker::load();
-  ASSERT_TRUE(front.ok()) << front.error().toString();
-  synth::DeformOptions d;
-  d.num_bumps = 0;
-  d.scale_sd = 0;
-  auto head = synth::makeTemplateHead(*tmpl, d);
-  ASSERT_TRUE(head.ok());
-  for (const float yaw : {0.0f, 20.0f, 30.0f, 75.0f, 90.0f}) {
-    synth::PhotoOptions po;
-    po.yaw_deg = yaw;
-    auto photo = synth::renderPhoto(*head, po);
-    ASSERT_TRUE(photo.ok());
-    const Status st = checkNotFrontal(*front, photo->image, ProfileOptions{});
-    if (yaw <= 30.0f)
-      EXPECT_EQ(st.code(), ErrorCode::kWrongView) << yaw;
-    else
-      EXPECT_TRUE(st.ok()) << yaw << ": " << st.error().toString();
   }
 }
 #endif
