@@ -176,6 +176,13 @@ struct Stats {
   }
 };
 
+// "N" or "LO-HI" (inclusive).
+void parseRange(const std::string& r, int* lo, int* hi) {
+  const size_t dash = r.find('-');
+  *lo = std::stoi(r.substr(0, dash));
+  *hi = dash == std::string::npos ? *lo : std::stoi(r.substr(dash + 1));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -183,10 +190,10 @@ int main(int argc, char** argv) {
   std::string shared =
       std::getenv("PHOTOHEAD_SHARED_DIR") ? std::getenv("PHOTOHEAD_SHARED_DIR") : "../shared";
   int heads = 20;
-  int drop_lo = -1, drop_hi = -1;  // ibug landmarks left out of the inputs (diagnostics)
-  bool profile_midline = false;    // profile landmarks on the midline only
+  int drop_lo = -1, drop_hi = -1;          // ibug landmarks left out of the inputs (diagnostics)
+  bool profile_midline = false;            // profile landmarks on the midline only
   std::vector<char> profile_extra(68, 0);  // with --profile-midline: off-midline ibug kept too
-  bool regions = false;            // per-region error breakdown on stderr
+  bool regions = false;                    // per-region error breakdown on stderr
   std::string error_map;  // PNG prefix: per-vertex mean error of each stage drawn on the face
   std::string template_kind = "auto";
   FitOptions options;
@@ -239,12 +246,9 @@ int main(int argc, char** argv) {
       options.symmetry_weight = std::stof(next());
     else if (a == "--front-min")
       options.front_contour_min_height = std::stof(next());
-    else if (a == "--drop") {
-      const std::string r = next();
-      const size_t dash = r.find('-');
-      drop_lo = std::stoi(r.substr(0, dash));
-      drop_hi = dash == std::string::npos ? drop_lo : std::stoi(r.substr(dash + 1));
-    } else if (a == "--slide-both")
+    else if (a == "--drop")
+      parseRange(next(), &drop_lo, &drop_hi);
+    else if (a == "--slide-both")
       options.landmark_slide_both_views = true;
     else if (a == "--sre")
       options.arap.rotation_smoothing = std::stod(next());
@@ -266,13 +270,11 @@ int main(int argc, char** argv) {
       profile_midline = true;
       std::stringstream list(next());
       for (std::string r; std::getline(list, r, ',');) {
-        const size_t dash = r.find('-');
-        const int lo = std::stoi(r.substr(0, dash));
-        const int hi = dash == std::string::npos ? lo : std::stoi(r.substr(dash + 1));
-        for (int k = lo; k <= hi && k < 68; ++k) profile_extra[size_t(k)] = 1;
+        int lo = 0, hi = 0;
+        parseRange(r, &lo, &hi);
+        for (int k = std::max(0, lo); k <= hi && k < 68; ++k) profile_extra[size_t(k)] = 1;
       }
-    }
-    else if (a == "--max-dist")
+    } else if (a == "--max-dist")
       options.contour_max_distance = std::stof(next());
     else if (a == "--regions")
       regions = true;
@@ -438,7 +440,8 @@ int main(int argc, char** argv) {
       if (i >= drop_lo && i <= drop_hi) continue;
       in.front.landmarks.push_back({ibugId(i), front.project(p).head<2>(), 1.0f});
       // The profile shows the midline and the person's left (+X) side.
-      if (i > 16 && p.x() > -0.003f && (!profile_midline || p.x() < 0.003f || profile_extra[size_t(i)]))
+      if (i > 16 && p.x() > -0.003f &&
+          (!profile_midline || p.x() < 0.003f || profile_extra[size_t(i)]))
         in.profile.landmarks.push_back({ibugId(i), profile.project(p).head<2>(), 1.0f});
     }
     in.front.mask = rasterise(person, ict_tris, front);

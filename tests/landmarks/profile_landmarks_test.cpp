@@ -219,9 +219,9 @@ TEST(ProfileLandmarksTest, RejectsBadOptionsAndImages) {
 }
 
 #ifdef PHOTOHEAD_HAVE_SYNTH
-// Skin from very dark to pale, under the renderer's shading: the dark tones' shaded side and
-// the pale tones' grey-brown fall outside a fixed chroma box, and then only a sliver of the
-// head was found (facing and points wrong). Every tone must give the whole head.
+// Skin from very dark to light, under the renderer's shading: the dark tones (0.35, 0.45) fall
+// outside a fixed chroma box, and then only a sliver of the head was found (IoU 0.46 / 0.59,
+// facing and points wrong). Every tone must give the whole head.
 TEST(ProfileLandmarksTest, EverySkinToneGivesTheWholeHead) {
   auto tmpl = loadTemplateHead();
   if (!tmpl.ok()) GTEST_SKIP() << "template head asset missing";
