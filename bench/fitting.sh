@@ -5,7 +5,10 @@
 # the fitted outer skin (z-buffer visible from 5 views) within 60 mm of the nose tip to the true
 # head and neck, against flaps and spikes (FIT_LIST_FAR=1 lists vertices > 4 mm). Diagnostics: --regions (per-region error and signed depth error on
 # stderr), --error-map PREFIX (PNG maps of the per-vertex error), --drop A-B (leave out ibug
-# landmarks); other flags override FitOptions (see fitting_bench.cpp).
+# landmarks), --profile-midline (profile points on the midline only, as the detector gives),
+# --profile-extra LIST (those plus the listed off-midline iBUG points), --profile-extra-noise F
+# (Gaussian noise of F head heights on the extra points); other flags override FitOptions (see
+# fitting_bench.cpp).
 set -euo pipefail
 shared="${PHOTOHEAD_SHARED_DIR:-$PHOTOHEAD_ROOT/../shared}"
 if [ ! -f "$shared/datasets/ict-facekit/generic_neutral_mesh.obj" ]; then

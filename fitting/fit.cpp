@@ -548,6 +548,8 @@ Status FitOptions::check() const {
   if (!(max_log_scale >= 0 && max_log_scale <= 1)) return bad("max_log_scale must be in [0, 1]");
   if (!(global_taper_prior >= 0 && std::isfinite(global_taper_prior)))
     return bad("global_taper_prior must be >= 0");
+  if (!(profile_alignment_min_confidence >= 0 && profile_alignment_min_confidence <= 1))
+    return bad("profile_alignment_min_confidence must be in [0, 1]");
   if (global_contour_rounds < 0 || global_contour_rounds > 10)
     return bad("global_contour_rounds must be in 0..10");
   if (!(global_contour_weight >= 0 && std::isfinite(global_contour_weight)))
@@ -737,7 +739,7 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
       std::vector<Vec3f> front_points;
       std::vector<Vec2f> profile_pixels;
       for (const FeatureMatch& m : ctx.matches) {
-        if (m.view != kProfile) continue;
+        if (m.view != kProfile || m.confidence < options.profile_alignment_min_confidence) continue;
         const FeatureMatch* f = nullptr;
         for (const FeatureMatch& o : ctx.matches)
           if (o.view == kFront && o.feature == m.feature) f = &o;

@@ -79,6 +79,11 @@ struct FitOptions {
   // show), its pitch and scale stay fixed; false lets the joint fit refine them against the
   // template's shape (which biases the pitch when the person's profile differs).
   bool fix_profile_pose = true;
+  // Only profile landmarks this confident (and seen in the front too) align the profile to the
+  // front: points placed from appearance (eye corner, brow end, confidence about 0.6) are too
+  // loosely the front detector's same point to set the profile's pitch (10 ICT heads end to
+  // end: 1.56 mm with them, 1.46 without), though they still constrain the fit. 0 .. 1
+  float profile_alignment_min_confidence = 0.7f;
   // ICP rounds with silhouettes in the global fit, 0..10 (20 ICT heads with the soft stage:
   // 1 round 0.899 mm median, 2 rounds 0.900 and 12 ms more).
   int global_contour_rounds = 1;

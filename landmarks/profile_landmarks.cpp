@@ -13,6 +13,7 @@
 
 #include "core/assets.h"
 #include "landmarks/internal/cv_image.h"
+#include "landmarks/internal/profile_eye.h"
 
 namespace ph {
 
@@ -311,6 +312,61 @@ cv::Mat removeThinLeaks(const cv::Mat& mask) {
   return out;
 }
 
+// Dark features that the cut took out of the head along their own strong edges come back: a
+// brow whose inner end reaches the profile's outline, over fair skin against a light
+// background, where the skin/background edge is faint and the brow's edge is not (seen on
+// ICT-FaceKit renders with painted brows: the outline ran round the brow). The bays of the
+// outline (what a closing of 2.5% of the head's height adds) that are mostly dark rejoin the
+// head; the nasion and the mouth's notch are bays of background colour and stay.
+void restoreDarkBays(const cv::Mat& rgb, cv::Mat& mask, const cv::Rect& roi) {
+  cv::Mat m = mask(roi);
+  const cv::Rect box = cv::boundingRect(m);
+  if (box.height < 40) return;
+  // The closing at a quarter of the resolution: its kernel's cost grows with its area.
+  constexpr int kShrink = 4;
+  cv::Mat small, closed;
+  cv::resize(m, small, cv::Size(), 1.0 / kShrink, 1.0 / kShrink, cv::INTER_AREA);
+  small = small >= 128;
+  const int r = std::max(2, int(std::lround(0.025 * box.height / kShrink)));
+  cv::morphologyEx(small, closed, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+  cv::Mat up;
+  cv::resize(closed & ~small, up, m.size(), 0, 0, cv::INTER_NEAREST);
+  cv::dilate(up, up, cv::getStructuringElement(cv::MORPH_RECT, {kShrink + 1, kShrink + 1}));
+  const cv::Mat bay = up & ~m;
+  if (cv::countNonZero(bay) == 0) return;
+  cv::Mat gray;
+  cv::cvtColor(rgb(roi), gray, cv::COLOR_RGB2GRAY);
+  std::vector<uint8_t> v;
+  for (int y = 0; y < m.rows; y += 2)
+    for (int x = 0; x < m.cols; x += 2)
+      if (m.at<uint8_t>(y, x)) v.push_back(gray.at<uint8_t>(y, x));
+  if (v.empty()) return;
+  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
+  const cv::Mat dark = gray < 0.55 * double(v[v.size() / 2]);
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(bay, labels, stats, centroids, 8);
+  cv::Mat restored = cv::Mat::zeros(m.size(), CV_8U);
+  for (int k = 1; k < n; ++k) {
+    const cv::Rect b(stats.at<int>(k, cv::CC_STAT_LEFT), stats.at<int>(k, cv::CC_STAT_TOP),
+                     stats.at<int>(k, cv::CC_STAT_WIDTH), stats.at<int>(k, cv::CC_STAT_HEIGHT));
+    const cv::Mat comp = labels(b) == k;
+    const int area = stats.at<int>(k, cv::CC_STAT_AREA);
+    if (cv::countNonZero(comp & dark(b)) >= 0.3 * area) restored(b).setTo(255, comp);
+  }
+  if (cv::countNonZero(restored) == 0) return;
+  m |= restored;
+  // The closing bridged the bay's mouth with an arc, a dent in the outline that the nasion
+  // search could take; a vertical closing near the bay bridges it straight, as the forehead
+  // runs there.
+  const int len = 2 * kShrink * r + 1;
+  cv::Mat vertical, near;
+  cv::morphologyEx(m, vertical, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_RECT, {1, len}));
+  cv::dilate(restored, near, cv::getStructuringElement(cv::MORPH_RECT, {len, len}));
+  m |= vertical & near;
+}
+
 // Full-resolution refinement in a band around the upsampled coarse edge: each band pixel
 // joins the side whose local mean colour (sure inside or sure outside, over a window of a few
 // band widths) is nearer. A graph cut over the whole head box at full resolution costs several
@@ -369,6 +425,7 @@ cv::Mat refineFull(const cv::Mat& rgb, const cv::Mat& coarse_in, const ProfileOp
   cv::Mat out = cv::Mat::zeros(rgb.size(), CV_8U);
   sub.copyTo(out(roi));
   out = largestComponent(out, inner);
+  restoreDarkBays(rgb, out, roi);
   fillHoles(out);
   return out;
 }
@@ -1166,15 +1223,27 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   if (glabella >= 0) {
     int run = 0;
     const int need = std::max(3, int(0.03f * head_h));
+    const auto notSkin = [&](int i) {
+      const Vec2f q = front[size_t(i)] + Vec2f(-inset, inset * 0.5f);
+      return float(cv::norm(labAt(q) - skin_ref)) > 25.0f;
+    };
     for (int i = glabella; i >= 0; --i) {
-      const Vec2f p = front[size_t(i)];
-      const Vec2f q = p + Vec2f(-inset, inset * 0.5f);
-      const float d = float(cv::norm(labAt(q) - skin_ref));
-      run = d > 25.0f ? run + 1 : 0;
-      if (run >= need) {
-        hairline = std::min(int(front.size()) - 1, i + need - 1);
-        break;
+      run = notSkin(i) ? run + 1 : 0;
+      if (run < need) continue;
+      // Hair goes on up to the crown; a brow (its inner end reaches the outline in many
+      // profiles) is a band with skin above it: most of the next 8% of the head height is skin.
+      int seen = 0, hair = 0;
+      for (int k = i - 1; k >= 0 && front[size_t(k)].y() > front[size_t(i)].y() - 0.08f * head_h;
+           --k) {
+        ++seen;
+        hair += notSkin(k);
       }
+      if (seen > 0 && hair < 0.6f * float(seen)) {
+        run = 0;
+        continue;
+      }
+      hairline = std::min(int(front.size()) - 1, i + need - 1);
+      break;
     }
     if (hairline >= 0 && front[size_t(hairline)].y() > front[size_t(glabella)].y() - 0.05f * head_h)
       hairline = -1;
@@ -1236,6 +1305,19 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     const Vec2f corner =
         seen ? Vec2f(last + 0.5f, yline + 0.5f) : Vec2f(prior_x, s.y() + 0.005f * head_h);
     put(left_side ? fdpId(8, 3) : fdpId(8, 4), corner, conf * (seen ? 0.5f : 0.2f));
+  }
+  // Outer eye corner and the brow's rear end, where the eye white and the brow hair are seen:
+  // depth of the face's side, which the midline lacks. With exact points the fitting bench's
+  // error falls from 1.45 to 1.23 mm (--profile-extra 45,26); end to end on 20 ICT heads these
+  // detected ones give 1.425 -> 1.387 mm within 60 mm of the nose tip, 1.476 either way within
+  // 100 mm.
+  if (nasion >= 0) {
+    const Vec2f n0 = front[size_t(nasion)];
+    const float face_h = down.dot(menp - n0);
+    const internal::ProfileEyeBrow eb =
+        internal::findProfileEyeAndBrow(crgb, cmask, n0, ant, down, face_h);
+    if (eb.canthus) put(left_side ? ibugId(45) : ibugId(36), *eb.canthus, conf * 0.6f);
+    if (eb.brow_tail) put(left_side ? ibugId(26) : ibugId(17), *eb.brow_tail, conf * 0.6f);
   }
   // Ear and jaw angle from adult anthropometric norms (Farkas, Anthropometry of the Head and
   // Face, 1994; means of men and women) in units of the face height nasion-menton F (about

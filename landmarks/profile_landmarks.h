@@ -18,7 +18,9 @@
 //   and on the visible side (left: the face points to the image's left, as seen from the
 //   person's left; right otherwise): mouth corner fdp.8.3 / 8.4, jaw angle fdp.2.13 / 2.14,
 //   ear fdp.10.1 / 10.2 (top), 10.3 / 10.4 (back), 10.5 / 10.6 (lobe bottom),
-//   10.9 / 10.10 (upper contact with the face), and profile.ear_center.
+//   10.9 / 10.10 (upper contact with the face), profile.ear_center, and, where the eye white
+//   and the brow hair are seen, the outer eye corner ibug.45 / ibug.36 and the brow's rear end
+//   ibug.26 / ibug.17.
 
 #include <string>
 #include <vector>

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <random>
+#include <span>
 
 #include "head/template_head.h"
 #include "synth/synth.h"
@@ -386,6 +387,69 @@ Expected<IctModel> loadIctModel(const std::filesystem::path& dir, int num_identi
   return model;
 }
 
+namespace {
+
+// Brows: skin triangles within a band around the polyline of the iBUG brow points (17..21,
+// 22..26; the iBUG brow points run from one end of the brow to the other), 8 mm tall at the
+// inner end and 3.5 mm at the tail. Irises (11.8 mm across) and pupils (4 mm) on the eyeballs,
+// which look along +z. Part indices: 4 brow, 5 iris, 6 pupil.
+void paintFaceDetail(const IctModel& model, std::span<const Vec3f> p, std::vector<int>* part) {
+  const auto centroid = [&](const Vec3i& t) {
+    return Vec3f((p[size_t(t[0])] + p[size_t(t[1])] + p[size_t(t[2])]) / 3.0f);
+  };
+  for (int side = 0; side < 2; ++side) {
+    std::vector<Vec3f> line;
+    for (int i = 0; i < 5; ++i) {
+      // Inner end first: 21..17 on one side, 22..26 on the other.
+      const int k = side == 0 ? 21 - i : 22 + i;
+      line.push_back(p[size_t(model.ibug_vertices[size_t(k)])]);
+    }
+    float length = 0;
+    for (size_t i = 1; i < line.size(); ++i) length += (line[i] - line[i - 1]).norm();
+    for (size_t f = 0; f < model.triangles.size(); ++f) {
+      if ((*part)[f] != 0) continue;
+      const Vec3f c = centroid(model.triangles[f]);
+      float best = 1e9f, best_t = 0, walked = 0;
+      for (size_t i = 1; i < line.size(); ++i) {
+        const Vec3f a = line[i - 1], d = line[i] - a;
+        const float len = d.norm();
+        const float u = std::clamp((c - a).dot(d) / std::max(1e-12f, len * len), 0.0f, 1.0f);
+        const float dist = (a + u * d - c).norm();
+        if (dist < best) {
+          best = dist;
+          best_t = (walked + u * len) / std::max(1e-6f, length);
+        }
+        walked += len;
+      }
+      const float half_height = 0.004f + (0.00175f - 0.004f) * best_t;
+      if (best < half_height) (*part)[f] = 4;
+    }
+  }
+  for (int eye = 1; eye <= 2; ++eye) {
+    Vec3f centre = Vec3f::Zero();
+    int n = 0;
+    for (size_t f = 0; f < model.triangles.size(); ++f)
+      if (model.triangle_part[f] == eye) {
+        centre += centroid(model.triangles[f]);
+        ++n;
+      }
+    if (n == 0) continue;
+    centre /= float(n);
+    for (size_t f = 0; f < model.triangles.size(); ++f) {
+      if (model.triangle_part[f] != eye) continue;
+      const Vec3f d = centroid(model.triangles[f]) - centre;
+      const float off_axis = Vec2f(d.x(), d.y()).norm();
+      if (d.z() <= 0) continue;
+      if (off_axis < 0.002f)
+        (*part)[f] = 6;
+      else if (off_axis < 0.0059f)
+        (*part)[f] = 5;
+    }
+  }
+}
+
+}  // namespace
+
 Status IctOptions::check() const {
   if (!(weight_sd >= 0 && weight_sd <= 3))
     return makeError(ErrorCode::kInvalidArgument, "weight_sd must be 0..3");
@@ -411,15 +475,28 @@ Expected<SynthHead> makeIctHead(const IctModel& model, const IctOptions& options
   auto mesh = Mesh::create(p, model.triangles);
   if (!mesh) return mesh.error();
   out.mesh = std::move(*mesh);
-  out.mesh.setFaceParts({"skin", "eye_l", "eye_r", "mouth_cavity"}, model.triangle_part);
+  std::vector<int> part = model.triangle_part;
+  if (options.face_detail) paintFaceDetail(model, p, &part);
+  out.mesh.setFaceParts({"skin", "eye_l", "eye_r", "mouth_cavity", "brow", "iris", "pupil"}, part);
   Vec3f skin = options.skin_color;
   if (options.random_skin_color) {
     std::uniform_real_distribution<float> tone(0.35f, 1.0f);
     skin = skin * tone(rng);
   }
-  out.part_texture = {-1, -1, -1, -1};
-  out.part_colors = {skin, Vec3f(0.85f, 0.85f, 0.82f), Vec3f(0.85f, 0.85f, 0.82f),
-                     Vec3f(0.3f, 0.08f, 0.08f)};
+  // Drawn after the skin tone so that heads made before face_detail keep their tones.
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  const Vec3f brow = Vec3f(0.16f, 0.11f, 0.07f) * (0.3f + 0.9f * unit(rng));
+  const Vec3f irises[] = {
+      {0.30f, 0.18f, 0.08f}, {0.18f, 0.10f, 0.05f}, {0.25f, 0.35f, 0.50f}, {0.28f, 0.32f, 0.18f}};
+  const Vec3f iris = irises[std::min(3, int(unit(rng) * 4))];
+  out.part_texture = {-1, -1, -1, -1, -1, -1, -1};
+  out.part_colors = {skin,
+                     Vec3f(0.85f, 0.85f, 0.82f),
+                     Vec3f(0.85f, 0.85f, 0.82f),
+                     Vec3f(0.3f, 0.08f, 0.08f),
+                     brow.cwiseMin(skin * 0.6f),
+                     iris,
+                     Vec3f(0.03f, 0.03f, 0.03f)};
 
   Landmarks3D ibug;
   for (int i = 0; i < 68; ++i)

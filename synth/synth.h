@@ -85,6 +85,7 @@ struct IctOptions {
   float weight_sd = 1.0f;  // w_k ~ N(0, weight_sd^2)
   Vec3f skin_color = Vec3f(0.80f, 0.60f, 0.50f);
   bool random_skin_color = true;  // vary the skin tone with the seed
+  bool face_detail = true;        // brows, irises and pupils (parts "brow", "iris", "pupil")
 
   Status check() const;
 };

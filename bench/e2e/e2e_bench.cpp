@@ -75,6 +75,9 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--min-profile-conf")
       options.min_profile_confidence = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--icp-rounds") options.fit.icp_rounds = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--global-rounds")
+      options.fit.global_contour_rounds = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--soft-weight") options.fit.soft_weight = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--heads") heads = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--segmentation-rows") segmentation_rows = std::atoi(argv[i + 1]);
   }

@@ -194,6 +194,7 @@ int main(int argc, char** argv) {
   bool profile_midline = false;            // profile landmarks on the midline only
   std::vector<char> profile_extra(68, 0);  // with --profile-midline: off-midline ibug kept too
   bool regions = false;                    // per-region error breakdown on stderr
+  float extra_noise = 0;  // Gaussian noise on the --profile-extra points, fraction of head height
   std::string error_map;  // PNG prefix: per-vertex mean error of each stage drawn on the face
   std::string template_kind = "auto";
   FitOptions options;
@@ -274,7 +275,9 @@ int main(int argc, char** argv) {
         parseRange(r, &lo, &hi);
         for (int k = std::max(0, lo); k <= hi && k < 68; ++k) profile_extra[size_t(k)] = 1;
       }
-    } else if (a == "--max-dist")
+    } else if (a == "--profile-extra-noise")
+      extra_noise = std::stof(next());
+    else if (a == "--max-dist")
       options.contour_max_distance = std::stof(next());
     else if (a == "--regions")
       regions = true;
@@ -441,8 +444,14 @@ int main(int argc, char** argv) {
       in.front.landmarks.push_back({ibugId(i), front.project(p).head<2>(), 1.0f});
       // The profile shows the midline and the person's left (+X) side.
       if (i > 16 && p.x() > -0.003f &&
-          (!profile_midline || p.x() < 0.003f || profile_extra[size_t(i)]))
-        in.profile.landmarks.push_back({ibugId(i), profile.project(p).head<2>(), 1.0f});
+          (!profile_midline || p.x() < 0.003f || profile_extra[size_t(i)])) {
+        Vec2f uv = profile.project(p).head<2>();
+        if (profile_extra[size_t(i)] && p.x() >= 0.003f && extra_noise > 0) {
+          const float sigma_px = extra_noise * ppu * box.sizes().y();
+          uv += Vec2f(normal(rng), normal(rng)) * sigma_px;
+        }
+        in.profile.landmarks.push_back({ibugId(i), uv, 1.0f});
+      }
     }
     in.front.mask = rasterise(person, ict_tris, front);
     in.profile.mask = rasterise(person, ict_tris, profile);

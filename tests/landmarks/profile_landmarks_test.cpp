@@ -252,6 +252,66 @@ TEST(ProfileLandmarksTest, EverySkinToneGivesTheWholeHead) {
         << skin.transpose();
   }
 }
+// ICT-FaceKit people (../shared, skipped without it) rendered with painted brows and irises:
+// the outer eye corner and the brow's rear end read from appearance lie within 1.5% of the
+// head height of the true iBUG 45 and 26; without brows no brow end is reported, and with the
+// eye whites in skin colour no eye corner. Fair skin with a brow reaching the outline keeps
+// its nasion (the cut once ran round the brow, 12% of the head height off).
+TEST(ProfileLandmarksTest, EyeCornerAndBrowEndOfIctPeople) {
+  const std::filesystem::path ict =
+      std::filesystem::path(PHOTOHEAD_SHARED_DIR) / "datasets/ict-facekit";
+  if (!std::filesystem::exists(ict / "generic_neutral_mesh.obj"))
+    GTEST_SKIP() << "no ICT-FaceKit at " << ict;
+  auto model = synth::loadIctModel(ict, 30);
+  ASSERT_TRUE(model.ok()) << model.error().toString();
+  int eyes = 0, brows = 0;
+  for (unsigned seed = 20261001; seed < 20261005; ++seed) {
+    synth::IctOptions io;
+    io.seed = seed;
+    auto head = synth::makeIctHead(*model, io);
+    ASSERT_TRUE(head.ok());
+    synth::PhotoOptions po;
+    po.width = 640;
+    po.height = 800;
+    po.yaw_deg = 90;
+    po.seed = seed;
+    auto photo = synth::renderPhoto(*head, po);
+    ASSERT_TRUE(photo.ok());
+    auto r = detectProfile(photo->image);
+    ASSERT_TRUE(r.ok()) << r.error().toString();
+    const float hh = photo->head_height_px;
+    const auto near = [&](const char* id) {
+      const Landmark2D* d = findLandmark(r->landmarks, id);
+      const Landmark2D* g = findLandmark(photo->landmarks, id);
+      if (!d) return false;
+      EXPECT_NE(g, nullptr) << id << " reported where it is hidden, seed " << seed;
+      if (g) EXPECT_LT((d->position - g->position).norm(), 0.015f * hh) << id << " seed " << seed;
+      return true;
+    };
+    eyes += near("ibug.45");
+    brows += near("ibug.26");
+    EXPECT_EQ(findLandmark(r->landmarks, "ibug.36"), nullptr) << "the right eye is not seen";
+    const Landmark2D* n = findLandmark(r->landmarks, "profile.nasion");
+    const Landmark2D* gn = findLandmark(photo->landmarks, "profile.nasion");
+    ASSERT_TRUE(n && gn);
+    EXPECT_LT((n->position - gn->position).norm(), 0.03f * hh) << "seed " << seed;
+
+    // No brows: no brow end. Eye whites in skin colour: no eye corner.
+    io.face_detail = false;
+    auto bare = synth::makeIctHead(*model, io);
+    ASSERT_TRUE(bare.ok());
+    for (const std::string eye : {"eye_l", "eye_r"})
+      bare->part_colors[size_t(bare->mesh.partIndex(eye))] = bare->part_colors[0];
+    auto bare_photo = synth::renderPhoto(*bare, po);
+    ASSERT_TRUE(bare_photo.ok());
+    auto b = detectProfile(bare_photo->image);
+    ASSERT_TRUE(b.ok()) << b.error().toString();
+    EXPECT_EQ(findLandmark(b->landmarks, "ibug.26"), nullptr) << "seed " << seed;
+    EXPECT_EQ(findLandmark(b->landmarks, "ibug.45"), nullptr) << "seed " << seed;
+  }
+  EXPECT_GE(eyes, 3);
+  EXPECT_GE(brows, 3);
+}
 #endif
 
 }  // namespace
