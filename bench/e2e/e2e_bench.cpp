@@ -6,7 +6,10 @@
 // outer fitted skin within 60 mm to the true skin (E2E_LIST_FAR=1 lists vertices > 5 mm).
 // --oracle front|profile|both feeds the rendered ground truth (front: the 68 iBUG points,
 // profile: the midline points) in as landmark corrections, to split the error between the
-// detectors and the fit. Last line: JSON.
+// detectors and the fit; profile-eye: the profile's true ibug.45 and ibug.26 only; all: both
+// and profile-eye; --oracle-ids A,B adds these profile ids to profile-eye and all. Diagnostics:
+// --global-rounds, --soft-weight, --icp-rounds, --no-outline, --min-profile-conf. Last line:
+// JSON.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -14,6 +17,8 @@
 #include <filesystem>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -66,6 +71,7 @@ int main(int argc, char** argv) {
   int heads = 10;
   int segmentation_rows = 0;  // 0: the pipeline's default
   std::string oracle = "none";
+  std::set<std::string> oracle_ids;
   PipelineOptions options;
   // Diagnostics: --no-outline (jaw points not as outline constraints), --min-profile-conf X.
   for (int i = 1; i < argc; ++i)
@@ -79,6 +85,10 @@ int main(int argc, char** argv) {
       options.fit.global_contour_rounds = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--soft-weight") options.fit.soft_weight = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--heads") heads = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--oracle-ids") {  // with --oracle profile-eye|all: these too
+      std::stringstream list(argv[i + 1]);
+      for (std::string id; std::getline(list, id, ',');) oracle_ids.insert(id);
+    }
     if (std::string(argv[i]) == "--segmentation-rows") segmentation_rows = std::atoi(argv[i + 1]);
   }
   const char* shared = std::getenv("PHOTOHEAD_SHARED_DIR");
@@ -126,11 +136,16 @@ int main(int argc, char** argv) {
       if (photo) (void)synth::writePhoto(*photo, dir, stem, "jpg", "ict");
     }
     LandmarkCorrections oracle_points;
-    if (oracle == "front" || oracle == "both")
+    if (oracle == "front" || oracle == "both" || oracle == "all")
       if (auto t = synth::readGroundTruthLandmarks(dir / "front.json"))
         for (const Landmark2D& l : *t)
           if (ibugIndex(l.id)) oracle_points.front.push_back(l);
-    if (oracle == "profile" || oracle == "both")
+    if (oracle == "profile-eye" || oracle == "all")  // the true outer eye corner and brow end
+      if (auto t = synth::readGroundTruthLandmarks(dir / "profile.json"))
+        for (const Landmark2D& l : *t)
+          if (l.id == "ibug.45" || l.id == "ibug.26" || oracle_ids.count(l.id))
+            oracle_points.profile.push_back(l);
+    if (oracle == "profile" || oracle == "both" || oracle == "all")
       if (auto t = synth::readGroundTruthLandmarks(dir / "profile.json"))
         for (const Landmark2D& l : *t)
           if (l.id.rfind("profile.", 0) == 0 ||
