@@ -64,21 +64,17 @@ nlohmann::json frontJson(const FrontLandmarks& r, const Image& img, const std::s
   j["pose"] = {
       {"yaw_deg", r.pose.yaw_deg}, {"pitch_deg", r.pose.pitch_deg}, {"roll_deg", r.pose.roll_deg}};
   const FaceQuality& q = r.quality;
-  j["quality"] = {{"overall", q.overall},
-                  {"size_score", q.size_score},
-                  {"blur_score", q.blur_score},
-                  {"exposure_score", q.exposure_score},
-                  {"pose_score", q.pose_score},
-                  {"face_width_px", q.face_width_px},
-                  {"sharpness", q.sharpness},
-                  {"mean_luma", q.mean_luma},
-                  {"clipped_fraction", q.clipped_fraction}};
+  j["quality"] = {{"overall", q.overall},       {"size_score", q.size_score},
+                  {"blur_score", q.blur_score}, {"exposure_score", q.exposure_score},
+                  {"pose_score", q.pose_score}, {"face_width_px", q.face_width_px},
+                  {"sharpness", q.sharpness},   {"edge_width_px", q.edge_width_px},
+                  {"mean_luma", q.mean_luma},   {"clipped_fraction", q.clipped_fraction}};
   return j;
 }
 
 int runLandmarks(const Args& args) {
-  auto parsed = ParsedArgs::parse(
-      args, {"--json", "--help", "--pick-largest", "--no-mirror", "--no-recrop", "--no-refine-jaw"});
+  auto parsed = ParsedArgs::parse(args, {"--json", "--help", "--pick-largest", "--no-mirror",
+                                         "--no-recrop", "--no-refine-jaw"});
   if (!parsed) return reportError(parsed.error());
   if (parsed->has("--help")) {
     std::cout << kUsage;
@@ -100,7 +96,8 @@ int runLandmarks(const Args& args) {
       std::cout << profileResultJson(*profile) << "\n";
     } else {
       for (const Landmark2D& l : profile->landmarks)
-        std::cout << l.id << " " << l.position.x() << " " << l.position.y() << " " << l.confidence << "\n";
+        std::cout << l.id << " " << l.position.x() << " " << l.position.y() << " " << l.confidence
+                  << "\n";
     }
     return 0;
   }

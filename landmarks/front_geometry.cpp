@@ -215,6 +215,60 @@ Landmarks2D fdpFromIbug(const cv::Mat& rgb, const std::vector<Vec2f>& pts,
   return out;
 }
 
+// Gaussian width (pixels) of the face's strongest edges: for an edge of contrast C blurred by
+// a Gaussian of width s the steepest slope is C / (s sqrt(2 pi)), so s follows from the slope
+// and the contrast across the edge. Median over the strongest 2% of gradients in the mask (the
+// eyes, brows, lips and the face's outline); 0 when there are too few.
+static float edgeWidth(const cv::Mat& gray, const cv::Mat& mask) {
+  cv::Mat g, gx, gy, mag;
+  gray.convertTo(g, CV_32F);
+  cv::Sobel(g, gx, CV_32F, 1, 0, 3, 1.0 / 8);
+  cv::Sobel(g, gy, CV_32F, 0, 1, 3, 1.0 / 8);
+  cv::magnitude(gx, gy, mag);
+  std::vector<float> m;
+  for (int y = 2; y < mag.rows - 2; ++y)
+    for (int x = 2; x < mag.cols - 2; ++x)
+      if (mask.at<uint8_t>(y, x)) m.push_back(mag.at<float>(y, x));
+  if (m.size() < 500) return 0.0f;
+  const size_t k = m.size() - m.size() / 50;
+  std::nth_element(m.begin(), m.begin() + long(k), m.end());
+  const float threshold = std::max(m[k], 4.0f);
+  const auto at = [&](float x, float y) {
+    const int x0 = std::clamp(int(std::floor(x)), 0, g.cols - 2);
+    const int y0 = std::clamp(int(std::floor(y)), 0, g.rows - 2);
+    const float fx = std::clamp(x - float(x0), 0.0f, 1.0f),
+                fy = std::clamp(y - float(y0), 0.0f, 1.0f);
+    return (1 - fy) * ((1 - fx) * g.at<float>(y0, x0) + fx * g.at<float>(y0, x0 + 1)) +
+           fy * ((1 - fx) * g.at<float>(y0 + 1, x0) + fx * g.at<float>(y0 + 1, x0 + 1));
+  };
+  std::vector<float> widths;
+  constexpr float kSqrt2Pi = 2.5066283f;
+  for (int y = 2; y < mag.rows - 2; ++y)
+    for (int x = 2; x < mag.cols - 2; ++x) {
+      const float s = mag.at<float>(y, x);
+      if (!mask.at<uint8_t>(y, x) || s < threshold) continue;
+      // Only the edge's steepest point along its own gradient.
+      const float dx = gx.at<float>(y, x) / s, dy = gy.at<float>(y, x) / s;
+      const auto magAt = [&](float px, float py) {
+        const int xi = std::clamp(int(std::lround(px)), 0, mag.cols - 1);
+        const int yi = std::clamp(int(std::lround(py)), 0, mag.rows - 1);
+        return mag.at<float>(yi, xi);
+      };
+      if (magAt(x + dx, y + dy) > s || magAt(x - dx, y - dy) > s) continue;
+      // Contrast: the extremes within 5 px across the edge.
+      float lo = 1e9f, hi = -1e9f;
+      for (float t = -5.0f; t <= 5.0f; t += 0.5f) {
+        const float v = at(x + t * dx, y + t * dy);
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+      }
+      widths.push_back((hi - lo) / (s * kSqrt2Pi));
+    }
+  if (widths.size() < 20) return 0.0f;
+  std::nth_element(widths.begin(), widths.begin() + long(widths.size() / 2), widths.end());
+  return widths[widths.size() / 2];
+}
+
 FaceQuality faceQuality(const cv::Mat& rgb, const std::vector<Vec2f>& pts, const HeadPose& pose,
                         int min_face_px) {
   FaceQuality q;
@@ -240,15 +294,18 @@ FaceQuality faceQuality(const cv::Mat& rgb, const std::vector<Vec2f>& pts, const
     cv::Scalar mean, sd;
     cv::meanStdDev(lap, mean, sd, mask);
     q.sharpness = float(sd[0] * sd[0]);
+    q.edge_width_px = edgeWidth(gray, mask);
     q.mean_luma = float(cv::mean(gray, mask)[0] / 255.0);
     cv::Mat clipped = ((gray <= 4) | (gray >= 251)) & mask;
     q.clipped_fraction =
         float(cv::countNonZero(clipped)) / float(std::max(1, cv::countNonZero(mask)));
   }
-  // Heuristic scales: a 256 px wide face is plenty for the texture; a Laplacian variance of
-  // ~100 on a 256 px face is a sharp photo; mid-grey skin with no clipping is ideal exposure.
+  // Heuristic scales: a 256 px wide face is plenty for the texture; edges of the Gaussian width
+  // of a pixel (a crisp, antialiased edge) or less on that face are sharp, 2 px are soft; mid-
+  // grey skin with no clipping is ideal exposure. The Laplacian's variance is not the blur: it
+  // measures texture, and smooth skin in a sharp photo scored as blurred (0.4..0.6).
   q.size_score = clamp01((q.face_width_px - float(min_face_px)) / (256.0f - float(min_face_px)));
-  q.blur_score = clamp01(q.sharpness / 100.0f);
+  q.blur_score = q.edge_width_px > 0 ? clamp01((2.0f - q.edge_width_px) / (2.0f - 1.0f)) : 0.0f;
   q.exposure_score = clamp01(1.0f - std::max(0.0f, std::abs(q.mean_luma - 0.5f) - 0.15f) / 0.3f) *
                      clamp01(1.0f - 4.0f * q.clipped_fraction);
   const float worst =

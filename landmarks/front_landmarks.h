@@ -26,6 +26,7 @@ struct HeadPose {
 struct FaceQuality {
   float face_width_px = 0.0f;  // outer jaw width (ibug 0..16), image pixels
   float sharpness = 0.0f;      // variance of the Laplacian on the face, normalised to a 256 px face
+  float edge_width_px = 0.0f;  // Gaussian width of the strongest edges on that 256 px face; 0: none
   float mean_luma = 0.0f;      // mean face luma in [0, 1]
   float clipped_fraction = 0.0f;  // face pixels at 0..4 or 251..255
   float size_score = 0.0f;

@@ -552,6 +552,15 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
             "the fitted head misses the front landmarks by more than 2% of the face width");
   component("seam", 1.0 - (tex->stats.seam_delta_e_after - 2.0) / 6.0,
             "visible colour step at the front/side seam");
+  // The skin's colour step between the photos before any blending: 3.9..5.9 on 20 ICT pairs
+  // and 7.8 on the demo pair, 4.4..23.4 (median 8.4) when each front came with another
+  // person's profile. A large step means the light changed between the shots or the photos
+  // show two people; the geometry alone hardly tells (those mismatched pairs scored 0.56..0.69,
+  // like true pairs). Full marks up to 10, none from 20.
+  component("photo_agreement", 1.0 - (tex->stats.seam_delta_e_before - 10.0) / 10.0,
+            "the skin colour differs between the photos (delta E " +
+                std::to_string(int(std::lround(tex->stats.seam_delta_e_before))) +
+                "): the light changed between them, or they show different people");
   // The photo mask includes hair and neck, which the bald template lacks: 0.75 is already good.
   if (profile_iou >= 0)
     component("silhouette", (profile_iou - 0.5) / 0.25,

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -76,6 +77,11 @@ int main(int argc, char** argv) {
   // Diagnostics: --no-outline (jaw points not as outline constraints), --min-profile-conf X.
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]) == "--no-outline") options.fit.use_outline_features = false;
+  bool mismatch = false, qa_table = false;  // --mismatch: each front with another's profile
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--mismatch") mismatch = true;
+    if (std::string(argv[i]) == "--qa") qa_table = true;  // per-head QA figures on stderr
+  }
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--oracle") oracle = argv[i + 1];
     if (std::string(argv[i]) == "--min-profile-conf")
@@ -151,9 +157,36 @@ int main(int argc, char** argv) {
           if (l.id.rfind("profile.", 0) == 0 ||
               (l.id.rfind("fdp.", 0) == 0 && l.id != "fdp.8.3" && l.id != "fdp.8.4"))
             oracle_points.profile.push_back(l);
+    fs::path profile_path = dir / "profile.jpg";
+    if (mismatch) {
+      // Another person's profile: what a shuffled manifest row gives.
+      synth::IctOptions other = io;
+      other.seed = io.seed + 500u;
+      auto wrong = synth::makeIctHead(*model, other);
+      if (!wrong) continue;
+      synth::PhotoOptions po;
+      po.width = 960;
+      po.height = 1200;
+      po.yaw_deg = 90.0f;
+      po.seed = other.seed;
+      auto photo = synth::renderPhoto(*wrong, po);
+      if (photo) (void)synth::writePhoto(*photo, dir, "other_profile", "jpg", "ict");
+      profile_path = dir / "other_profile.jpg";
+    }
     Mesh fitted;
-    auto r = pipeline->build(dir / "front.jpg", dir / "profile.jpg", {dir / "head.glb", {}, {}},
-                             nullptr, &fitted, &oracle_points);
+    nlohmann::json report;
+    auto r = pipeline->build(dir / "front.jpg", profile_path, {dir / "head.glb", {}, {}}, &report,
+                             &fitted, &oracle_points);
+    if (r && std::getenv("E2E_REPORT_DIR"))
+      std::ofstream(fs::path(std::getenv("E2E_REPORT_DIR")) /
+                    ((mismatch ? "mismatch_" : "match_") + std::to_string(h) + ".json"))
+          << report.dump();
+    if (r && qa_table) {
+      const auto& qa = report["qa"];
+      std::fprintf(stderr, "qa %d: quality %.2f scores %s lm_rms %s contour_rms %s iou %s\n", h,
+                   r->quality, qa["scores"].dump().c_str(), qa["landmark_rms_px"].dump().c_str(),
+                   qa["contour_rms_px"].dump().c_str(), qa["silhouette_iou"].dump().c_str());
+    }
     if (!r) {
       failures[std::string(errorCodeName(r.error().code))] =
           failures.value(std::string(errorCodeName(r.error().code)), 0) + 1;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "core/image.h"
 #include "landmarks/internal/front_geometry.h"
@@ -117,6 +118,36 @@ TEST(FrontLandmarks, SyntheticFrontMatchesGroundTruth) {
   EXPECT_LT(right->position.x(), r->ibug[39].position.x());
   EXPECT_GT(r->quality.overall, 0.0f);
   EXPECT_LE(r->quality.overall, 1.0f);
+}
+
+// The blur score follows the width of the face's edges, so blurring the photo lowers it in
+// step, and a sharp render with smooth skin is not called blurred (the Laplacian's variance,
+// which measures texture, scored such faces 0.4..0.6).
+TEST(FrontLandmarks, BlurScoreFollowsTheEdgeWidth) {
+  const Image sharp = load("front.jpg");
+  float last_width = 0, last_score = 2;
+  for (const double sigma : {0.0, 1.0, 3.0}) {
+    Image img = sharp;
+    if (sigma > 0) {
+      const cv::Mat src(sharp.height, sharp.width, CV_8UC3,
+                        const_cast<uint8_t*>(sharp.pixels.data()));
+      cv::Mat dst(img.height, img.width, CV_8UC3, img.pixels.data());
+      cv::GaussianBlur(src, dst, cv::Size(), sigma);
+    }
+    auto r = landmarker().run(img);
+    ASSERT_TRUE(r.ok()) << r.error().toString();
+    const FaceQuality& q = r->quality;
+    if (sigma == 0) {
+      EXPECT_GT(q.blur_score, 0.7f) << q.edge_width_px;
+    }
+    if (sigma == 3) {
+      EXPECT_LT(q.blur_score, 0.1f) << q.edge_width_px;
+    }
+    EXPECT_GT(q.edge_width_px, last_width) << sigma;
+    EXPECT_LT(q.blur_score, last_score + 1e-6f) << sigma;
+    last_width = q.edge_width_px;
+    last_score = q.blur_score;
+  }
 }
 
 TEST(FrontLandmarks, MirroredPhotoGivesMirroredPointsAndPose) {

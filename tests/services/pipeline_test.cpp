@@ -41,6 +41,20 @@ class PipelineTest : public ::testing::Test {
       ASSERT_TRUE(photo.ok());
       ASSERT_TRUE(synth::writePhoto(*photo, dir_, stem, "jpg", "template").ok());
     }
+    // The same profile with the skin half as bright: to the texture, another person's photo.
+    {
+      synth::SynthHead darker = *synth_head;
+      if (!darker.textures.empty())  // [0] is the skin's
+        for (uint8_t& v : darker.textures.front().pixels) v = uint8_t(v / 2);
+      for (Vec3f& c : darker.part_colors) c *= 0.5f;
+      synth::PhotoOptions po;
+      po.yaw_deg = 90.0f;
+      po.width = 600;
+      po.height = 750;
+      auto photo = synth::renderPhoto(darker, po);
+      ASSERT_TRUE(photo.ok());
+      ASSERT_TRUE(synth::writePhoto(*photo, dir_, "profile_darker", "jpg", "template").ok());
+    }
     synth::PhotoOptions empty;
     auto bg = synth::renderBackground(empty);
     ASSERT_TRUE(bg.ok());
@@ -131,6 +145,26 @@ TEST_F(PipelineTest, BuildsAValidRiggedGlbWithAReport) {
   EXPECT_EQ(v.value("warnings", -1), 0) << v.dump();
 }
 
+// A profile whose skin is another colour (other light, or another person) is flagged with a
+// reason; the true pair is not.
+TEST_F(PipelineTest, PhotosOfDifferentColourAreFlagged) {
+  nlohmann::json same, other;
+  auto a =
+      pipeline_->build(dir_ / "front.jpg", dir_ / "profile.jpg", {dir_ / "a.glb", {}, {}}, &same);
+  auto b = pipeline_->build(dir_ / "front.jpg", dir_ / "profile_darker.jpg",
+                            {dir_ / "b.glb", {}, {}}, &other);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(same["qa"]["scores"]["photo_agreement"].get<double>(), 1.0)
+      << same["qa"]["seam_delta_e_before"];
+  EXPECT_LT(other["qa"]["scores"]["photo_agreement"].get<double>(), 0.6)
+      << other["qa"]["seam_delta_e_before"];
+  EXPECT_LT(b->quality, 0.6);
+  bool reason = false;
+  for (const auto& r : other["qa"]["reasons"])
+    reason |= r.get<std::string>().rfind("photo_agreement:", 0) == 0;
+  EXPECT_TRUE(reason) << other["qa"]["reasons"];
+}
+
 TEST_F(PipelineTest, InputErrorsKeepTheirCodes) {
   EXPECT_EQ(buildCode("notes.jpg", "profile.jpg"), ErrorCode::kNotAnImage);
   EXPECT_EQ(buildCode("truncated.jpg", "profile.jpg"), ErrorCode::kTruncatedImage);
@@ -163,9 +197,11 @@ TEST_F(PipelineTest, LandmarkCorrectionsMoveTheRefittedHead) {
   EXPECT_EQ(after["corrected_landmarks"]["front"], nlohmann::json::array({"ibug.8"}));
   EXPECT_NEAR(after["front"]["ibug"][8]["y"].get<double>(),
               chin["y"].get<double>() + shift_px * scale, 1e-3);
-  for (const auto& f : after["front"]["fdp"])  // fdp.2.1 is derived from ibug.8
-    if (f["id"] == "fdp.2.1")
+  for (const auto& f : after["front"]["fdp"]) {  // fdp.2.1 is derived from ibug.8
+    if (f["id"] == "fdp.2.1") {
       EXPECT_NEAR(f["y"].get<double>(), after["front"]["ibug"][8]["y"].get<double>(), 1e-3);
+    }
+  }
   // The refit follows the correction: its chin reprojects near the corrected point, much
   // closer than the correction's size (the uncorrected fit sat on the detected chin).
   auto residual = [](const nlohmann::json& report, const std::string& id) {
