@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
@@ -548,8 +549,19 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   };
   component("face_quality", lm->quality.overall,
             "the front photo's face is small, blurred, badly exposed or turned");
-  component("landmark_fit", 1.0 - (fit->landmark_rms_px[0] / face_width) / 0.04,
-            "the fitted head misses the front landmarks by more than 2% of the face width");
+  // Good builds miss the detected front landmarks by 1.3..1.6% of the face width (20 ICT heads:
+  // the detector's own noise and the template's limits); full marks to 1.2%, 0.6 (where a
+  // reason is given) at 2.2%. Within good builds no QA figure follows the true error (Spearman
+  // |rho| < 0.3 on those heads): the score flags failures, it does not rank good heads.
+  {
+    const double rel = fit->landmark_rms_px[0] / face_width;
+    char why[160];
+    std::snprintf(why, sizeof why,
+                  "the fitted head misses the front landmarks by %.1f%% of the face width (good "
+                  "builds: 1.3 to 1.6%%)",
+                  100.0 * rel);
+    component("landmark_fit", 1.0 - (rel - 0.012) / 0.025, why);
+  }
   component("seam", 1.0 - (tex->stats.seam_delta_e_after - 2.0) / 6.0,
             "visible colour step at the front/side seam");
   // The skin's colour step between the photos before any blending: 3.9..5.9 on 20 ICT pairs
