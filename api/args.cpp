@@ -17,7 +17,8 @@ Expected<ParsedArgs> ParsedArgs::parse(const Args& args, const std::vector<std::
       } else if (std::find(flags.begin(), flags.end(), a) != flags.end()) {
         out.options_.emplace_back(a, "");
       } else {
-        if (i + 1 >= args.size()) return makeError(ErrorCode::kInvalidArgument, a + " needs a value");
+        if (i + 1 >= args.size())
+          return makeError(ErrorCode::kInvalidArgument, a + " needs a value");
         out.options_.emplace_back(a, args[++i]);
       }
     } else if (a == "-o") {
@@ -31,7 +32,8 @@ Expected<ParsedArgs> ParsedArgs::parse(const Args& args, const std::vector<std::
 }
 
 bool ParsedArgs::has(const std::string& name) const {
-  return std::any_of(options_.begin(), options_.end(), [&](const auto& kv) { return kv.first == name; });
+  return std::any_of(options_.begin(), options_.end(),
+                     [&](const auto& kv) { return kv.first == name; });
 }
 
 std::optional<std::string> ParsedArgs::get(const std::string& name) const {

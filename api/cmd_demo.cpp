@@ -16,9 +16,10 @@ int runDemo(const Args& args) {
   auto parsed = ParsedArgs::parse(args, {"--help", "--largest-face", "--no-thumbnails"});
   if (!parsed) return reportError(parsed.error());
   if (parsed->has("--help")) {
-    std::cout << "usage: photohead demo [-o DIR] [--seed N] [--texture-size 1024|2048|4096]\n"
-                 "Writes DIR/front.jpg, DIR/profile.jpg (a sample pair), DIR/head.glb, DIR/report.json\n"
-                 "and front/45/side thumbnails.\n";
+    std::cout
+        << "usage: photohead demo [-o DIR] [--seed N] [--texture-size 1024|2048|4096]\n"
+           "Writes DIR/front.jpg, DIR/profile.jpg (a sample pair), DIR/head.glb, DIR/report.json\n"
+           "and front/45/side thumbnails.\n";
     return 0;
   }
   const std::filesystem::path dir = parsed->getOr("-o", "out");
@@ -41,20 +42,24 @@ int runDemo(const Args& args) {
     po.seed = uint64_t(*seed);
     auto photo = synth::renderPhoto(*head, po);
     if (!photo) return reportError(photo.error());
-    if (auto st = synth::writePhoto(*photo, dir, stem, "jpg", "template"); !st) return reportError(st.error());
+    if (auto st = synth::writePhoto(*photo, dir, stem, "jpg", "template"); !st)
+      return reportError(st.error());
   }
-  std::cout << "sample pair: " << (dir / "front.jpg").string() << ", " << (dir / "profile.jpg").string() << "\n";
+  std::cout << "sample pair: " << (dir / "front.jpg").string() << ", "
+            << (dir / "profile.jpg").string() << "\n";
 
   auto pipeline = Pipeline::create(*options);
   if (!pipeline) return reportError(pipeline.error());
   PipelineOutputs out{dir / "head.glb", dir / "report.json", dir};
   auto result = pipeline->build(dir / "front.jpg", dir / "profile.jpg", out);
   if (!result) return reportError(result.error());
-  std::cout << "wrote " << out.glb.string() << " (" << result->glb_bytes / 1024 << " KiB) in " << int(result->wall_ms)
-            << " ms, quality " << result->quality << "; report " << out.report.string() << "\n";
+  std::cout << "wrote " << out.glb.string() << " (" << result->glb_bytes / 1024 << " KiB) in "
+            << int(result->wall_ms) << " ms, quality " << result->quality << "; report "
+            << out.report.string() << "\n";
   return 0;
 }
 
 }  // namespace
-PHOTOHEAD_COMMAND("demo", "the main job: build a head end to end from a generated sample pair", runDemo);
+PHOTOHEAD_COMMAND("demo", "the main job: build a head end to end from a generated sample pair",
+                  runDemo);
 }  // namespace ph::cli

@@ -12,14 +12,15 @@ namespace ph::cli {
 using Args = std::vector<std::string>;  // the arguments after the subcommand name
 
 struct Command {
-  std::string summary;                // one line for `photohead --help`
+  std::string summary;                  // one line for `photohead --help`
   std::function<int(const Args&)> run;  // returns the process exit code
 };
 
 std::map<std::string, Command>& commandRegistry();
 
 struct CommandRegistrar {
-  CommandRegistrar(const std::string& name, std::string summary, std::function<int(const Args&)> run) {
+  CommandRegistrar(const std::string& name, std::string summary,
+                   std::function<int(const Args&)> run) {
     commandRegistry()[name] = Command{std::move(summary), std::move(run)};
   }
 };

@@ -20,8 +20,10 @@ namespace {
 void printUsage() {
   std::cout << "usage: photohead COMMAND [ARGS]\n\ncommands:\n";
   for (const auto& [name, cmd] : ph::cli::commandRegistry())
-    std::cout << "  " << name << std::string(name.size() < 16 ? 16 - name.size() : 1, ' ') << cmd.summary << "\n";
-  std::cout << "\nRun 'photohead COMMAND --help' for a command's options. Exit codes: docs/errors.md\n";
+    std::cout << "  " << name << std::string(name.size() < 16 ? 16 - name.size() : 1, ' ')
+              << cmd.summary << "\n";
+  std::cout
+      << "\nRun 'photohead COMMAND --help' for a command's options. Exit codes: docs/errors.md\n";
 }
 
 // One head allocates and first-touches a few hundred MB (photos, 2048^2 texel maps); with 4 KiB
@@ -29,7 +31,8 @@ void printUsage() {
 // only when asked through GLIBC_TUNABLES, which it reads at start-up, so the CLI re-executes
 // itself once with the tunable set. A user's own GLIBC_TUNABLES is left alone.
 void useHugePages(char** argv) {
-  if (std::getenv("GLIBC_TUNABLES") != nullptr || std::getenv("PHOTOHEAD_NO_HUGEPAGES") != nullptr) return;
+  if (std::getenv("GLIBC_TUNABLES") != nullptr || std::getenv("PHOTOHEAD_NO_HUGEPAGES") != nullptr)
+    return;
   if (setenv("GLIBC_TUNABLES", "glibc.malloc.hugetlb=1", 1) != 0) return;
   execv("/proc/self/exe", argv);
   unsetenv("GLIBC_TUNABLES");  // exec failed: carry on with normal pages

@@ -31,7 +31,8 @@ Mat3f orbitRotation(float yaw_deg, float pitch_deg) {
   const float yaw = yaw_deg * std::numbers::pi_v<float> / 180.0f;
   const float pitch = pitch_deg * std::numbers::pi_v<float> / 180.0f;
   // Direction from the target to the camera.
-  const Vec3f back(std::sin(yaw) * std::cos(pitch), std::sin(pitch), std::cos(yaw) * std::cos(pitch));
+  const Vec3f back(std::sin(yaw) * std::cos(pitch), std::sin(pitch),
+                   std::cos(yaw) * std::cos(pitch));
   const Vec3f forward = -back;
   Vec3f right = forward.cross(Vec3f::UnitY());
   right.normalize();

@@ -10,8 +10,8 @@ enum class Projection { kOrthographic, kPinhole };
 
 struct Camera {
   Projection projection = Projection::kOrthographic;
-  Mat3f rotation = Mat3f::Identity();    // world -> camera
-  Vec3f translation = Vec3f::Zero();     // camera = rotation * world + translation
+  Mat3f rotation = Mat3f::Identity();  // world -> camera
+  Vec3f translation = Vec3f::Zero();   // camera = rotation * world + translation
   // Orthographic: pixels per world unit. Pinhole: focal length in pixels.
   float fx = 1.0f;
   float fy = 1.0f;

@@ -23,7 +23,9 @@ struct Image {
   Image(int w, int h, int c, uint8_t fill = 0)
       : width(w), height(h), channels(c), pixels(size_t(w) * size_t(h) * size_t(c), fill) {}
   bool empty() const { return pixels.empty(); }
-  uint8_t* pixel(int x, int y) { return &pixels[(size_t(y) * size_t(width) + size_t(x)) * size_t(channels)]; }
+  uint8_t* pixel(int x, int y) {
+    return &pixels[(size_t(y) * size_t(width) + size_t(x)) * size_t(channels)];
+  }
   const uint8_t* pixel(int x, int y) const {
     return &pixels[(size_t(y) * size_t(width) + size_t(x)) * size_t(channels)];
   }
@@ -31,11 +33,11 @@ struct Image {
 
 // Facts from the file's header that later stages need.
 struct ImageInfo {
-  int width = 0;   // after orientation, at full resolution
+  int width = 0;  // after orientation, at full resolution
   int height = 0;
-  int exif_orientation = 1;         // 1..8 as stored; already applied to the pixels
-  float focal_length_35mm = 0.0f;   // EXIF FocalLengthIn35mmFilm, 0 when absent
-  float decode_scale = 1.0f;        // decoded size / full size (reduced-resolution decode)
+  int exif_orientation = 1;        // 1..8 as stored; already applied to the pixels
+  float focal_length_35mm = 0.0f;  // EXIF FocalLengthIn35mmFilm, 0 when absent
+  float decode_scale = 1.0f;       // decoded size / full size (reduced-resolution decode)
 };
 
 struct ImageReadOptions {

@@ -28,8 +28,8 @@ struct Landmark3D {
 using Landmarks2D = std::vector<Landmark2D>;
 using Landmarks3D = std::vector<Landmark3D>;
 
-std::string ibugId(int index);             // "ibug.17"
-std::string fdpId(int group, int index);   // "fdp.2.1"
+std::string ibugId(int index);                 // "ibug.17"
+std::string fdpId(int group, int index);       // "fdp.2.1"
 std::string profileId(std::string_view name);  // "profile.nasion"
 
 // Parses "ibug.N" back to N; nullopt for other ids.

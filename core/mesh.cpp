@@ -32,12 +32,14 @@ Mesh& Mesh::operator=(Mesh&& other) noexcept = default;
 Expected<Mesh> Mesh::create(std::vector<Vec3f> positions, std::vector<Vec3i> triangles,
                             std::vector<Vec2f> corner_uvs) {
   const int nv = static_cast<int>(positions.size());
-  if (nv == 0 || triangles.empty()) return makeError(ErrorCode::kInvalidMesh, "mesh has no vertices or no faces");
+  if (nv == 0 || triangles.empty())
+    return makeError(ErrorCode::kInvalidMesh, "mesh has no vertices or no faces");
   if (!corner_uvs.empty() && corner_uvs.size() != triangles.size() * 3)
     return makeError(ErrorCode::kInvalidMesh, "corner UV count is not 3 x face count");
   for (const Vec3i& t : triangles) {
     for (int k = 0; k < 3; ++k)
-      if (t[k] < 0 || t[k] >= nv) return makeError(ErrorCode::kInvalidMesh, "triangle index out of range");
+      if (t[k] < 0 || t[k] >= nv)
+        return makeError(ErrorCode::kInvalidMesh, "triangle index out of range");
     if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2])
       return makeError(ErrorCode::kInvalidMesh, "degenerate triangle with a repeated vertex");
   }
@@ -46,7 +48,8 @@ Expected<Mesh> Mesh::create(std::vector<Vec3f> positions, std::vector<Vec3i> tri
   m.om.reserve(nv, triangles.size() * 3, triangles.size());
   std::vector<OpenMeshTri::VertexHandle> handles(nv);
   for (int i = 0; i < nv; ++i)
-    handles[i] = m.om.add_vertex(OpenMesh::Vec3f(positions[i].x(), positions[i].y(), positions[i].z()));
+    handles[i] =
+        m.om.add_vertex(OpenMesh::Vec3f(positions[i].x(), positions[i].y(), positions[i].z()));
   // OpenMesh refuses faces that would make the halfedge structure non-manifold. Keep those
   // triangles in our own index list anyway so no geometry is lost; they only lack adjacency.
   for (const Vec3i& t : triangles) m.om.add_face(handles[t[0]], handles[t[1]], handles[t[2]]);
@@ -64,7 +67,8 @@ std::span<const Vec3f> Mesh::positions() const {
 }
 std::span<Vec3f> Mesh::positions() {
   // OpenMesh exposes only a const pointer to its contiguous point array; the storage is ours.
-  return {const_cast<Vec3f*>(reinterpret_cast<const Vec3f*>(impl_->om.points())), impl_->om.n_vertices()};
+  return {const_cast<Vec3f*>(reinterpret_cast<const Vec3f*>(impl_->om.points())),
+          impl_->om.n_vertices()};
 }
 void Mesh::setPositions(std::span<const Vec3f> positions) {
   assert(static_cast<int>(positions.size()) == numVertices());
@@ -176,7 +180,8 @@ Expected<Mesh> readObj(const std::filesystem::path& path) {
       Vec3f p;
       if (std::sscanf(line + 2, "%f %f %f", &p.x(), &p.y(), &p.z()) != 3) {
         std::fclose(f);
-        return makeError(ErrorCode::kParseError, path.string() + ":" + std::to_string(line_no) + ": bad vertex");
+        return makeError(ErrorCode::kParseError,
+                         path.string() + ":" + std::to_string(line_no) + ": bad vertex");
       }
       positions.push_back(p);
     } else if (line[0] == 'v' && line[1] == 't') {
@@ -231,7 +236,8 @@ Expected<Mesh> readObj(const std::filesystem::path& path) {
 }  // namespace
 
 Expected<Mesh> readMesh(const std::filesystem::path& path) {
-  if (!std::filesystem::exists(path)) return makeError(ErrorCode::kIoError, "no such mesh file: " + path.string());
+  if (!std::filesystem::exists(path))
+    return makeError(ErrorCode::kIoError, "no such mesh file: " + path.string());
   if (path.extension() == ".obj" || path.extension() == ".OBJ") return readObj(path);
   OpenMeshTri om;
   if (!OpenMesh::IO::read_mesh(om, path.string()))

@@ -48,7 +48,7 @@ class Mesh {
   std::span<const Vec3i> triangles() const;  // #F
 
   bool hasUvs() const;
-  std::span<const Vec2f> cornerUvs() const;  // #F*3, or empty
+  std::span<const Vec2f> cornerUvs() const;          // #F*3, or empty
   void setCornerUvs(std::vector<Vec2f> corner_uvs);  // #F*3
 
   // Unit area-weighted vertex normals (#V) and face normals (#F).

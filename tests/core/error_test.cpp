@@ -10,12 +10,26 @@
 namespace ph {
 namespace {
 
-const ErrorCode kAllCodes[] = {
-    ErrorCode::kOk, ErrorCode::kInvalidArgument, ErrorCode::kIoError, ErrorCode::kNotAnImage,
-    ErrorCode::kTruncatedImage, ErrorCode::kImageTooLarge, ErrorCode::kImageTooSmall, ErrorCode::kNoFace,
-    ErrorCode::kMultipleFaces, ErrorCode::kFaceTooSmall, ErrorCode::kWrongView, ErrorCode::kNoHead,
-    ErrorCode::kHeadCropped, ErrorCode::kAssetMissing, ErrorCode::kAssetCorrupt, ErrorCode::kFitFailed,
-    ErrorCode::kTextureFailed, ErrorCode::kInvalidMesh, ErrorCode::kParseError, ErrorCode::kInternal};
+const ErrorCode kAllCodes[] = {ErrorCode::kOk,
+                               ErrorCode::kInvalidArgument,
+                               ErrorCode::kIoError,
+                               ErrorCode::kNotAnImage,
+                               ErrorCode::kTruncatedImage,
+                               ErrorCode::kImageTooLarge,
+                               ErrorCode::kImageTooSmall,
+                               ErrorCode::kNoFace,
+                               ErrorCode::kMultipleFaces,
+                               ErrorCode::kFaceTooSmall,
+                               ErrorCode::kWrongView,
+                               ErrorCode::kNoHead,
+                               ErrorCode::kHeadCropped,
+                               ErrorCode::kAssetMissing,
+                               ErrorCode::kAssetCorrupt,
+                               ErrorCode::kFitFailed,
+                               ErrorCode::kTextureFailed,
+                               ErrorCode::kInvalidMesh,
+                               ErrorCode::kParseError,
+                               ErrorCode::kInternal};
 
 TEST(ErrorCode, NamesAndExitCodesAreDistinct) {
   std::set<std::string> names;
@@ -75,8 +89,8 @@ TEST(ErrorCode, DocumentedInDocsErrorsMd) {
   const std::string doc((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
   for (ErrorCode c : kAllCodes) {
     if (c == ErrorCode::kOk) continue;
-    const std::string row = "| `" + std::string(errorCodeName(c)) + "` | " + std::to_string(int(c)) +
-                            " | " + std::to_string(exitCodeFor(c)) + " |";
+    const std::string row = "| `" + std::string(errorCodeName(c)) + "` | " +
+                            std::to_string(int(c)) + " | " + std::to_string(exitCodeFor(c)) + " |";
     EXPECT_NE(doc.find(row), std::string::npos) << "missing row: " << row;
   }
 }

@@ -16,8 +16,10 @@ Mesh tetrahedron() {
 
 TEST(Mesh, CreateRejectsBadInput) {
   EXPECT_EQ(Mesh::create({}, {}).code(), ErrorCode::kInvalidMesh);
-  EXPECT_EQ(Mesh::create({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 3}}).code(), ErrorCode::kInvalidMesh);
-  EXPECT_EQ(Mesh::create({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 1}}).code(), ErrorCode::kInvalidMesh);
+  EXPECT_EQ(Mesh::create({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 3}}).code(),
+            ErrorCode::kInvalidMesh);
+  EXPECT_EQ(Mesh::create({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 1}}).code(),
+            ErrorCode::kInvalidMesh);
   EXPECT_EQ(Mesh::create({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}, {{0, 0}}).code(),
             ErrorCode::kInvalidMesh);
 }
@@ -64,7 +66,9 @@ TEST(Mesh, ObjRoundTripKeepsUvs) {
   {
     // Write a plain OBJ by hand so the reader is tested against the format, not itself.
     FILE* f = fopen(path.c_str(), "w");
-    fprintf(f, "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n");
+    fprintf(
+        f,
+        "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nf 1/1 2/2 3/3 4/4\n");
     fclose(f);
   }
   auto read = readMesh(path);
