@@ -87,30 +87,70 @@ ProfileEyeBrow findProfileEyeAndBrow(const cv::Mat& rgb, const cv::Mat& mask, co
 
   cv::Mat inside;
   cv::erode(mask, inside, cv::getStructuringElement(cv::MORPH_ELLIPSE, {5, 5}));
+  // A face-frame window as a pixel box with the head pixels in it that `keep` accepts.
+  struct Window {
+    cv::Rect box;
+    cv::Mat hits;  // CV_8U, box size
+  };
+  const auto classify = [&](float a0, float a1, float d0, float d1, auto keep) {
+    Window w{box(a0, a1, d0, d1), {}};
+    w.hits = cv::Mat::zeros(w.box.size(), CV_8U);
+    for (int y = w.box.y; y < w.box.y + w.box.height; ++y)
+      for (int x = w.box.x; x < w.box.x + w.box.width; ++x) {
+        if (!inside.at<uint8_t>(y, x)) continue;
+        const Vec2f q = toFace(x + 0.5f, y + 0.5f);
+        if (q.x() < a0 || q.x() > a1 || q.y() < d0 || q.y() > d1) continue;
+        if (keep(colourAt(rgb.at<cv::Vec3b>(y, x))))
+          w.hits.at<uint8_t>(y - w.box.y, x - w.box.x) = 255;
+      }
+    return w;
+  };
+  // A labelled blob's face-frame extent, and its rear end: the mean of its pixels within 1% of
+  // F of its rearmost (least a), moved to the rear edge of those pixels.
+  struct Blob {
+    float a_min = 1e9f, a_max = -1e9f, d_min = 1e9f, d_max = -1e9f;
+    Vec2f rear = Vec2f::Zero();
+  };
+  const auto describe = [&](const Window& w, const cv::Mat& labels, int k) {
+    Blob b;
+    for (int y = 0; y < labels.rows; ++y)
+      for (int x = 0; x < labels.cols; ++x)
+        if (labels.at<int>(y, x) == k) {
+          const Vec2f q = toFace(w.box.x + x + 0.5f, w.box.y + y + 0.5f);
+          b.a_min = std::min(b.a_min, q.x());
+          b.a_max = std::max(b.a_max, q.x());
+          b.d_min = std::min(b.d_min, q.y());
+          b.d_max = std::max(b.d_max, q.y());
+        }
+    Vec2f sum = Vec2f::Zero();
+    int m = 0;
+    for (int y = 0; y < labels.rows; ++y)
+      for (int x = 0; x < labels.cols; ++x)
+        if (labels.at<int>(y, x) == k) {
+          const Vec2f p(w.box.x + x + 0.5f, w.box.y + y + 0.5f);
+          if (toFace(p.x(), p.y()).x() <= b.a_min + 0.01f) {
+            sum += p;
+            ++m;
+          }
+        }
+    if (m > 0) b.rear = sum / float(m) - 0.5f * ant;
+    return b;
+  };
 
   // Eye white: about grey (under half the skin's chroma) and not dark, behind the nasion and
   // below the brow. The sclera is the eye's one large grey region; the fissure's rear corner is
   // the exocanthion.
   float eye_top_d = 0.03f;
   {
-    const float a0 = -0.32f, a1 = -0.04f, d0 = -0.04f, d1 = 0.22f;
-    const cv::Rect r = box(a0, a1, d0, d1);
-    cv::Mat white = cv::Mat::zeros(r.size(), CV_8U);
-    for (int y = r.y; y < r.y + r.height; ++y)
-      for (int x = r.x; x < r.x + r.width; ++x) {
-        if (!inside.at<uint8_t>(y, x)) continue;
-        const Vec2f q = toFace(x + 0.5f, y + 0.5f);
-        if (q.x() < a0 || q.x() > a1 || q.y() < d0 || q.y() > d1) continue;
-        const Colour c = colourAt(rgb.at<cv::Vec3b>(y, x));
-        if (c.intensity > 0.55f * skin.intensity && chroma(c) < 0.45f * skin_chroma)
-          white.at<uint8_t>(y - r.y, x - r.x) = 255;
-      }
+    const Window w = classify(-0.32f, -0.04f, -0.04f, 0.22f, [&](const Colour& c) {
+      return c.intensity > 0.55f * skin.intensity && chroma(c) < 0.45f * skin_chroma;
+    });
     cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(white, labels, stats, centroids, 8);
+    const int n = cv::connectedComponentsWithStats(w.hits, labels, stats, centroids, 8);
     // The largest blob of a plausible size: at least 0.02 F square (a narrowed fissure), at
     // most a sixth of the window.
     const float min_area = (0.02f * F) * (0.02f * F);
-    const float max_area = float(r.area()) / 6.0f;
+    const float max_area = float(w.box.area()) / 6.0f;
     int best = -1;
     for (int k = 1; k < n; ++k) {
       const float area = float(stats.at<int>(k, cv::CC_STAT_AREA));
@@ -118,99 +158,35 @@ ProfileEyeBrow findProfileEyeAndBrow(const cv::Mat& rgb, const cv::Mat& mask, co
       if (best < 0 || area > float(stats.at<int>(best, cv::CC_STAT_AREA))) best = k;
     }
     if (best > 0) {
-      // The rearmost pixels of the blob (least a), averaged over the last 1% of F.
-      float a_min = 1e9f;
-      std::vector<Vec2f> pts;
-      for (int y = 0; y < labels.rows; ++y)
-        for (int x = 0; x < labels.cols; ++x)
-          if (labels.at<int>(y, x) == best) {
-            const Vec2f p(r.x + x + 0.5f, r.y + y + 0.5f);
-            pts.push_back(p);
-            a_min = std::min(a_min, toFace(p.x(), p.y()).x());
-          }
-      Vec2f sum = Vec2f::Zero();
-      int m = 0;
-      float top = 1e9f;
-      for (const Vec2f& p : pts) {
-        const Vec2f q = toFace(p.x(), p.y());
-        top = std::min(top, q.y());
-        if (q.x() <= a_min + 0.01f) {
-          sum += p;
-          ++m;
-        }
-      }
-      // The rear edge of the rearmost pixel, not its centre.
-      out.canthus = Vec2f(sum / float(m) - 0.5f * ant);
+      const Blob b = describe(w, labels, best);
+      out.canthus = b.rear;
       out.eye_area_px = float(stats.at<int>(best, cv::CC_STAT_AREA));
-      eye_top_d = top;
+      eye_top_d = b.d_min;
     }
   }
   // Brow: a band of pixels much darker than the skin (at any chroma: brows run from fair to
   // black) above the eye; its rear end is the brow's lateral end. Hair over the forehead is
   // told apart by size: the brow blob must end within the window, not run out of its top.
-  {
-    const float a0 = -0.40f, a1 = 0.03f, d0 = -0.30f, d1 = std::min(0.08f, eye_top_d - 0.01f);
-    if (d1 > d0) {
-      const cv::Rect r = box(a0, a1, d0, d1);
-      cv::Mat dark = cv::Mat::zeros(r.size(), CV_8U);
-      for (int y = r.y; y < r.y + r.height; ++y)
-        for (int x = r.x; x < r.x + r.width; ++x) {
-          if (!inside.at<uint8_t>(y, x)) continue;
-          const Vec2f q = toFace(x + 0.5f, y + 0.5f);
-          if (q.x() < a0 || q.x() > a1 || q.y() < d0 || q.y() > d1) continue;
-          if (colourAt(rgb.at<cv::Vec3b>(y, x)).intensity < 0.6f * skin.intensity)
-            dark.at<uint8_t>(y - r.y, x - r.x) = 255;
-        }
-      // Bridges hairs' gaps along the brow.
-      cv::morphologyEx(dark, dark, cv::MORPH_CLOSE,
-                       cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
-      cv::Mat labels, stats, centroids;
-      const int n = cv::connectedComponentsWithStats(dark, labels, stats, centroids, 8);
-      int best = -1;
-      float best_len = 0, best_a_min = 0;
-      Vec2f best_tail = Vec2f::Zero();
-      for (int k = 1; k < n; ++k) {
-        if (float(stats.at<int>(k, cv::CC_STAT_AREA)) < 0.0005f * F * F) continue;
-        // Extent along a and d, and the rear end.
-        float amin = 1e9f, amax = -1e9f, dmin = 1e9f, dmax = -1e9f;
-        const int bx = stats.at<int>(k, cv::CC_STAT_LEFT), by = stats.at<int>(k, cv::CC_STAT_TOP);
-        const int bw = stats.at<int>(k, cv::CC_STAT_WIDTH),
-                  bh = stats.at<int>(k, cv::CC_STAT_HEIGHT);
-        for (int y = by; y < by + bh; ++y)
-          for (int x = bx; x < bx + bw; ++x)
-            if (labels.at<int>(y, x) == k) {
-              const Vec2f q = toFace(r.x + x + 0.5f, r.y + y + 0.5f);
-              amin = std::min(amin, q.x());
-              amax = std::max(amax, q.x());
-              dmin = std::min(dmin, q.y());
-              dmax = std::max(dmax, q.y());
-            }
-        const float len = amax - amin, tall = dmax - dmin;
-        // A brow: long (at least 0.08 F front to back), flat (its arch under 0.2 F and under
-        // 0.8 of its length), clear of the window's top edge (hair) and its rear edge.
-        if (len < 0.08f || tall > 0.8f * len || tall > 0.2f) continue;
-        if (dmin < d0 + 0.01f || amin < a0 + 0.01f) continue;
-        if (len > best_len) {
-          best = k;
-          best_len = len;
-          best_a_min = amin;
-        }
-      }
-      if (best > 0) {
-        Vec2f sum = Vec2f::Zero();
-        int m = 0;
-        for (int y = 0; y < labels.rows; ++y)
-          for (int x = 0; x < labels.cols; ++x)
-            if (labels.at<int>(y, x) == best) {
-              const Vec2f p(r.x + x + 0.5f, r.y + y + 0.5f);
-              if (toFace(p.x(), p.y()).x() <= best_a_min + 0.01f) {
-                sum += p;
-                ++m;
-              }
-            }
-        best_tail = sum / float(m) - 0.5f * ant;
-        out.brow_tail = best_tail;
-        out.brow_length_px = best_len * F;
+  const float a0 = -0.40f, a1 = 0.03f, d0 = -0.30f, d1 = std::min(0.08f, eye_top_d - 0.01f);
+  if (d1 > d0) {
+    Window w = classify(a0, a1, d0, d1,
+                        [&](const Colour& c) { return c.intensity < 0.6f * skin.intensity; });
+    // Bridges hairs' gaps along the brow.
+    cv::morphologyEx(w.hits, w.hits, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(w.hits, labels, stats, centroids, 8);
+    for (int k = 1; k < n; ++k) {
+      if (float(stats.at<int>(k, cv::CC_STAT_AREA)) < 0.0005f * F * F) continue;
+      const Blob b = describe(w, labels, k);
+      const float len = b.a_max - b.a_min, tall = b.d_max - b.d_min;
+      // A brow: long (at least 0.08 F front to back), flat (its arch under 0.2 F and under
+      // 0.8 of its length), clear of the window's top edge (hair) and its rear edge.
+      if (len < 0.08f || tall > 0.8f * len || tall > 0.2f) continue;
+      if (b.d_min < d0 + 0.01f || b.a_min < a0 + 0.01f) continue;
+      if (len * F > out.brow_length_px) {
+        out.brow_tail = b.rear;
+        out.brow_length_px = len * F;
       }
     }
   }
