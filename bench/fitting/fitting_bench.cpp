@@ -194,6 +194,7 @@ int main(int argc, char** argv) {
   bool profile_midline = false;            // profile landmarks on the midline only
   std::vector<char> profile_extra(68, 0);  // with --profile-midline: off-midline ibug kept too
   bool regions = false;                    // per-region error breakdown on stderr
+  bool e2e_people = false;                 // the people of bench/e2e instead of this bench's own
   float extra_noise = 0;  // Gaussian noise on the --profile-extra points, fraction of head height
   std::string error_map;  // PNG prefix: per-vertex mean error of each stage drawn on the face
   std::string template_kind = "auto";
@@ -275,7 +276,9 @@ int main(int argc, char** argv) {
         parseRange(r, &lo, &hi);
         for (int k = std::max(0, lo); k <= hi && k < 68; ++k) profile_extra[size_t(k)] = 1;
       }
-    } else if (a == "--profile-extra-noise")
+    } else if (a == "--e2e-people")
+      e2e_people = true;
+    else if (a == "--profile-extra-noise")
       extra_noise = std::stof(next());
     else if (a == "--max-dist")
       options.contour_max_distance = std::stof(next());
@@ -424,9 +427,12 @@ int main(int argc, char** argv) {
   for (int h = 0; h < heads; ++h) {
     std::mt19937 rng(20260000u + unsigned(h));
     std::normal_distribution<float> normal(0.0f, 1.0f);
+    // --e2e-people: the people bench/e2e renders (synth::makeIctHead's seeds and generator).
+    std::mt19937_64 e2e_rng(20261000u + unsigned(h));
+    std::normal_distribution<float> e2e_normal(0.0f, 1.0f);
     std::vector<Vec3f> person = neutral;
     for (int k = 0; k < 30; ++k) {
-      const float w = normal(rng);
+      const float w = e2e_people ? e2e_normal(e2e_rng) : normal(rng);
       for (size_t v = 0; v < person.size(); ++v) person[v] += w * (ids[size_t(k)][v] - neutral[v]);
     }
     Eigen::AlignedBox3f box;
