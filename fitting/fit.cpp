@@ -520,6 +520,16 @@ std::vector<Obs> landmarkObservations(const Context& ctx, std::span<const Vec3f>
   return out;
 }
 
+// Removes the landmarks FitOptions::nonrigid_only_features names (global fit only).
+void dropGlobalExcluded(const Context& ctx, const FitOptions& options, std::vector<Obs>* obs) {
+  const auto& skip = options.nonrigid_only_features;
+  if (skip.empty()) return;
+  std::erase_if(*obs, [&](const Obs& o) {
+    return o.landmark >= 0 &&
+           std::find(skip.begin(), skip.end(), ctx.matches[size_t(o.landmark)].id) != skip.end();
+  });
+}
+
 }  // namespace
 
 FitTemplate makeFitTemplate(const TemplateHead& head) {
@@ -729,6 +739,7 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
   {
     auto cams = cameras(P);
     gp.obs = landmarkObservations(ctx, ctx.tmpl_pos, cams.data());
+    dropGlobalExcluded(ctx, options, &gp.obs);
     // Offsets are scaled with the template inside globalPoint.
     gp.solve(P, 50);
     bool profile_fixed = false;
@@ -773,6 +784,7 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
       cams = cameras(P);
       const std::vector<Vec3f> x = scaled(P);
       std::vector<Obs> obs = landmarkObservations(ctx, ctx.tmpl_pos, cams.data());
+      dropGlobalExcluded(ctx, options, &obs);
       const size_t n_land = obs.size();
       std::vector<Obs> contour;
       for (int view = 0; view < 2; ++view) {

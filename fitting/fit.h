@@ -84,6 +84,12 @@ struct FitOptions {
   // loosely the front detector's same point to set the profile's pitch (10 ICT heads end to
   // end: 1.56 mm with them, 1.46 without), though they still constrain the fit. 0 .. 1
   float profile_alignment_min_confidence = 0.7f;
+  // Landmarks the global fit leaves out (the non-rigid stage uses them). The back of the skull
+  // is wherever the profile's outline is rearmost, a fixed template vertex at another height,
+  // and in the global fit it bent the whole face's depth: 10 ICT heads end to end 1.477 ->
+  // 1.379 mm without it there (profile silhouette IoU 0.93..0.98 -> 0.89..0.97; left out of
+  // both stages: 1.373 mm, IoU 0.83..0.96).
+  std::vector<std::string> nonrigid_only_features = {"fdp.11.6"};
   // ICP rounds with silhouettes in the global fit, 0..10 (20 ICT heads with the soft stage:
   // 1 round 0.899 mm median, 2 rounds 0.900 and 12 ms more).
   int global_contour_rounds = 1;

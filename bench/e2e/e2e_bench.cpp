@@ -8,7 +8,8 @@
 // profile: the midline points) in as landmark corrections, to split the error between the
 // detectors and the fit; profile-eye: the profile's true ibug.45 and ibug.26 only; all: both
 // and profile-eye; --oracle-ids A,B adds these profile ids to profile-eye and all. Diagnostics:
-// --global-rounds, --soft-weight, --icp-rounds, --no-outline, --min-profile-conf. Last line:
+// --global-rounds, --soft-weight, --icp-rounds, --no-outline, --min-profile-conf, --drop-profile
+// A,B (these profile ids never reach the fit), --mismatch, --qa. Last line:
 // JSON.
 #include <algorithm>
 #include <cmath>
@@ -72,7 +73,7 @@ int main(int argc, char** argv) {
   int heads = 10;
   int segmentation_rows = 0;  // 0: the pipeline's default
   std::string oracle = "none";
-  std::set<std::string> oracle_ids;
+  std::set<std::string> oracle_ids, drop_profile;
   PipelineOptions options;
   // Diagnostics: --no-outline (jaw points not as outline constraints), --min-profile-conf X.
   for (int i = 1; i < argc; ++i)
@@ -91,6 +92,10 @@ int main(int argc, char** argv) {
       options.fit.global_contour_rounds = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--soft-weight") options.fit.soft_weight = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--heads") heads = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--drop-profile") {  // these profile ids do not reach the fit
+      std::stringstream list(argv[i + 1]);
+      for (std::string id; std::getline(list, id, ',');) drop_profile.insert(id);
+    }
     if (std::string(argv[i]) == "--oracle-ids") {  // with --oracle profile-eye|all: these too
       std::stringstream list(argv[i + 1]);
       for (std::string id; std::getline(list, id, ',');) oracle_ids.insert(id);
@@ -157,6 +162,8 @@ int main(int argc, char** argv) {
           if (l.id.rfind("profile.", 0) == 0 ||
               (l.id.rfind("fdp.", 0) == 0 && l.id != "fdp.8.3" && l.id != "fdp.8.4"))
             oracle_points.profile.push_back(l);
+    // Confidence 0: below every cut, so the fit never sees them.
+    for (const std::string& id : drop_profile) oracle_points.profile.push_back({id, {0, 0}, 0.0f});
     fs::path profile_path = dir / "profile.jpg";
     if (mismatch) {
       // Another person's profile: what a shuffled manifest row gives.
