@@ -46,9 +46,10 @@ Status PipelineOptions::check() const {
 
 std::string PipelineOptions::fingerprint() const {
   // Everything that changes the outputs (GLB, report, thumbnails); threads do not. The version
-  // goes up when stage defaults change, so a resumed batch rebuilds older heads.
+  // goes up when stage defaults change, so a resumed batch rebuilds older heads (v4: profile eye
+  // corner and brow end, fdp.11.6 out of the global fit, recalibrated QA scores).
   std::ostringstream s;
-  s << "v3 tex=" << texture_size << " largest=" << pick_largest_face
+  s << "v4 tex=" << texture_size << " largest=" << pick_largest_face
     << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
     << "x" << thumbnail_size << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop
     << " mirror=" << front.mirror_average << " icp=" << fit.icp_rounds
