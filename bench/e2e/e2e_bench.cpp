@@ -137,15 +137,19 @@ int main(int argc, char** argv) {
     auto head = synth::makeIctHead(*model, io);
     if (!head) continue;
     const fs::path dir = work / std::to_string(h);
-    for (const auto& [yaw, stem] : {std::pair{0.0f, "front"}, std::pair{90.0f, "profile"}}) {
+    // One 960 x 1200 JPEG of `person` at `yaw`, with its ground truth, as <dir>/<stem>.jpg.
+    const auto shoot = [&](const synth::SynthHead& person, uint64_t seed, float yaw,
+                           const char* stem) {
       synth::PhotoOptions po;
       po.width = 960;
       po.height = 1200;
       po.yaw_deg = yaw;
-      po.seed = io.seed;
-      auto photo = synth::renderPhoto(*head, po);
+      po.seed = seed;
+      auto photo = synth::renderPhoto(person, po);
       if (photo) (void)synth::writePhoto(*photo, dir, stem, "jpg", "ict");
-    }
+    };
+    shoot(*head, io.seed, 0.0f, "front");
+    shoot(*head, io.seed, 90.0f, "profile");
     LandmarkCorrections oracle_points;
     if (oracle == "front" || oracle == "both" || oracle == "all")
       if (auto t = synth::readGroundTruthLandmarks(dir / "front.json"))
@@ -171,13 +175,7 @@ int main(int argc, char** argv) {
       other.seed = io.seed + 500u;
       auto wrong = synth::makeIctHead(*model, other);
       if (!wrong) continue;
-      synth::PhotoOptions po;
-      po.width = 960;
-      po.height = 1200;
-      po.yaw_deg = 90.0f;
-      po.seed = other.seed;
-      auto photo = synth::renderPhoto(*wrong, po);
-      if (photo) (void)synth::writePhoto(*photo, dir, "other_profile", "jpg", "ict");
+      shoot(*wrong, other.seed, 90.0f, "other_profile");
       profile_path = dir / "other_profile.jpg";
     }
     Mesh fitted;
