@@ -70,7 +70,7 @@ struct FeatureMatch {
   int feature = -1;  // index into tmpl.features
   int view = kFront;
   Vec2f pixel;
-  float confidence = 1.0f;
+  float confidence = 1.0f;  // the landmark's, times FitOptions::pinned_landmark_weight if pinned
 };
 
 // Pose and global shape parameters; see buildCamera.
@@ -583,6 +583,8 @@ Status FitOptions::check() const {
   if (!(contour_step > 0 && contour_step <= 1)) return bad("contour_step must be in (0, 1]");
   if (!(feature_patch_radius >= 0 && feature_patch_radius <= 1))
     return bad("feature_patch_radius must be in [0, 1]");
+  if (!(pinned_landmark_weight >= 1 && std::isfinite(pinned_landmark_weight)))
+    return bad("pinned_landmark_weight must be >= 1");
   if (!(landmark_slide_weight >= 0 && std::isfinite(landmark_slide_weight)))
     return bad("landmark_slide_weight must be >= 0");
   if (!(landmark_slide_min_cos >= 0 && landmark_slide_min_cos <= 1))
@@ -639,7 +641,11 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
       const int fi = findFeatureIndex(tmpl, l.id);
       if (fi < 0 || !(l.confidence > 0) || !l.position.allFinite()) continue;
       if (outline.count(l.id) && (view == kProfile || !options.use_outline_features)) continue;
-      ctx.matches.push_back({l.id, fi, view, l.position, std::min(1.0f, l.confidence)});
+      const auto& pinned = fv[view]->pinned;
+      const float weight = std::find(pinned.begin(), pinned.end(), l.id) != pinned.end()
+                               ? options.pinned_landmark_weight
+                               : 1.0f;
+      ctx.matches.push_back({l.id, fi, view, l.position, weight * std::min(1.0f, l.confidence)});
     }
   }
   int count[2] = {0, 0};

@@ -33,6 +33,10 @@ struct FitView {
   // Intrinsics only: `projection`, and for kPinhole fx, fy, cx, cy (see
   // Camera::focalPixelsFrom35mm). Pose, and the scale of an orthographic camera, are estimated.
   Camera camera;
+  // Ids of landmarks a person placed (a reviewer's corrections): their weight is multiplied by
+  // FitOptions::pinned_landmark_weight, so the refit follows them against the silhouettes and
+  // the other view.
+  std::vector<std::string> pinned;
 };
 
 struct FitInputs {
@@ -143,6 +147,7 @@ struct FitOptions {
   // Also for landmarks both photos see: trades landmark exactness for less denting where the
   // template's landmark is not quite the person's anatomical point.
   bool landmark_slide_both_views = false;
+  float pinned_landmark_weight = 4.0f;  // see FitView::pinned; >= 1
   bool use_outline_features = true;  // constrain FitTemplate::outline_features in the front
   // Region of the silhouettes: front contours are used above this fraction of the chin-to-eye
   // height (the jaw below the jaw angle is inside the neck's silhouette), profile contours above

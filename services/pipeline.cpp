@@ -37,6 +37,10 @@ Status PipelineOptions::check() const {
     return makeError(ErrorCode::kInvalidArgument, "thumbnail_size must be 32..4096");
   if (jpeg_quality < 1 || jpeg_quality > 100)
     return makeError(ErrorCode::kInvalidArgument, "jpeg_quality must be 1..100");
+  for (const std::string& id : front_fit_fdp)
+    if (id.rfind("fdp.", 0) != 0)
+      return makeError(ErrorCode::kInvalidArgument,
+                       "front_fit_fdp holds FDP ids (fdp.G.I), not '" + id + "'");
   PH_RETURN_IF_ERROR(front.check());
   PH_RETURN_IF_ERROR(profile.check());
   PH_RETURN_IF_ERROR(fit.check());
@@ -46,17 +50,18 @@ Status PipelineOptions::check() const {
 
 std::string PipelineOptions::fingerprint() const {
   // Everything that changes the outputs (GLB, report, thumbnails); threads do not. The version
-  // goes up when stage defaults change, so a resumed batch rebuilds older heads (v4: profile eye
-  // corner and brow end, fdp.11.6 out of the global fit, recalibrated QA scores).
+  // goes up when stage defaults change, so a resumed batch rebuilds older heads (v5: only the
+  // measured front FDP points reach the fit).
   std::ostringstream s;
-  s << "v4 tex=" << texture_size << " largest=" << pick_largest_face
+  s << "v5 tex=" << texture_size << " largest=" << pick_largest_face
     << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
     << "x" << thumbnail_size << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop
-    << " mirror=" << front.mirror_average << " icp=" << fit.icp_rounds
+    << " mirror=" << front.mirror_average << " icp=" << fit.icp_rounds << " pinned=" << fit.pinned_landmark_weight
     << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight
     << " jitter=" << front.jitter_crops << " slide=" << fit.landmark_slide_weight << "/"
     << fit.landmark_slide_min_cos << " seg=" << segmentation_rows
-    << " minconf=" << min_profile_confidence;
+    << " minconf=" << min_profile_confidence << " fit_fdp=";
+  for (const std::string& id : front_fit_fdp) s << id << ",";
   return s.str();
 }
 
@@ -309,6 +314,7 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   auto lm = m.landmarker->run(*front);
   if (!lm) return inStage(lm.error(), "front landmarks");
   Json corrected = {{"front", Json::array()}, {"profile", Json::array()}};
+  std::vector<std::string> fit_fdp = m.options.front_fit_fdp;  // + the reviewer's FDP points
   if (corrections != nullptr && !corrections->front.empty()) {
     // Reviewer's points, from original to decoded pixels; corrected iBUG points re-derive the
     // FDPs and the pose, explicit FDP corrections then win.
@@ -316,6 +322,7 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
     Landmarks2D ibug_fix, fdp_fix;
     for (const Landmark2D& c : corrections->front) {
       (ibugIndex(c.id) ? ibug_fix : fdp_fix).push_back(c);
+      if (!ibugIndex(c.id)) fit_fdp.push_back(c.id);
       corrected["front"].push_back(c.id);
     }
     if (!ibug_fix.empty()) {
@@ -402,7 +409,12 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
     inputs.front.camera.height = front_mask_small.height;
   }
   inputs.front.landmarks = lm->ibug;
-  inputs.front.landmarks.insert(inputs.front.landmarks.end(), lm->fdp.begin(), lm->fdp.end());
+  // Of the front FDP points only those measured in the photo itself (or placed by a reviewer)
+  // constrain the fit; the others are the 68 again (copies and means), which the template
+  // anchors a little differently, so they double-count points and pull against them.
+  for (const Landmark2D& l : lm->fdp)
+    if (std::find(fit_fdp.begin(), fit_fdp.end(), l.id) != fit_fdp.end())
+      inputs.front.landmarks.push_back(l);
   for (Landmark2D& l : inputs.front.landmarks) l.position *= front_fit_scale;
   if (!front_mask_small.empty() && findLandmark(inputs.front.landmarks, fdpId(11, 4)) == nullptr) {
     const auto& f = inputs.front.landmarks;
@@ -427,6 +439,9 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
       inputs.profile.landmarks.back().position *= profile_fit_scale;
     }
   inputs.profile.mask = profile_mask_small;
+  for (const auto& id : corrected["front"]) inputs.front.pinned.push_back(id.get<std::string>());
+  for (const auto& id : corrected["profile"])
+    inputs.profile.pinned.push_back(id.get<std::string>());
   auto fit = fitHead(m.fit_template, inputs, m.options.fit);
   if (!fit) return inStage(fit.error(), "fitting");
   // Back to the photos' pixels.

@@ -73,7 +73,7 @@ int main(int argc, char** argv) {
   int heads = 10;
   int segmentation_rows = 0;  // 0: the pipeline's default
   std::string oracle = "none";
-  std::set<std::string> oracle_ids, drop_profile;
+  std::set<std::string> oracle_ids, drop_profile, oracle_front;
   PipelineOptions options;
   // Diagnostics: --no-outline (jaw points not as outline constraints), --min-profile-conf X.
   for (int i = 1; i < argc; ++i)
@@ -99,6 +99,16 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--oracle-ids") {  // with --oracle profile-eye|all: these too
       std::stringstream list(argv[i + 1]);
       for (std::string id; std::getline(list, id, ',');) oracle_ids.insert(id);
+    }
+    if (std::string(argv[i]) == "--oracle-front") {  // e.g. 36-47: only these true front ibug
+      std::stringstream list(argv[i + 1]);
+      for (std::string r; std::getline(list, r, ',');) {
+        const size_t dash = r.find('-');
+        const int lo = std::stoi(r.substr(0, dash));
+        const int hi = dash == std::string::npos ? lo : std::stoi(r.substr(dash + 1));
+        for (int k = lo; k <= hi; ++k) oracle_front.insert(ibugId(k));
+      }
+      if (oracle == "none") oracle = "front";
     }
     if (std::string(argv[i]) == "--segmentation-rows") segmentation_rows = std::atoi(argv[i + 1]);
   }
@@ -154,7 +164,8 @@ int main(int argc, char** argv) {
     if (oracle == "front" || oracle == "both" || oracle == "all")
       if (auto t = synth::readGroundTruthLandmarks(dir / "front.json"))
         for (const Landmark2D& l : *t)
-          if (ibugIndex(l.id)) oracle_points.front.push_back(l);
+          if (ibugIndex(l.id) && (oracle_front.empty() || oracle_front.count(l.id)))
+            oracle_points.front.push_back(l);
     if (oracle == "profile-eye" || oracle == "all")  // the true outer eye corner and brow end
       if (auto t = synth::readGroundTruthLandmarks(dir / "profile.json"))
         for (const Landmark2D& l : *t)

@@ -16,6 +16,7 @@
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -26,6 +27,8 @@
 #include "core/mesh.h"
 #include "fitting/fit.h"
 #include "head/template_head.h"
+#include "landmarks/profile_landmarks.h"
+#include "synth/synth.h"
 
 namespace fs = std::filesystem;
 using namespace ph;
@@ -195,6 +198,11 @@ int main(int argc, char** argv) {
   std::vector<char> profile_extra(68, 0);  // with --profile-midline: off-midline ibug kept too
   bool regions = false;                    // per-region error breakdown on stderr
   bool e2e_people = false;                 // the people of bench/e2e instead of this bench's own
+  // --photos: the e2e bench's photos of the --e2e-people (960 x 1200, orthographic), with their
+  // ground-truth landmarks, masks at the pipeline's 800 fitting rows and the pipeline's
+  // intrinsics: what separates this bench's exact inputs from the pipeline's.
+  bool photos = false, photo_seg = false;
+  bool photo_front_fdp = std::getenv("FIT_PHOTO_FRONT_FDP") != nullptr;  // diagnostic
   float extra_noise = 0;  // Gaussian noise on the --profile-extra points, fraction of head height
   std::string error_map;  // PNG prefix: per-vertex mean error of each stage drawn on the face
   std::string template_kind = "auto";
@@ -276,7 +284,11 @@ int main(int argc, char** argv) {
         parseRange(r, &lo, &hi);
         for (int k = std::max(0, lo); k <= hi && k < 68; ++k) profile_extra[size_t(k)] = 1;
       }
-    } else if (a == "--e2e-people")
+    } else if (a == "--photos")
+      photos = true;
+    else if (a == "--photo-seg")  // with --photos: the product's segmentation, not the true masks
+      photos = photo_seg = true;
+    else if (a == "--e2e-people")
       e2e_people = true;
     else if (a == "--profile-extra-noise")
       extra_noise = std::stof(next());
@@ -421,7 +433,20 @@ int main(int argc, char** argv) {
     if (auto n = ibugIndex(tmpl.features[f].id); n && *n < 68 && tmpl_lmk_features[size_t(*n)] < 0)
       tmpl_lmk_features[size_t(*n)] = int(f);
 
+  std::optional<synth::IctModel> ict_model;
+  if (photos) {
+    auto m = synth::loadIctModel(dir, 30);
+    if (!m) {
+      std::cerr << m.error().toString() << "\n";
+      return 1;
+    }
+    ict_model = std::move(*m);
+    e2e_people = true;
+  }
   Stats stage[3];
+  // The e2e bench's measure, for comparing the two: true points within 100 (60) mm of the nose
+  // tip to the fitted skin only (no eyeballs or mouth cavity), full fit.
+  std::vector<double> skin100, skin60;
   std::vector<double> fit_ms, fit_cpu_ms;  // wall clock and this thread's CPU time
   int done = 0;
   for (int h = 0; h < heads; ++h) {
@@ -461,10 +486,100 @@ int main(int argc, char** argv) {
     }
     in.front.mask = rasterise(person, ict_tris, front);
     in.profile.mask = rasterise(person, ict_tris, profile);
+    if (photos) {
+      synth::IctOptions io;
+      io.seed = 20261000u + unsigned(h);
+      auto head = synth::makeIctHead(*ict_model, io);
+      if (!head) {
+        std::cerr << head.error().toString() << "\n";
+        return 1;
+      }
+      if ((head->mesh.positions()[size_t(lmk[30])] - person[size_t(lmk[30])]).norm() > 1e-5f) {
+        std::cerr << "--photos: synth::makeIctHead's person differs from this bench's\n";
+        return 1;
+      }
+      for (int view = 0; view < 2; ++view) {
+        synth::PhotoOptions po;
+        po.width = 960;
+        po.height = 1200;
+        po.yaw_deg = view == 0 ? 0.0f : 90.0f;
+        po.seed = io.seed;
+        auto photo = synth::renderPhoto(*head, po);
+        if (!photo) {
+          std::cerr << photo.error().toString() << "\n";
+          return 1;
+        }
+        const float sc = 800.0f / float(po.height);
+        FitView& fv = view == 0 ? in.front : in.profile;
+        fv = FitView{};
+        fv.camera.width = int(std::lround(po.width * sc));
+        fv.camera.height = 800;
+        fv.camera.fx *= sc;
+        fv.camera.fy *= sc;
+        fv.camera.cx = 0.5f * float(po.width) * sc;
+        fv.camera.cy = 0.5f * float(po.height) * sc;
+        const cv::Mat full(photo->mask.height, photo->mask.width, CV_8UC1,
+                           photo->mask.data.data());
+        cv::Mat small;
+        cv::resize(full, small, cv::Size(fv.camera.width, fv.camera.height), 0, 0, cv::INTER_AREA);
+        fv.mask = Raster<uint8_t>(small.cols, small.rows, 0);
+        for (int y = 0; y < small.rows; ++y)
+          for (int x = 0; x < small.cols; ++x)
+            fv.mask.at(x, y) = small.at<uint8_t>(y, x) >= 128 ? 255 : 0;
+        if (photo_seg) {
+          Image img(fv.camera.width, fv.camera.height, photo->image.channels);
+          const cv::Mat src(photo->image.height, photo->image.width,
+                            CV_8UC(photo->image.channels), photo->image.pixels.data());
+          cv::Mat dst(img.height, img.width, CV_8UC(img.channels), img.pixels.data());
+          cv::resize(src, dst, dst.size(), 0, 0, cv::INTER_AREA);
+          if (view == 1) {
+            auto prof = detectProfile(img);
+            if (!prof) {
+              std::cerr << "head " << h << " profile: " << prof.error().toString() << "\n";
+              return 1;
+            }
+            fv.mask = prof->mask;
+          } else {
+            Eigen::AlignedBox2f face;
+            for (const Landmark2D& l : photo->landmarks)
+              if (ibugIndex(l.id)) face.extend(l.position * sc);
+            auto seg = segmentHead(img, ProfileOptions{}, {face});
+            if (!seg) {
+              std::cerr << "head " << h << " front: " << seg.error().toString() << "\n";
+              return 1;
+            }
+            fv.mask = std::move(*seg);
+          }
+        }
+        for (Landmark2D l : photo->landmarks) {
+          const auto n = ibugIndex(l.id);
+          bool keep = false;
+          if (view == 0)
+            keep = n.has_value() || (photo_front_fdp && l.id.rfind("fdp.", 0) == 0);
+          else
+            keep = l.id.rfind("profile.", 0) == 0 ||
+                   (l.id.rfind("fdp.", 0) == 0 && l.id != "fdp.8.3" && l.id != "fdp.8.4") ||
+                   l.id == "ibug.45" || l.id == "ibug.26" || (n && profile_extra[size_t(*n)]);
+          if (!keep) continue;
+          l.position *= sc;
+          fv.landmarks.push_back(l);
+        }
+      }
+    }
 
     timespec c0, c1;
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
     const auto t0 = std::chrono::steady_clock::now();
+    if (std::getenv("FIT_LIST_INPUTS"))
+      for (int view = 0; view < 2; ++view) {
+        const FitView& fv = view == 0 ? in.front : in.profile;
+        std::fprintf(stderr, "cam %d %d %d %f %f %f %f\n", view, fv.camera.width, fv.camera.height, fv.camera.fx, fv.camera.fy, fv.camera.cx, fv.camera.cy);
+      }
+    if (std::getenv("FIT_LIST_INPUTS"))
+      for (int view = 0; view < 2; ++view)
+        for (const Landmark2D& l : (view == 0 ? in.front : in.profile).landmarks)
+          std::fprintf(stderr, "input %d %s %s %.1f %.1f %.2f\n", h, view ? "profile" : "front",
+                       l.id.c_str(), l.position.x(), l.position.y(), l.confidence);
     auto fit = fitHead(tmpl, in, options);
     const auto t1 = std::chrono::steady_clock::now();
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
@@ -560,6 +675,27 @@ int main(int argc, char** argv) {
         }
       }
       stage[s].add(d);
+      if (s == 2) {
+        std::vector<Tri> skin_tris;
+        for (int f : meshes[s]->partFaces("skin")) {
+          const Vec3i t = meshes[s]->triangles()[size_t(f)];
+          skin_tris.emplace_back(P[size_t(t[0])], P[size_t(t[1])], P[size_t(t[2])]);
+        }
+        if (!skin_tris.empty()) {
+          Tree skin_tree(skin_tris.begin(), skin_tris.end());
+          skin_tree.accelerate_distance_queries();
+          const Vec3f nose = person[size_t(lmk[30])];
+          for (int v = 0; v <= kNarrowFaceLast; ++v) {
+            const Vec3f& p = person[size_t(v)];
+            const float r = (p - nose).norm();
+            if (r > 0.1f) continue;
+            const double mm =
+                1000.0 * std::sqrt(skin_tree.squared_distance(K::Point_3(p.x(), p.y(), p.z())));
+            skin100.push_back(mm);
+            if (r <= 0.06f) skin60.push_back(mm);
+          }
+        }
+      }
       Stats one;
       one.add(d);
       med[s] = one.median();
@@ -629,6 +765,8 @@ int main(int argc, char** argv) {
   out["full_median_mm"] = stage[2].median();
   out["full_mean_mm"] = stage[2].mean();
   out["full_vs_unfitted"] = stage[2].median() / stage[0].median();
+  out["full_skin_median_mm_100"] = percentile(skin100, 0.5);
+  out["full_skin_median_mm_60"] = percentile(skin60, 0.5);
   // Diagnostics, not the headline: fitted outer skin within 60 mm of the nose tip -> truth.
   out["global_fitted_to_true_p95_mm_60"] = percentile(reverse60[1], 0.95);
   out["global_fitted_to_true_max_mm_60"] = percentile(reverse60[1], 1.0);

@@ -465,6 +465,34 @@ TEST(FitHead, SlidingIsOffNearTheSilhouette) {
   EXPECT_GT(spike_unguarded, 2.0f * 3e-3f);  // the spike the guard prevents: > 2 x the move
 }
 
+// A reviewer's correction that disagrees with the rest of the inputs (the profile and the
+// silhouette still show the old nose): pinned, the refit follows it much more closely.
+TEST(FitHead, PinnedLandmarksWinAgainstTheOtherInputs) {
+  FitCase c;
+  c.person = personShape(c.h);
+  c.inputs = test::oracleInputs(c.h, c.person);
+  Landmark2D* nose = nullptr;
+  for (Landmark2D& l : c.inputs.front.landmarks)
+    if (l.id == ibugId(30)) nose = &l;
+  ASSERT_NE(nose, nullptr);
+  const Vec2f corrected = nose->position + Vec2f(0, 0.04f * float(c.inputs.front.camera.height));
+  nose->position = corrected;
+  auto residual = [&](const FitResult& fit) {
+    for (const ConstraintResidual& r : fit.landmark_residuals)
+      if (r.id == ibugId(30) && r.view == 0) return r.pixels;
+    return 1e9f;
+  };
+  auto loose = fitHead(c.h.tmpl, c.inputs);
+  c.inputs.front.pinned = {ibugId(30)};
+  auto pinned = fitHead(c.h.tmpl, c.inputs);
+  ASSERT_TRUE(loose.ok() && pinned.ok());
+  EXPECT_LT(residual(*pinned), 0.6f * residual(*loose))
+      << residual(*pinned) << " px pinned, " << residual(*loose) << " px not";
+  FitOptions bad;
+  bad.pinned_landmark_weight = 0.5f;
+  EXPECT_EQ(bad.check().code(), ErrorCode::kInvalidArgument);
+}
+
 TEST(FitHead, PinholeCamerasWork) {
   FitCase c;
   c.person = personShape(c.h);
