@@ -148,7 +148,7 @@ struct FitOptions {
   // template's landmark is not quite the person's anatomical point.
   bool landmark_slide_both_views = false;
   float pinned_landmark_weight = 4.0f;  // see FitView::pinned; >= 1
-  bool use_outline_features = true;  // constrain FitTemplate::outline_features in the front
+  bool use_outline_features = true;     // constrain FitTemplate::outline_features in the front
   // Region of the silhouettes: front contours are used above this fraction of the chin-to-eye
   // height (the jaw below the jaw angle is inside the neck's silhouette), profile contours above
   // the chin minus `profile_contour_below_chin` face heights.

@@ -16,10 +16,10 @@
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <optional>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -518,8 +518,7 @@ int main(int argc, char** argv) {
         fv.camera.fy *= sc;
         fv.camera.cx = 0.5f * float(po.width) * sc;
         fv.camera.cy = 0.5f * float(po.height) * sc;
-        const cv::Mat full(photo->mask.height, photo->mask.width, CV_8UC1,
-                           photo->mask.data.data());
+        const cv::Mat full(photo->mask.height, photo->mask.width, CV_8UC1, photo->mask.data.data());
         cv::Mat small;
         cv::resize(full, small, cv::Size(fv.camera.width, fv.camera.height), 0, 0, cv::INTER_AREA);
         fv.mask = Raster<uint8_t>(small.cols, small.rows, 0);
@@ -528,8 +527,8 @@ int main(int argc, char** argv) {
             fv.mask.at(x, y) = small.at<uint8_t>(y, x) >= 128 ? 255 : 0;
         if (photo_seg) {
           Image img(fv.camera.width, fv.camera.height, photo->image.channels);
-          const cv::Mat src(photo->image.height, photo->image.width,
-                            CV_8UC(photo->image.channels), photo->image.pixels.data());
+          const cv::Mat src(photo->image.height, photo->image.width, CV_8UC(photo->image.channels),
+                            photo->image.pixels.data());
           cv::Mat dst(img.height, img.width, CV_8UC(img.channels), img.pixels.data());
           cv::resize(src, dst, dst.size(), 0, 0, cv::INTER_AREA);
           if (view == 1) {
@@ -573,7 +572,8 @@ int main(int argc, char** argv) {
     if (std::getenv("FIT_LIST_INPUTS"))
       for (int view = 0; view < 2; ++view) {
         const FitView& fv = view == 0 ? in.front : in.profile;
-        std::fprintf(stderr, "cam %d %d %d %f %f %f %f\n", view, fv.camera.width, fv.camera.height, fv.camera.fx, fv.camera.fy, fv.camera.cx, fv.camera.cy);
+        std::fprintf(stderr, "cam %d %d %d %f %f %f %f\n", view, fv.camera.width, fv.camera.height,
+                     fv.camera.fx, fv.camera.fy, fv.camera.cx, fv.camera.cy);
       }
     if (std::getenv("FIT_LIST_INPUTS"))
       for (int view = 0; view < 2; ++view)
