@@ -57,10 +57,11 @@ std::string PipelineOptions::fingerprint() const {
     << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
     << "x" << thumbnail_size << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop
     << " mirror=" << front.mirror_average << " icp=" << fit.icp_rounds
-    << " pinned=" << fit.pinned_landmark_weight << " aniso=" << fit.anisotropic
-    << " sym=" << fit.symmetry_weight << " jitter=" << front.jitter_crops
-    << " slide=" << fit.landmark_slide_weight << "/" << fit.landmark_slide_min_cos
-    << " seg=" << segmentation_rows << " minconf=" << min_profile_confidence << " fit_fdp=";
+    << " pinned=" << fit.pinned_landmark_weight << " soft=" << fit.soft_weight
+    << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight
+    << " jitter=" << front.jitter_crops << " slide=" << fit.landmark_slide_weight << "/"
+    << fit.landmark_slide_min_cos << " seg=" << segmentation_rows
+    << " minconf=" << min_profile_confidence << " fit_fdp=";
   for (const std::string& id : front_fit_fdp) s << id << ",";
   return s.str();
 }

@@ -18,6 +18,15 @@
 
 namespace ph {
 
+// The fitter's settings for detected landmarks, which are noisier than the fitting bench's
+// exact ones: a weaker observation penalty in the soft stage (30 ICT heads end to end,
+// soft_weight 10 -> 1: 1.396 -> 1.359 mm within 100 mm, p95 4.13 -> 3.96 mm).
+inline FitOptions detectedLandmarkFitOptions() {
+  FitOptions o;
+  o.soft_weight = 1.0f;
+  return o;
+}
+
 struct PipelineOptions {
   int texture_size = 2048;         // 1024, 2048 or 4096
   int threads = 1;                 // OpenCV/worker threads for one head, >= 1
@@ -39,7 +48,7 @@ struct PipelineOptions {
   std::vector<std::string> front_fit_fdp = {"fdp.3.5", "fdp.3.6"};
   FrontLandmarksOptions front;
   ProfileOptions profile;
-  FitOptions fit;
+  FitOptions fit = detectedLandmarkFitOptions();
   rig::RigOptions rig;
 
   Status check() const;

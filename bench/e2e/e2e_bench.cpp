@@ -74,6 +74,7 @@ int main(int argc, char** argv) {
   int segmentation_rows = 0;  // 0: the pipeline's default
   std::string oracle = "none";
   std::set<std::string> oracle_ids, drop_profile, oracle_front;
+  float off_midline_confidence = 1.0f;
   PipelineOptions options;
   // Diagnostics: --no-outline (jaw points not as outline constraints), --min-profile-conf X.
   for (int i = 1; i < argc; ++i)
@@ -110,6 +111,8 @@ int main(int argc, char** argv) {
       }
       if (oracle == "none") oracle = "front";
     }
+    if (std::string(argv[i]) == "--oracle-confidence")  // of the true off-midline profile points
+      off_midline_confidence = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--segmentation-rows") segmentation_rows = std::atoi(argv[i + 1]);
   }
   const char* shared = std::getenv("PHOTOHEAD_SHARED_DIR");
@@ -169,8 +172,10 @@ int main(int argc, char** argv) {
     if (oracle == "profile-eye" || oracle == "all")  // the true outer eye corner and brow end
       if (auto t = synth::readGroundTruthLandmarks(dir / "profile.json"))
         for (const Landmark2D& l : *t)
-          if (l.id == "ibug.45" || l.id == "ibug.26" || oracle_ids.count(l.id))
+          if (l.id == "ibug.45" || l.id == "ibug.26" || oracle_ids.count(l.id)) {
             oracle_points.profile.push_back(l);
+            oracle_points.profile.back().confidence = off_midline_confidence;
+          }
     if (oracle == "profile" || oracle == "both" || oracle == "all")
       if (auto t = synth::readGroundTruthLandmarks(dir / "profile.json"))
         for (const Landmark2D& l : *t)
