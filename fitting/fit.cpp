@@ -70,7 +70,8 @@ struct FeatureMatch {
   int feature = -1;  // index into tmpl.features
   int view = kFront;
   Vec2f pixel;
-  float confidence = 1.0f;  // the landmark's, times FitOptions::pinned_landmark_weight if pinned
+  float confidence = 1.0f;   // the landmark's, times FitOptions::pinned_landmark_weight if pinned
+  bool global_only = false;  // FitView::global_only
 };
 
 // Pose and global shape parameters; see buildCamera.
@@ -645,7 +646,10 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
       const float weight = std::find(pinned.begin(), pinned.end(), l.id) != pinned.end()
                                ? options.pinned_landmark_weight
                                : 1.0f;
-      ctx.matches.push_back({l.id, fi, view, l.position, weight * std::min(1.0f, l.confidence)});
+      const auto& global_only = fv[view]->global_only;
+      ctx.matches.push_back(
+          {l.id, fi, view, l.position, weight * std::min(1.0f, l.confidence),
+           std::find(global_only.begin(), global_only.end(), l.id) != global_only.end()});
     }
   }
   int count[2] = {0, 0};
@@ -924,6 +928,7 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
     for (int round = 0; round < options.icp_rounds + options.soft_rounds; ++round) {
       const bool soft_round = round >= options.icp_rounds;
       std::vector<Obs> obs = landmarkObservations(ctx, x, cams.data());
+      std::erase_if(obs, [&](const Obs& o) { return ctx.matches[size_t(o.landmark)].global_only; });
       const size_t n_land = obs.size();
       std::vector<Obs> contour;
       for (int view = 0; view < 2; ++view) {
@@ -1076,8 +1081,8 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
   for (const FeatureMatch& m : ctx.matches) {
     const Vec3f p = evalPoint(tmpl.features[size_t(m.feature)].point, x);
     const float d = (cams[size_t(m.view)].project(p).head<2>() - m.pixel).norm();
-    result.landmark_residuals.push_back({m.id, m.view, d});
-    sum_l[m.view] += double(d) * d, ++n_l[m.view];
+    result.landmark_residuals.push_back({m.id, m.view, d, m.global_only});
+    if (!m.global_only) sum_l[m.view] += double(d) * d, ++n_l[m.view];
   }
   double sum_c[2] = {0, 0};
   for (const Obs& o : last_contour) {

@@ -37,6 +37,10 @@ struct FitView {
   // FitOptions::pinned_landmark_weight, so the refit follows them against the silhouettes and
   // the other view.
   std::vector<std::string> pinned;
+  // Ids that constrain the global fit (pose, scale, proportions) but not the non-rigid stage:
+  // points that repeat others under a slightly different template anchor, which help the
+  // overall proportions but would pull against those points locally.
+  std::vector<std::string> global_only;
 };
 
 struct FitInputs {
@@ -165,9 +169,10 @@ struct FitOptions {
 
 // One constraint's misfit after the fit, for QA.
 struct ConstraintResidual {
-  std::string id;    // landmark id, or "contour"
-  int view = 0;      // 0 front, 1 profile
-  float pixels = 0;  // image distance between the projected model point and the measurement
+  std::string id;            // landmark id, or "contour"
+  int view = 0;              // 0 front, 1 profile
+  float pixels = 0;          // image distance between the projected model point and the measurement
+  bool global_only = false;  // FitView::global_only: not in landmark_rms_px
 };
 
 struct FitResult {

@@ -410,12 +410,15 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
     inputs.front.camera.height = front_mask_small.height;
   }
   inputs.front.landmarks = lm->ibug;
-  // Of the front FDP points only those measured in the photo itself (or placed by a reviewer)
-  // constrain the fit; the others are the 68 again (copies and means), which the template
-  // anchors a little differently, so they double-count points and pull against them.
+  // The front FDP points measured in the photo itself (or placed by a reviewer) constrain the
+  // whole fit; the others are the 68 again (copies and means) under slightly different
+  // template anchors: they steady the global fit's proportions (without them the cranium can
+  // end short of the head top, and the head-top point then pulls a cone) but in the non-rigid
+  // stage they would double-count the 68 and pull against them.
+  inputs.front.landmarks.insert(inputs.front.landmarks.end(), lm->fdp.begin(), lm->fdp.end());
   for (const Landmark2D& l : lm->fdp)
-    if (std::find(fit_fdp.begin(), fit_fdp.end(), l.id) != fit_fdp.end())
-      inputs.front.landmarks.push_back(l);
+    if (std::find(fit_fdp.begin(), fit_fdp.end(), l.id) == fit_fdp.end())
+      inputs.front.global_only.push_back(l.id);
   for (Landmark2D& l : inputs.front.landmarks) l.position *= front_fit_scale;
   if (!front_mask_small.empty() && findLandmark(inputs.front.landmarks, fdpId(11, 4)) == nullptr) {
     const auto& f = inputs.front.landmarks;
@@ -529,7 +532,8 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
                             {"stock", tex->stats.coverage_stock}};
   Json residuals = Json::array();
   for (const auto& r : fit->landmark_residuals)
-    residuals.push_back(Json{{"id", r.id}, {"view", r.view}, {"px", r.pixels}});
+    residuals.push_back(
+        Json{{"id", r.id}, {"view", r.view}, {"px", r.pixels}, {"global_only", r.global_only}});
   qa["fit_residuals"] = residuals;
   qa["has_profile_registration"] = fit->has_profile;
   // Silhouette IoU: the fitted head rendered in the photo's camera against the photo's head

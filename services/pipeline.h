@@ -41,10 +41,12 @@ struct PipelineOptions {
   int segmentation_rows = 800;   // head segmentation and profile points run at most this high
   bool front_silhouette = true;  // segment the head in the front photo for fit, texture and QA
   float min_profile_confidence = 0.5f;  // profile landmarks below this do not constrain the fit
-  // Front FDP points that constrain the fit besides the 68: those measured in the photo (the
-  // pupils by their dark-blob search), not derived from the 68. The head top (11.4, from the
-  // front head mask) always does. 20 ICT heads end to end, all derived FDPs in the fit instead:
-  // 1.384 against 1.356 mm, fitted->true p95 4.71 against 4.06 mm.
+  // Front FDP points that constrain the whole fit besides the 68: those measured in the photo
+  // (the pupils, by their dark-blob search); the head top (11.4, from the front head mask)
+  // always does. The FDP points derived from the 68 shape the global fit only
+  // (FitView::global_only). 30 ICT heads end to end, derived points in the whole fit instead:
+  // p95 4.39 against 4.14 mm (medians 1.390 / 1.392); out of the fit altogether, the cranium
+  // can end short of the head top and the head-top point pulls it into a cone.
   std::vector<std::string> front_fit_fdp = {"fdp.3.5", "fdp.3.6"};
   FrontLandmarksOptions front;
   ProfileOptions profile;

@@ -493,6 +493,30 @@ TEST(FitHead, PinnedLandmarksWinAgainstTheOtherInputs) {
   EXPECT_EQ(bad.check().code(), ErrorCode::kInvalidArgument);
 }
 
+// A global-only point shapes the pose and proportions but not the non-rigid stage: a wrong
+// one keeps its residual (it is not pulled onto locally) and stays out of the RMS.
+TEST(FitHead, GlobalOnlyLandmarksStayOutOfTheNonRigidStage) {
+  FitCase c;
+  c.person = personShape(c.h);
+  c.inputs = test::oracleInputs(c.h, c.person);
+  for (Landmark2D& l : c.inputs.front.landmarks)
+    if (l.id == ibugId(54)) l.position.x() += 0.05f * float(c.inputs.front.camera.width);
+  auto residual = [&](const FitResult& fit) {
+    for (const ConstraintResidual& r : fit.landmark_residuals)
+      if (r.id == ibugId(54) && r.view == 0) return r;
+    return ConstraintResidual{};
+  };
+  auto full = fitHead(c.h.tmpl, c.inputs);
+  c.inputs.front.global_only = {ibugId(54)};
+  auto global_only = fitHead(c.h.tmpl, c.inputs);
+  ASSERT_TRUE(full.ok() && global_only.ok());
+  EXPECT_FALSE(residual(*full).global_only);
+  EXPECT_TRUE(residual(*global_only).global_only);
+  EXPECT_GT(residual(*global_only).pixels, 1.5f * residual(*full).pixels)
+      << residual(*global_only).pixels << " px global only, " << residual(*full).pixels << " px";
+  EXPECT_LT(global_only->landmark_rms_px[0], full->landmark_rms_px[0]);
+}
+
 TEST(FitHead, PinholeCamerasWork) {
   FitCase c;
   c.person = personShape(c.h);
