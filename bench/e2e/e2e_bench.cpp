@@ -204,6 +204,24 @@ int main(int argc, char** argv) {
       std::ofstream(fs::path(std::getenv("E2E_REPORT_DIR")) /
                     ((mismatch ? "mismatch_" : "match_") + std::to_string(h) + ".json"))
           << report.dump();
+    if (r && std::getenv("E2E_PROFILE_POINTS")) {
+      // Detected profile points against the truth, in % of the head height: "det=true" pairs.
+      auto truth = synth::readGroundTruthLandmarks(dir / "profile.json");
+      std::stringstream list(std::getenv("E2E_PROFILE_POINTS"));
+      const double ds = report["photos"]["profile"]["decode_scale"].get<double>();
+      const double hh = report["profile"]["head_height_px"].get<double>() / ds;
+      for (std::string pair; truth && std::getline(list, pair, ',');) {
+        const std::string det = pair.substr(0, pair.find('=')),
+                          tru = pair.substr(pair.find('=') + 1);
+        const Landmark2D* t = findLandmark(*truth, tru);
+        for (const auto& l : report["profile"]["landmarks"])
+          if (t && l["id"] == det)
+            std::fprintf(stderr, "point %d %s: dx %+.2f dy %+.2f %% conf %.2f\n", h, det.c_str(),
+                         100 * (l["x"].get<double>() / ds - t->position.x()) / hh,
+                         100 * (l["y"].get<double>() / ds - t->position.y()) / hh,
+                         l["confidence"].get<double>());
+      }
+    }
     if (r && qa_table) {
       const auto& qa = report["qa"];
       std::fprintf(stderr, "qa %d: quality %.2f scores %s lm_rms %s contour_rms %s iou %s\n", h,
