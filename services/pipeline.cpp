@@ -50,8 +50,8 @@ Status PipelineOptions::check() const {
 
 std::string PipelineOptions::fingerprint() const {
   // Everything that changes the outputs (GLB, report, thumbnails); threads do not. The version
-  // goes up when stage defaults change, so a resumed batch rebuilds older heads (v5: only the
-  // measured front FDP points reach the fit).
+  // goes up when stage defaults change, so a resumed batch rebuilds older heads (v5: derived
+  // front FDP points in the global fit only, soft weight 1, traced profile mouth corner).
   std::ostringstream s;
   s << "v5 tex=" << texture_size << " largest=" << pick_largest_face
     << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
