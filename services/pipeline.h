@@ -20,7 +20,7 @@ namespace ph {
 
 // The fitter's settings for detected landmarks, which are noisier than the fitting bench's
 // exact ones: a weaker observation penalty in the soft stage (30 ICT heads end to end,
-// soft_weight 10 -> 1: 1.396 -> 1.359 mm within 100 mm, p95 4.13 -> 3.96 mm).
+// soft_weight 10 -> 1: 1.432 -> 1.390 mm within 100 mm, 1.365 -> 1.358 within 60 mm).
 inline FitOptions detectedLandmarkFitOptions() {
   FitOptions o;
   o.soft_weight = 1.0f;
