@@ -202,7 +202,7 @@ int main(int argc, char** argv) {
   // ground-truth landmarks, masks at the pipeline's 800 fitting rows and the pipeline's
   // intrinsics: what separates this bench's exact inputs from the pipeline's.
   bool photos = false, photo_seg = false;
-  bool photo_front_fdp = std::getenv("FIT_PHOTO_FRONT_FDP") != nullptr;  // diagnostic
+  bool photo_front_fdp = false;  // --photo-front-fdp: the photos' true front FDP points too
   float extra_noise = 0;  // Gaussian noise on the --profile-extra points, fraction of head height
   std::string error_map;  // PNG prefix: per-vertex mean error of each stage drawn on the face
   std::string template_kind = "auto";
@@ -288,6 +288,8 @@ int main(int argc, char** argv) {
       photos = true;
     else if (a == "--photo-seg")  // with --photos: the product's segmentation, not the true masks
       photos = photo_seg = true;
+    else if (a == "--photo-front-fdp")
+      photos = photo_front_fdp = true;
     else if (a == "--e2e-people")
       e2e_people = true;
     else if (a == "--profile-extra-noise")
@@ -310,6 +312,10 @@ int main(int argc, char** argv) {
       std::cerr << "unknown argument " << a << "\n";
       return 2;
     }
+  }
+  if (photos && extra_noise > 0) {
+    std::cerr << "--profile-extra-noise applies to the exact projections, not to --photos\n";
+    return 2;
   }
   const fs::path dir = fs::path(shared) / "datasets" / "ict-facekit";
   if (!fs::exists(dir / "generic_neutral_mesh.obj")) {
