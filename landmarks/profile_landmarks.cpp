@@ -20,6 +20,9 @@ namespace ph {
 namespace {
 
 constexpr float kPi = std::numbers::pi_v<float>;
+// The pogonion of a chin without a local maximum is the searched most anterior point below the
+// labiomental fold: less certain than a peak, still above the pipeline's 0.5 cut.
+constexpr float kRecedingChinConfidence = 0.6f;
 
 // GrabCut seeds its colour models' k-means from OpenCV's (thread-local) global RNG, so results
 // would depend on whatever ran before. A fixed seed for the duration of one call makes them
@@ -1096,13 +1099,30 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
           pog = cands[size_t(r)].i;
         }
       }
+  // A receding chin has no local maximum of its own: then the two lips alone, if both sit
+  // within three tolerances of their expected heights, and the chin from the search below.
+  const auto within3 = [&](int c, int k) {
+    return std::abs((front[size_t(cands[size_t(c)].i)].y() - tipp.y()) / hb - prior[k]) <=
+           3 * 0.03f;
+  };
+  if (ul < 0)
+    for (int p = 0; p < nc; ++p)
+      for (int q = p + 1; q < nc; ++q) {
+        const float c = cost1(p, 0) + cost1(q, 1);
+        if (within3(p, 0) && within3(q, 1) && c < best_cost) {
+          best_cost = c;
+          ul = cands[size_t(p)].i;
+          ll = cands[size_t(q)].i;
+        }
+      }
   const bool lips_found = ul >= 0;
+  const bool chin_found = pog >= 0;
   auto atPrior = [&](float f) { return firstWithY(front, tip, tipp.y() + f * hb); };
   if (!lips_found) {
     ul = atPrior(prior[0]);
     ll = atPrior(prior[1]);
-    pog = atPrior(prior[2]);
   }
+  if (!chin_found) pog = std::max(ll + 1, atPrior(prior[2]));
   const int subnasale = deepest(front, tip, ul);
   const int stomion = deepest(front, ul, ll);
 
@@ -1184,7 +1204,7 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   if (stomion >= 0)
     put(profileId("stomion"), front[size_t(stomion)], conf * (lips_found ? 0.8f : 0.3f));
   put(fdpId(8, 2), front[size_t(ll)], conf * (lips_found ? 0.9f : 0.3f));
-  put(fdpId(2, 10), pogp, conf * (lips_found ? 0.9f : 0.3f));
+  put(fdpId(2, 10), pogp, conf * (chin_found ? 0.9f : lips_found ? kRecedingChinConfidence : 0.3f));
   put(fdpId(2, 1), menp, conf * 0.8f);
 
   // Back of the head: the rearmost outline point above the nose tip.

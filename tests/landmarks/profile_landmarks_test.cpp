@@ -312,6 +312,40 @@ TEST(ProfileLandmarksTest, EyeCornerAndBrowEndOfIctPeople) {
   EXPECT_GE(eyes, 3);
   EXPECT_GE(brows, 3);
 }
+// ICT people whose chin recedes without a local maximum of its own (seeds checked by eye):
+// the lips are still found, with a confidence that reaches the fit (>= 0.5) and within 1.5%
+// of the head height of the truth. They once fell back to fixed heights at confidence 0.3.
+TEST(ProfileLandmarksTest, RecedingChinKeepsTheLips) {
+  const std::filesystem::path ict =
+      std::filesystem::path(PHOTOHEAD_SHARED_DIR) / "datasets/ict-facekit";
+  if (!std::filesystem::exists(ict / "generic_neutral_mesh.obj"))
+    GTEST_SKIP() << "no ICT-FaceKit at " << ict;
+  auto model = synth::loadIctModel(ict, 30);
+  ASSERT_TRUE(model.ok()) << model.error().toString();
+  for (unsigned seed : {20261000u, 20261004u, 20261005u}) {
+    synth::IctOptions io;
+    io.seed = seed;
+    auto head = synth::makeIctHead(*model, io);
+    ASSERT_TRUE(head.ok());
+    synth::PhotoOptions po;
+    po.width = 640;
+    po.height = 800;
+    po.yaw_deg = 90;
+    po.seed = seed;
+    auto photo = synth::renderPhoto(*head, po);
+    ASSERT_TRUE(photo.ok());
+    auto r = detectProfile(photo->image);
+    ASSERT_TRUE(r.ok()) << r.error().toString();
+    for (const char* id : {"fdp.8.1", "fdp.8.2", "profile.subnasale"}) {
+      const Landmark2D* d = findLandmark(r->landmarks, id);
+      const Landmark2D* g = findLandmark(photo->landmarks, id);
+      ASSERT_TRUE(d && g) << id << " seed " << seed;
+      EXPECT_GE(d->confidence, 0.5f) << id << " seed " << seed;
+      EXPECT_LT((d->position - g->position).norm(), 0.015f * photo->head_height_px)
+          << id << " seed " << seed;
+    }
+  }
+}
 #endif
 
 }  // namespace
