@@ -51,14 +51,15 @@ Status PipelineOptions::check() const {
 std::string PipelineOptions::fingerprint() const {
   // Everything that changes the outputs (GLB, report, thumbnails); threads do not. The version
   // goes up when stage defaults change, so a resumed batch rebuilds older heads (v5: derived
-  // front FDP points in the global fit only, soft weight 1, traced profile mouth corner).
+  // front FDP points in the global fit only, soft weight 1, traced profile mouth corner; v6:
+  // soft-stage regularisation, lips of a receding chin).
   std::ostringstream s;
-  s << "v5 tex=" << texture_size << " largest=" << pick_largest_face
+  s << "v6 tex=" << texture_size << " largest=" << pick_largest_face
     << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
     << "x" << thumbnail_size << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop
     << " mirror=" << front.mirror_average << " icp=" << fit.icp_rounds
-    << " pinned=" << fit.pinned_landmark_weight << " soft=" << fit.soft_weight
-    << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight
+    << " pinned=" << fit.pinned_landmark_weight << " soft=" << fit.soft_weight << "/"
+    << fit.soft.regularization << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight
     << " jitter=" << front.jitter_crops << " slide=" << fit.landmark_slide_weight << "/"
     << fit.landmark_slide_min_cos << " seg=" << segmentation_rows
     << " minconf=" << min_profile_confidence << " fit_fdp=";

@@ -18,12 +18,20 @@
 
 namespace ph {
 
-// The fitter's settings for detected landmarks, which are noisier than the fitting bench's
-// exact ones: a weaker observation penalty in the soft stage (30 ICT heads end to end,
-// soft_weight 10 -> 1: 1.432 -> 1.390 mm within 100 mm, 1.365 -> 1.358 within 60 mm).
+// The fitter's settings for detected landmarks, which are noisier and sparser than the fitting
+// bench's exact ones (30 ICT heads end to end, median mm within 100 / 60 mm of the nose tip):
+// - a weaker observation penalty in the soft stage: soft_weight 10 -> 1: 1.432 -> 1.390,
+//   1.365 -> 1.358;
+// - a pull of the soft stage towards the ARAP result, which keeps a correction near the point
+//   that asked for it: a profile eye corner set deeper than the template's no longer sinks the
+//   whole cheek (about 3 mm too deep below the eye before). Regularisation 1e-6 -> 1e-2:
+//   1.362 -> 1.273, 1.322 -> 1.266, p95 fitted-to-true 4.16 -> 3.50 (5e-3: 1.271; 20 heads:
+//   1e-3 1.173, 5e-3 1.163, 1e-2 1.167, 3e-2 1.179, 1e-1 1.194). With the bench's exact
+//   landmarks it costs a little (0.883 -> 0.912), so it is not the fitter's default.
 inline FitOptions detectedLandmarkFitOptions() {
   FitOptions o;
   o.soft_weight = 1.0f;
+  o.soft.regularization = 1e-2;
   return o;
 }
 

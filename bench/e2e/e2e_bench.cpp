@@ -113,6 +113,8 @@ int main(int argc, char** argv) {
     }
     if (std::string(argv[i]) == "--oracle-confidence")  // of the true off-midline profile points
       off_midline_confidence = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--soft-reg")
+      options.fit.soft.regularization = std::stod(argv[i + 1]);
     if (std::string(argv[i]) == "--symmetry") options.fit.symmetry_weight = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--slide")
       options.fit.landmark_slide_weight = std::stof(argv[i + 1]);
