@@ -1049,31 +1049,41 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     int i;
     float prominence;
   };
-  std::vector<Cand> cands;
   const int win = std::max(2, int(0.015f * hb));
-  for (int i = tip + win; i < i_low - win; ++i) {
-    const float x = front[size_t(i)].x();
-    bool is_max = true;
-    float lo_l = x, lo_r = x;
-    for (int k = 1; k <= win && is_max; ++k)
-      is_max = front[size_t(i - k)].x() <= x && front[size_t(i + k)].x() <= x;
-    if (!is_max) continue;
-    for (int k = i - 1; k > tip; --k) {
-      lo_l = std::min(lo_l, front[size_t(k)].x());
-      if (front[size_t(k)].x() > x) break;
+  const auto findCandidates = [&](float min_prominence) {
+    std::vector<Cand> cands;
+    for (int i = tip + win; i < i_low - win; ++i) {
+      const float x = front[size_t(i)].x();
+      bool is_max = true;
+      float lo_l = x, lo_r = x;
+      for (int k = 1; k <= win && is_max; ++k)
+        is_max = front[size_t(i - k)].x() <= x && front[size_t(i + k)].x() <= x;
+      if (!is_max) continue;
+      for (int k = i - 1; k > tip; --k) {
+        lo_l = std::min(lo_l, front[size_t(k)].x());
+        if (front[size_t(k)].x() > x) break;
+      }
+      for (int k = i + 1; k < i_low; ++k) {
+        lo_r = std::min(lo_r, front[size_t(k)].x());
+        if (front[size_t(k)].x() > x) break;
+      }
+      const float prom = x - std::max(lo_l, lo_r);
+      if (prom < min_prominence * hb) continue;
+      // Maxima closer than the window, or two ends of one flat crest (the outline between
+      // them dips less than 0.2% of the head height), are one candidate.
+      if (!cands.empty()) {
+        float dip = x;
+        for (int k = cands.back().i + 1; k < i; ++k) dip = std::min(dip, front[size_t(k)].x());
+        const float crest = std::min(x, front[size_t(cands.back().i)].x());
+        if (i - cands.back().i < win || crest - dip < 0.002f * hb) {
+          if (x > front[size_t(cands.back().i)].x()) cands.back() = {i, prom};
+          continue;
+        }
+      }
+      cands.push_back({i, prom});
     }
-    for (int k = i + 1; k < i_low; ++k) {
-      lo_r = std::min(lo_r, front[size_t(k)].x());
-      if (front[size_t(k)].x() > x) break;
-    }
-    const float prom = x - std::max(lo_l, lo_r);
-    if (prom < 0.003f * hb) continue;
-    if (!cands.empty() && i - cands.back().i < win) {
-      if (prom > cands.back().prominence) cands.back() = {i, prom};
-      continue;
-    }
-    cands.push_back({i, prom});
-  }
+    return cands;
+  };
   // Expected offsets below the nose tip, fractions of the head height, from adult soft-tissue
   // norms (means of men and women): subnasale-labrale superius 1.45 cm, subnasale-stomion
   // 2.5 cm, lower vermilion 1.4 cm (the lower lip's most anterior point about halfway down
@@ -1082,39 +1092,46 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   // (Farkas 1994). Only used to tell the lips and chin apart, with a 3% tolerance.
   const float prior[3] = {0.087f, 0.164f, 0.29f};
   int ul = -1, ll = -1, pog = -1;
-  float best_cost = INFINITY;
-  const int nc = int(cands.size());
-  auto cost1 = [&](int c, int k) {
-    const float dy = (front[size_t(cands[size_t(c)].i)].y() - tipp.y()) / hb - prior[k];
-    return dy * dy / (0.03f * 0.03f) - 2.0f * cands[size_t(c)].prominence / (0.01f * hb);
-  };
-  for (int p = 0; p < nc; ++p)
-    for (int q = p + 1; q < nc; ++q)
-      for (int r = q + 1; r < nc; ++r) {
-        const float c = cost1(p, 0) + cost1(q, 1) + cost1(r, 2);
-        if (c < best_cost) {
-          best_cost = c;
-          ul = cands[size_t(p)].i;
-          ll = cands[size_t(q)].i;
-          pog = cands[size_t(r)].i;
-        }
-      }
-  // A receding chin has no local maximum of its own: then the two lips alone, if both sit
-  // within three tolerances of their expected heights, and the chin from the search below.
-  const auto within3 = [&](int c, int k) {
-    return std::abs((front[size_t(cands[size_t(c)].i)].y() - tipp.y()) / hb - prior[k]) <=
-           3 * 0.03f;
-  };
-  if (ul < 0)
+  const auto assign = [&](const std::vector<Cand>& cands) {
+    float best_cost = INFINITY;
+    const int nc = int(cands.size());
+    auto cost1 = [&](int c, int k) {
+      const float dy = (front[size_t(cands[size_t(c)].i)].y() - tipp.y()) / hb - prior[k];
+      return dy * dy / (0.03f * 0.03f) - 2.0f * cands[size_t(c)].prominence / (0.01f * hb);
+    };
+    // Each point within three tolerances of its expected height.
+    const auto within3 = [&](int c, int k) {
+      return std::abs((front[size_t(cands[size_t(c)].i)].y() - tipp.y()) / hb - prior[k]) <=
+             3 * 0.03f;
+    };
     for (int p = 0; p < nc; ++p)
-      for (int q = p + 1; q < nc; ++q) {
-        const float c = cost1(p, 0) + cost1(q, 1);
-        if (within3(p, 0) && within3(q, 1) && c < best_cost) {
-          best_cost = c;
-          ul = cands[size_t(p)].i;
-          ll = cands[size_t(q)].i;
+      for (int q = p + 1; q < nc; ++q)
+        for (int r = q + 1; r < nc; ++r) {
+          const float c = cost1(p, 0) + cost1(q, 1) + cost1(r, 2);
+          if (within3(p, 0) && within3(q, 1) && within3(r, 2) && c < best_cost) {
+            best_cost = c;
+            ul = cands[size_t(p)].i;
+            ll = cands[size_t(q)].i;
+            pog = cands[size_t(r)].i;
+          }
         }
-      }
+    // A receding chin has no local maximum of its own: then the two lips alone, and the chin
+    // from the search below.
+    if (ul < 0)
+      for (int p = 0; p < nc; ++p)
+        for (int q = p + 1; q < nc; ++q) {
+          const float c = cost1(p, 0) + cost1(q, 1);
+          if (within3(p, 0) && within3(q, 1) && c < best_cost) {
+            best_cost = c;
+            ul = cands[size_t(p)].i;
+            ll = cands[size_t(q)].i;
+          }
+        }
+  };
+  assign(findCandidates(0.003f));
+  // A flat upper lip that slopes back from the nose barely bulges (a pixel at 800 rows): look
+  // again with a lower prominence threshold, which the height priors still keep from noise.
+  if (ul < 0) assign(findCandidates(0.0005f));
   const bool lips_found = ul >= 0;
   const bool chin_found = pog >= 0;
   auto atPrior = [&](float f) { return firstWithY(front, tip, tipp.y() + f * hb); };

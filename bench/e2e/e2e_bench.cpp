@@ -113,6 +113,15 @@ int main(int argc, char** argv) {
     }
     if (std::string(argv[i]) == "--oracle-confidence")  // of the true off-midline profile points
       off_midline_confidence = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--patch")
+      options.fit.feature_patch_radius = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--soft-patch-weight")
+      options.fit.soft_patch_weight = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--arap-iterations")
+      options.fit.arap.iterations = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--soft-rounds") options.fit.soft_rounds = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--soft-area-power")
+      options.fit.soft.area_weight_power = std::stod(argv[i + 1]);
     if (std::string(argv[i]) == "--soft-reg")
       options.fit.soft.regularization = std::stod(argv[i + 1]);
     if (std::string(argv[i]) == "--symmetry") options.fit.symmetry_weight = std::stof(argv[i + 1]);

@@ -346,6 +346,43 @@ TEST(ProfileLandmarksTest, RecedingChinKeepsTheLips) {
     }
   }
 }
+// A flat upper lip (seed 20261025) and a chin with a flat crest (two maxima): the lower lip
+// and the chin are not taken for the upper and the lower lip, and the points come in order.
+TEST(ProfileLandmarksTest, FlatLipAndChinKeepTheirOrder) {
+  const std::filesystem::path ict =
+      std::filesystem::path(PHOTOHEAD_SHARED_DIR) / "datasets/ict-facekit";
+  if (!std::filesystem::exists(ict / "generic_neutral_mesh.obj"))
+    GTEST_SKIP() << "no ICT-FaceKit at " << ict;
+  auto model = synth::loadIctModel(ict, 30);
+  ASSERT_TRUE(model.ok()) << model.error().toString();
+  for (unsigned seed : {20261023u, 20261025u}) {
+    synth::IctOptions io;
+    io.seed = seed;
+    auto head = synth::makeIctHead(*model, io);
+    ASSERT_TRUE(head.ok());
+    synth::PhotoOptions po;
+    po.width = 640;
+    po.height = 800;
+    po.yaw_deg = 90;
+    po.seed = seed;
+    auto photo = synth::renderPhoto(*head, po);
+    ASSERT_TRUE(photo.ok());
+    auto r = detectProfile(photo->image);
+    ASSERT_TRUE(r.ok()) << r.error().toString();
+    const float hh = photo->head_height_px;
+    const Landmark2D* ul = findLandmark(r->landmarks, "fdp.8.1");
+    const Landmark2D* ll = findLandmark(r->landmarks, "fdp.8.2");
+    const Landmark2D* pog = findLandmark(r->landmarks, "fdp.2.10");
+    const Landmark2D* true_ll = findLandmark(photo->landmarks, "fdp.8.2");
+    const Landmark2D* true_pog = findLandmark(photo->landmarks, "fdp.2.10");
+    ASSERT_TRUE(ul && ll && pog && true_ll && true_pog) << "seed " << seed;
+    EXPECT_GE(ll->confidence, 0.5f) << "seed " << seed;
+    EXPECT_LT((ll->position - true_ll->position).norm(), 0.015f * hh) << "seed " << seed;
+    EXPECT_LT((pog->position - true_pog->position).norm(), 0.03f * hh) << "seed " << seed;
+    EXPECT_LT(ul->position.y(), ll->position.y() - 0.02f * hh) << "seed " << seed;
+    EXPECT_LT(ll->position.y(), pog->position.y() - 0.02f * hh) << "seed " << seed;
+  }
+}
 #endif
 
 }  // namespace
