@@ -37,26 +37,29 @@ namespace fs = std::filesystem;
 constexpr int kNarrowFaceLast = 6705;
 constexpr int kHeadAndNeckLast = 11247;  // face 0..9408, head and neck 9409..11247
 
-float pointTriangleDistance2(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
-  // Ericson, Real-Time Collision Detection, 5.1.5 (closest point on triangle).
+Vec3f closestPointOnTriangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
+  // Ericson, Real-Time Collision Detection, 5.1.5.
   const Vec3f ab = b - a, ac = c - a, ap = p - a;
   const float d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
+  if (d1 <= 0 && d2 <= 0) return a;
   const Vec3f bp = p - b;
   const float d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return bp.squaredNorm();
+  if (d3 >= 0 && d4 <= d3) return b;
   const float vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (p - (a + ab * (d1 / (d1 - d3)))).squaredNorm();
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
   const Vec3f cp = p - c;
   const float d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return cp.squaredNorm();
+  if (d6 >= 0 && d5 <= d6) return c;
   const float vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (p - (a + ac * (d2 / (d2 - d6)))).squaredNorm();
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
   const float va = d3 * d6 - d5 * d4;
   if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).squaredNorm();
+    return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
   const float denom = 1.0f / (va + vb + vc);
-  return (p - (a + ab * (vb * denom) + ac * (vc * denom))).squaredNorm();
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+float pointTriangleDistance2(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
+  return (p - closestPointOnTriangle(p, a, b, c)).squaredNorm();
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -158,6 +161,9 @@ int main(int argc, char** argv) {
 
   const fs::path work = fs::temp_directory_path() / ("photohead_e2e_" + std::to_string(::getpid()));
   std::vector<double> all100, all60, per_head100, reverse60;
+  std::vector<double> region_mm[6];
+  std::vector<double> icp100, icp60;  // after a rigid ICP refinement of the alignment  // forehead,
+                                      // brows, eyes, nose, mouth, cheeks and jaw
   nlohmann::json failures = nlohmann::json::object();
   int built = 0;
   for (int h = 0; h < heads; ++h) {
@@ -288,6 +294,63 @@ int main(int argc, char** argv) {
       d100.push_back(mm);
       all100.push_back(mm);
       if (r_nose <= 0.06f) all60.push_back(mm);
+      // Region: forehead above the brows, else the nearest iBUG group (as bench/fitting).
+      float brow_y = 0;
+      for (int i = 17; i <= 26; ++i)
+        brow_y += tpos[size_t(model->ibug_vertices[size_t(i)])].y() / 10;
+      int region = 5;
+      if (p.y() > brow_y + 0.01f) {
+        region = 0;
+      } else {
+        float nearest = 1e30f;
+        for (int i = 0; i < 68; ++i) {
+          const float d = (tpos[size_t(model->ibug_vertices[size_t(i)])] - p).squaredNorm();
+          if (d < nearest) {
+            nearest = d;
+            region = i <= 16 ? 5 : i <= 26 ? 1 : i <= 35 ? 3 : i <= 47 ? 2 : 4;
+          }
+        }
+      }
+      region_mm[size_t(region)].push_back(mm);
+    }
+    // Diagnostic, not the headline: the same distances after a rigid ICP refinement of the
+    // landmark alignment (as face-reconstruction benchmarks align to scans), which takes out
+    // the part of the error that is only a mismatch of landmark definitions.
+    {
+      std::vector<Vec3f> q;  // true points within 100 mm, moved by the inverse refinement
+      std::vector<float> r_nose;
+      for (int v = 0; v <= kNarrowFaceLast; ++v)
+        if ((tpos[size_t(v)] - nose).norm() <= 0.1f) {
+          q.push_back(tpos[size_t(v)]);
+          r_nose.push_back((tpos[size_t(v)] - nose).norm());
+        }
+      const auto closest = [&](const Vec3f& p) {
+        float best = 1e9f;
+        Vec3f at = p;
+        for (const Tri& t : tris) {
+          const Vec3f b = p.cwiseMax(t.lo).cwiseMin(t.hi);
+          if ((b - p).squaredNorm() >= best) continue;
+          const Vec3f c = closestPointOnTriangle(p, t.a, t.b, t.c);
+          if ((c - p).squaredNorm() < best) best = (c - p).squaredNorm(), at = c;
+        }
+        return at;
+      };
+      std::vector<Vec3f> c(q.size());
+      for (int it = 0; it < 5; ++it) {
+        Eigen::Matrix3Xf a(3, long(q.size())), b(3, long(q.size()));
+        for (size_t k = 0; k < q.size(); ++k) {
+          c[k] = closest(q[k]);
+          a.col(long(k)) = q[k];
+          b.col(long(k)) = c[k];
+        }
+        const Eigen::Matrix4f R = Eigen::umeyama(a, b, false);
+        for (Vec3f& p : q) p = R.block<3, 3>(0, 0) * p + R.block<3, 1>(0, 3);
+      }
+      for (size_t k = 0; k < q.size(); ++k) {
+        const double mm = 1000.0 * (q[k] - closest(q[k])).norm();
+        icp100.push_back(mm);
+        if (r_nose[k] <= 0.06f) icp60.push_back(mm);
+      }
     }
     // The other direction, against spikes that one-sided true -> fitted distances cannot see:
     // fitted skin vertices within 60 mm of the nose tip that renders from outside show (not the
@@ -345,12 +408,18 @@ int main(int argc, char** argv) {
   }
   std::error_code ec;
   fs::remove_all(work, ec);
+  const char* kRegionNames[6] = {"forehead", "brows", "eyes", "nose", "mouth", "cheek_jaw"};
+  for (int r = 0; r < 6; ++r)
+    std::fprintf(stderr, "region %-9s n %6zu median %.3f mm (within 100 mm of the nose tip)\n",
+                 kRegionNames[r], region_mm[r].size(), median(region_mm[r]));
   nlohmann::json out = {{"e2e_heads", heads},
                         {"e2e_oracle", oracle},
                         {"e2e_built", built},
                         {"e2e_failed_by_code", failures},
                         {"e2e_median_mm", median(all100)},
                         {"e2e_median_mm_60", median(all60)},
+                        {"e2e_icp_median_mm", median(icp100)},
+                        {"e2e_icp_median_mm_60", median(icp60)},
                         {"e2e_fitted_to_true_p95_mm_60", percentile(reverse60, 0.95)},
                         {"e2e_fitted_to_true_max_mm_60", percentile(reverse60, 1.0)}};
   std::cout << out.dump() << "\n";
