@@ -125,6 +125,12 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--soft-rounds") options.fit.soft_rounds = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--soft-area-power")
       options.fit.soft.area_weight_power = std::stod(argv[i + 1]);
+    if (std::string(argv[i]) == "--global-contour-weight")
+      options.fit.global_contour_weight = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--soft-contour-weight")
+      options.fit.soft_contour_weight = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--taper-prior")
+      options.fit.global_taper_prior = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--soft-reg")
       options.fit.soft.regularization = std::stod(argv[i + 1]);
     if (std::string(argv[i]) == "--symmetry") options.fit.symmetry_weight = std::stof(argv[i + 1]);
