@@ -252,17 +252,33 @@ TEST(ProfileLandmarksTest, EverySkinToneGivesTheWholeHead) {
         << skin.transpose();
   }
 }
+// The ICT-FaceKit model from ../shared; the tests that use it skip when it is absent.
+const std::filesystem::path kIctDir =
+    std::filesystem::path(PHOTOHEAD_SHARED_DIR) / "datasets/ict-facekit";
+bool haveIct() { return std::filesystem::exists(kIctDir / "generic_neutral_mesh.obj"); }
+
+// A 640 x 800 profile photo (yaw 90) of the ICT person `seed`.
+Expected<synth::SynthPhoto> ictProfile(const synth::IctModel& model, unsigned seed) {
+  synth::IctOptions io;
+  io.seed = seed;
+  auto head = synth::makeIctHead(model, io);
+  if (!head) return head.error();
+  synth::PhotoOptions po;
+  po.width = 640;
+  po.height = 800;
+  po.yaw_deg = 90;
+  po.seed = seed;
+  return synth::renderPhoto(*head, po);
+}
+
 // ICT-FaceKit people (../shared, skipped without it) rendered with painted brows and irises:
 // the outer eye corner and the brow's rear end read from appearance lie within 1.5% of the
 // head height of the true iBUG 45 and 26; without brows no brow end is reported, and with the
 // eye whites in skin colour no eye corner. Fair skin with a brow reaching the outline keeps
 // its nasion (the cut once ran round the brow, 12% of the head height off).
 TEST(ProfileLandmarksTest, EyeCornerAndBrowEndOfIctPeople) {
-  const std::filesystem::path ict =
-      std::filesystem::path(PHOTOHEAD_SHARED_DIR) / "datasets/ict-facekit";
-  if (!std::filesystem::exists(ict / "generic_neutral_mesh.obj"))
-    GTEST_SKIP() << "no ICT-FaceKit at " << ict;
-  auto model = synth::loadIctModel(ict, 30);
+  if (!haveIct()) GTEST_SKIP() << "no ICT-FaceKit at " << kIctDir;
+  auto model = synth::loadIctModel(kIctDir, 30);
   ASSERT_TRUE(model.ok()) << model.error().toString();
   int eyes = 0, brows = 0;
   for (unsigned seed = 20261001; seed < 20261005; ++seed) {
@@ -316,24 +332,12 @@ TEST(ProfileLandmarksTest, EyeCornerAndBrowEndOfIctPeople) {
 // the lips are still found, with a confidence that reaches the fit (>= 0.5) and within 1.5%
 // of the head height of the truth. They once fell back to fixed heights at confidence 0.3.
 TEST(ProfileLandmarksTest, RecedingChinKeepsTheLips) {
-  const std::filesystem::path ict =
-      std::filesystem::path(PHOTOHEAD_SHARED_DIR) / "datasets/ict-facekit";
-  if (!std::filesystem::exists(ict / "generic_neutral_mesh.obj"))
-    GTEST_SKIP() << "no ICT-FaceKit at " << ict;
-  auto model = synth::loadIctModel(ict, 30);
+  if (!haveIct()) GTEST_SKIP() << "no ICT-FaceKit at " << kIctDir;
+  auto model = synth::loadIctModel(kIctDir, 30);
   ASSERT_TRUE(model.ok()) << model.error().toString();
   for (unsigned seed : {20261000u, 20261004u, 20261005u}) {
-    synth::IctOptions io;
-    io.seed = seed;
-    auto head = synth::makeIctHead(*model, io);
-    ASSERT_TRUE(head.ok());
-    synth::PhotoOptions po;
-    po.width = 640;
-    po.height = 800;
-    po.yaw_deg = 90;
-    po.seed = seed;
-    auto photo = synth::renderPhoto(*head, po);
-    ASSERT_TRUE(photo.ok());
+    auto photo = ictProfile(*model, seed);
+    ASSERT_TRUE(photo.ok()) << photo.error().toString();
     auto r = detectProfile(photo->image);
     ASSERT_TRUE(r.ok()) << r.error().toString();
     for (const char* id : {"fdp.8.1", "fdp.8.2", "profile.subnasale"}) {
@@ -349,24 +353,12 @@ TEST(ProfileLandmarksTest, RecedingChinKeepsTheLips) {
 // A flat upper lip (seed 20261025) and a chin with a flat crest (two maxima): the lower lip
 // and the chin are not taken for the upper and the lower lip, and the points come in order.
 TEST(ProfileLandmarksTest, FlatLipAndChinKeepTheirOrder) {
-  const std::filesystem::path ict =
-      std::filesystem::path(PHOTOHEAD_SHARED_DIR) / "datasets/ict-facekit";
-  if (!std::filesystem::exists(ict / "generic_neutral_mesh.obj"))
-    GTEST_SKIP() << "no ICT-FaceKit at " << ict;
-  auto model = synth::loadIctModel(ict, 30);
+  if (!haveIct()) GTEST_SKIP() << "no ICT-FaceKit at " << kIctDir;
+  auto model = synth::loadIctModel(kIctDir, 30);
   ASSERT_TRUE(model.ok()) << model.error().toString();
   for (unsigned seed : {20261023u, 20261025u}) {
-    synth::IctOptions io;
-    io.seed = seed;
-    auto head = synth::makeIctHead(*model, io);
-    ASSERT_TRUE(head.ok());
-    synth::PhotoOptions po;
-    po.width = 640;
-    po.height = 800;
-    po.yaw_deg = 90;
-    po.seed = seed;
-    auto photo = synth::renderPhoto(*head, po);
-    ASSERT_TRUE(photo.ok());
+    auto photo = ictProfile(*model, seed);
+    ASSERT_TRUE(photo.ok()) << photo.error().toString();
     auto r = detectProfile(photo->image);
     ASSERT_TRUE(r.ok()) << r.error().toString();
     const float hh = photo->head_height_px;
