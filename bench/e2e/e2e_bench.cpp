@@ -62,6 +62,25 @@ float pointTriangleDistance2(const Vec3f& p, const Vec3f& a, const Vec3f& b, con
   return (p - closestPointOnTriangle(p, a, b, c)).squaredNorm();
 }
 
+// #V flags: vertices of triangles that orthographic renders from the front, +-45 and +-90
+// degrees of yaw show.
+std::vector<char> seenFromOutside(const Mesh& mesh) {
+  std::vector<char> seen(size_t(mesh.numVertices()), 0);
+  const Eigen::AlignedBox3f box = mesh.bounds();
+  for (float yaw : {0.0f, 45.0f, -45.0f, 90.0f, -90.0f}) {
+    const Camera cam =
+        Camera::orbitOrthographic(yaw, 0, box.center(), 480.0f / box.sizes().maxCoeff(), 512, 512);
+    RenderOptions ro;
+    ro.shade = false;
+    auto view = renderMesh(mesh, cam, ro);
+    if (!view) continue;
+    for (int32_t f : view->triangle_id.data)
+      if (f >= 0)
+        for (int k = 0; k < 3; ++k) seen[size_t(mesh.triangles()[size_t(f)][k])] = 1;
+  }
+  return seen;
+}
+
 double percentile(std::vector<double> v, double q) {
   if (v.empty()) return -1;
   const size_t k = std::min(v.size() - 1, size_t(q * double(v.size())));
@@ -168,8 +187,10 @@ int main(int argc, char** argv) {
   const fs::path work = fs::temp_directory_path() / ("photohead_e2e_" + std::to_string(::getpid()));
   std::vector<double> all100, all60, per_head100, reverse60;
   std::vector<double> region_mm[6];
-  std::vector<double> icp100, icp60;  // after a rigid ICP refinement of the alignment  // forehead,
-                                      // brows, eyes, nose, mouth, cheeks and jaw
+  std::vector<double> icp100, icp60;
+  std::vector<double> seen100,
+      seen60;  // true points seen from outside only  // after a rigid ICP refinement of the
+               // alignment  // forehead, brows, eyes, nose, mouth, cheeks and jaw
   nlohmann::json failures = nlohmann::json::object();
   int built = 0;
   for (int h = 0; h < heads; ++h) {
@@ -286,6 +307,9 @@ int main(int argc, char** argv) {
     }
     const Vec3f nose = tpos[size_t(model->ibug_vertices[30])];
     std::vector<double> d100;
+    // Diagnostic: true points the same renders show, without the nostrils' and the closed
+    // lips' inner surfaces, which the template's shallower nostrils and parted lips lack.
+    const std::vector<char> true_seen = seenFromOutside(head->mesh);
     for (int v = 0; v <= kNarrowFaceLast; ++v) {
       const Vec3f p = tpos[size_t(v)];
       const float r_nose = (p - nose).norm();
@@ -300,6 +324,10 @@ int main(int argc, char** argv) {
       d100.push_back(mm);
       all100.push_back(mm);
       if (r_nose <= 0.06f) all60.push_back(mm);
+      if (true_seen[size_t(v)]) {
+        seen100.push_back(mm);
+        if (r_nose <= 0.06f) seen60.push_back(mm);
+      }
       // Region: forehead above the brows, else the nearest iBUG group (as bench/fitting).
       float brow_y = 0;
       for (int i = 17; i <= 26; ++i)
@@ -362,21 +390,7 @@ int main(int argc, char** argv) {
     // fitted skin vertices within 60 mm of the nose tip that renders from outside show (not the
     // template's inner eyelid and lip surfaces, which ICT's face lacks) to the true face, head
     // and neck.
-    std::vector<char> seen(fpos.size(), 0);
-    {
-      const Eigen::AlignedBox3f box = fitted.bounds();
-      for (float yaw : {0.0f, 45.0f, -45.0f, 90.0f, -90.0f}) {
-        const Camera cam = Camera::orbitOrthographic(yaw, 0, box.center(),
-                                                     480.0f / box.sizes().maxCoeff(), 512, 512);
-        RenderOptions ro;
-        ro.shade = false;
-        auto view = renderMesh(fitted, cam, ro);
-        if (!view) continue;
-        for (int32_t f : view->triangle_id.data)
-          if (f >= 0)
-            for (int k = 0; k < 3; ++k) seen[size_t(fitted.triangles()[size_t(f)][k])] = 1;
-      }
-    }
+    const std::vector<char> seen = seenFromOutside(fitted);
     std::vector<char> is_skin(fpos.size(), 0);
     for (int f : skin_faces)
       for (int k = 0; k < 3; ++k) is_skin[size_t(fitted.triangles()[size_t(f)][k])] = 1;
@@ -418,16 +432,20 @@ int main(int argc, char** argv) {
   for (int r = 0; r < 6; ++r)
     std::fprintf(stderr, "region %-9s n %6zu median %.3f mm (within 100 mm of the nose tip)\n",
                  kRegionNames[r], region_mm[r].size(), median(region_mm[r]));
-  nlohmann::json out = {{"e2e_heads", heads},
-                        {"e2e_oracle", oracle},
-                        {"e2e_built", built},
-                        {"e2e_failed_by_code", failures},
-                        {"e2e_median_mm", median(all100)},
-                        {"e2e_median_mm_60", median(all60)},
-                        {"e2e_icp_median_mm", median(icp100)},
-                        {"e2e_icp_median_mm_60", median(icp60)},
-                        {"e2e_fitted_to_true_p95_mm_60", percentile(reverse60, 0.95)},
-                        {"e2e_fitted_to_true_max_mm_60", percentile(reverse60, 1.0)}};
+  nlohmann::json out = {
+      {"e2e_heads", heads},
+      {"e2e_oracle", oracle},
+      {"e2e_built", built},
+      {"e2e_failed_by_code", failures},
+      {"e2e_median_mm", median(all100)},
+      {"e2e_median_mm_60", median(all60)},
+      {"e2e_icp_median_mm", median(icp100)},
+      {"e2e_outer_median_mm", median(seen100)},
+      {"e2e_outer_median_mm_60", median(seen60)},
+      {"e2e_outer_fraction", double(seen100.size()) / double(std::max<size_t>(1, all100.size()))},
+      {"e2e_icp_median_mm_60", median(icp60)},
+      {"e2e_fitted_to_true_p95_mm_60", percentile(reverse60, 0.95)},
+      {"e2e_fitted_to_true_max_mm_60", percentile(reverse60, 1.0)}};
   std::cout << out.dump() << "\n";
   return 0;
 }
