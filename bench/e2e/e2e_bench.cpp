@@ -9,8 +9,10 @@
 // detectors and the fit; profile-eye: the profile's true ibug.45 and ibug.26 only; all: both
 // and profile-eye; --oracle-ids A,B adds these profile ids to profile-eye and all. Diagnostics:
 // --global-rounds, --soft-weight, --icp-rounds, --no-outline, --min-profile-conf, --drop-profile
-// A,B (these profile ids never reach the fit), --mismatch, --qa. Last line:
-// JSON.
+// A,B (these profile ids never reach the fit), --mismatch, --qa, and fitter settings (--soft-reg,
+// --patch, --symmetry, ...). Besides the headline: the median per face region (stderr), after a
+// rigid ICP refinement of the alignment (e2e_icp_*), and over the true points renders from
+// outside show (e2e_outer_*: no nostril or inner lip surfaces). Last line: JSON.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
