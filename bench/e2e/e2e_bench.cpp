@@ -308,6 +308,8 @@ int main(int argc, char** argv) {
       tris.push_back(tr);
     }
     const Vec3f nose = tpos[size_t(model->ibug_vertices[30])];
+    float brow_y = 0;  // mean height of the true brows, for the forehead region
+    for (int i = 17; i <= 26; ++i) brow_y += tpos[size_t(model->ibug_vertices[size_t(i)])].y() / 10;
     std::vector<double> d100;
     // Diagnostic: true points the same renders show, without the nostrils' and the closed
     // lips' inner surfaces, which the template's shallower nostrils and parted lips lack.
@@ -331,9 +333,6 @@ int main(int argc, char** argv) {
         if (r_nose <= 0.06f) seen60.push_back(mm);
       }
       // Region: forehead above the brows, else the nearest iBUG group (as bench/fitting).
-      float brow_y = 0;
-      for (int i = 17; i <= 26; ++i)
-        brow_y += tpos[size_t(model->ibug_vertices[size_t(i)])].y() / 10;
       int region = 5;
       if (p.y() > brow_y + 0.01f) {
         region = 0;
