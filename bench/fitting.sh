@@ -8,7 +8,8 @@
 # landmarks), --profile-midline (profile points on the midline only, as the detector gives),
 # --profile-extra LIST (those plus the listed off-midline iBUG points), --profile-extra-noise F
 # (Gaussian noise of F head heights on the extra points), --e2e-people (the people bench/e2e
-# renders instead of this bench's own); other flags override FitOptions (see
+# renders instead of this bench's own), --photos / --photo-seg / --photo-profile-points (those
+# renders' true points / and the product's masks / and detectProfile's points); other flags override FitOptions (see
 # fitting_bench.cpp).
 set -euo pipefail
 shared="${PHOTOHEAD_SHARED_DIR:-$PHOTOHEAD_ROOT/../shared}"

@@ -2,6 +2,7 @@
 # bench/run profile: detectProfile on 90-degree synthetic renders (deformed template and, when
 # ../shared is present, ICT-FaceKit identities) over plain and cluttered backgrounds, some with
 # hair strands, half mirrored. Last line: JSON with median_err_pct_head_height, silhouette_iou,
+# median_err_pct_side_points (the visible eye and brow: ibug 26, 44, 45, 46; not in the headline),
 # ms_per_photo (one thread) at 600 rows, and median_err_pct_head_height_800 /
 # silhouette_iou_800 from a second run at the pipeline's segmentation size (640 x 800).
 #   env: PROFILE_BENCH_TEMPLATE (heads, default 8), PROFILE_BENCH_ICT (heads, default 8)

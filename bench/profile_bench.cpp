@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "head/template_head.h"
+#include "landmarks/front_landmarks.h"
 #include "landmarks/profile_landmarks.h"
 #include "synth/synth.h"
 
@@ -41,6 +42,17 @@ bool evaluated(const std::string& id) {
       "fdp.11.6", "profile.neck_front", "profile.neck_back", "fdp.8.3",  "fdp.8.4",
       "fdp.11.1", "fdp.2.13",           "fdp.2.14",          "fdp.10.1", "fdp.10.2",
       "fdp.10.3", "fdp.10.4",           "fdp.10.5",          "fdp.10.6"};
+  for (const char* s : ids)
+    if (id == s) return true;
+  return false;
+}
+
+// Points of the visible side's eye and brow, found by appearance (a median of their own, not in
+// the headline, whose ids predate them): the person's left as ibug numbers, or in a mirrored
+// photo their mirror images.
+bool sidePoint(const std::string& id) {
+  static const char* ids[] = {"ibug.26", "ibug.44", "ibug.45", "ibug.46",
+                              "ibug.17", "ibug.37", "ibug.36", "ibug.41"};
   for (const char* s : ids)
     if (id == s) return true;
   return false;
@@ -133,7 +145,7 @@ int main(int argc, char** argv) {
   }
 
   std::map<std::string, std::vector<float>> per_id;
-  std::vector<float> errs_outline, errs_all, ious, ms, seg_ms;
+  std::vector<float> errs_outline, errs_all, errs_side, ious, ms, seg_ms;
   std::map<std::string, int> failures;
   int photos = 0, facing_wrong = 0;
   for (size_t h = 0; h < heads.size(); ++h) {
@@ -208,6 +220,8 @@ int main(int argc, char** argv) {
             l.id = "fdp.8.4";
           else if (l.id == "fdp.2.13")
             l.id = "fdp.2.14";
+          else if (const auto n = ibugIndex(l.id))
+            l.id = ibugId(ibugMirror(*n));
           else if (l.id.rfind("fdp.10.", 0) == 0) {
             const int k = std::atoi(l.id.c_str() + 7);
             if (k % 2 == 1) l.id = "fdp.10." + std::to_string(k + 1);
@@ -278,7 +292,7 @@ int main(int argc, char** argv) {
                   res->mask.at(x, y) >= 128 ? cv::Vec3b(255, 0, 255) : cv::Vec3b(255, 255, 0);
       }
       for (const Landmark2D& l : gt) {
-        if (!evaluated(l.id)) continue;
+        if (!evaluated(l.id) && !sidePoint(l.id)) continue;
         const Landmark2D* d = findLandmark(res->landmarks, l.id);
         if (!d) {
           failures["missing " + l.id]++;
@@ -299,6 +313,10 @@ int main(int argc, char** argv) {
                    cv::Point(int(d->position.x()), int(d->position.y())), {0, 0, 255}, 1);
         }
         per_id[l.id].push_back(e);
+        if (sidePoint(l.id)) {
+          errs_side.push_back(e);
+          continue;
+        }
         errs_all.push_back(e);
         if (outlinePoint(l.id)) errs_outline.push_back(e);
       }
@@ -318,12 +336,13 @@ int main(int argc, char** argv) {
   std::printf(
       "{\"photos\": %d, \"template_heads\": %d, \"ict_heads\": %d, \"median_err_pct_head_height\": "
       "%.3f, "
-      "\"median_err_pct_outline_points\": %.3f, \"silhouette_iou\": %.4f, \"silhouette_iou_min\": "
+      "\"median_err_pct_outline_points\": %.3f, \"median_err_pct_side_points\": %.3f, "
+      "\"silhouette_iou\": %.4f, \"silhouette_iou_min\": "
       "%.4f, "
       "\"facing_errors\": %d, \"failed_photos\": %d, \"ms_per_photo\": %.1f, "
       "\"segment_head_ms\": %.1f, \"image_rows\": %d}\n",
-      photos, n_template, n_ict, median(errs_all), median(errs_outline), median(ious),
-      ious.empty() ? 0.0f : *std::min_element(ious.begin(), ious.end()), facing_wrong,
+      photos, n_template, n_ict, median(errs_all), median(errs_outline), median(errs_side),
+      median(ious), ious.empty() ? 0.0f : *std::min_element(ious.begin(), ious.end()), facing_wrong,
       photos - int(ious.size()), median(ms), median(seg_ms),
       resample_height > 0 ? resample_height : height);
   return 0;

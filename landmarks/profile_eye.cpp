@@ -105,11 +105,10 @@ ProfileEyeBrow findProfileEyeAndBrow(const cv::Mat& rgb, const cv::Mat& mask, co
       }
     return w;
   };
-  // A labelled blob's face-frame extent, and its rear end: the mean of its pixels within 1% of
-  // F of its rearmost (least a), moved to the rear edge of those pixels.
+  // A labelled blob's face-frame extent and its rear (least a), top and bottom ends.
   struct Blob {
     float a_min = 1e9f, a_max = -1e9f, d_min = 1e9f, d_max = -1e9f;
-    Vec2f rear = Vec2f::Zero();
+    Vec2f rear = Vec2f::Zero(), top = Vec2f::Zero(), bottom = Vec2f::Zero();
   };
   const auto describe = [&](const Window& w, const cv::Mat& labels, int k) {
     Blob b;
@@ -122,18 +121,22 @@ ProfileEyeBrow findProfileEyeAndBrow(const cv::Mat& rgb, const cv::Mat& mask, co
           b.d_min = std::min(b.d_min, q.y());
           b.d_max = std::max(b.d_max, q.y());
         }
-    Vec2f sum = Vec2f::Zero();
-    int m = 0;
+    // The mean of the blob's pixels within 1% of F of an extreme, moved to the blob's edge.
+    Vec2f sum[3] = {Vec2f::Zero(), Vec2f::Zero(), Vec2f::Zero()};
+    int m[3] = {0, 0, 0};
     for (int y = 0; y < labels.rows; ++y)
       for (int x = 0; x < labels.cols; ++x)
         if (labels.at<int>(y, x) == k) {
           const Vec2f p(w.box.x + x + 0.5f, w.box.y + y + 0.5f);
-          if (toFace(p.x(), p.y()).x() <= b.a_min + 0.01f) {
-            sum += p;
-            ++m;
-          }
+          const Vec2f q = toFace(p.x(), p.y());
+          const bool at[3] = {q.x() <= b.a_min + 0.01f, q.y() <= b.d_min + 0.01f,
+                              q.y() >= b.d_max - 0.01f};
+          for (int e = 0; e < 3; ++e)
+            if (at[e]) sum[e] += p, ++m[e];
         }
-    if (m > 0) b.rear = sum / float(m) - 0.5f * ant;
+    if (m[0] > 0) b.rear = sum[0] / float(m[0]) - 0.5f * ant;
+    if (m[1] > 0) b.top = sum[1] / float(m[1]) - 0.5f * down;
+    if (m[2] > 0) b.bottom = sum[2] / float(m[2]) + 0.5f * down;
     return b;
   };
 
@@ -160,6 +163,10 @@ ProfileEyeBrow findProfileEyeAndBrow(const cv::Mat& rgb, const cv::Mat& mask, co
     if (best > 0) {
       const Blob b = describe(w, labels, best);
       out.canthus = b.rear;
+      // The lids slope back towards the canthus, so the fissure is highest and lowest at its
+      // front, where the upper and lower lids' lateral points (ibug 44, 46) sit.
+      out.upper_lid = b.top;
+      out.lower_lid = b.bottom;
       out.eye_area_px = float(stats.at<int>(best, cv::CC_STAT_AREA));
       eye_top_d = b.d_min;
     }

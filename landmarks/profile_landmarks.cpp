@@ -1345,17 +1345,23 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
     // alignment): on 30 ICT renders 18 were traced, 16 of them within 0.6% of the head height.
     put(left_side ? fdpId(8, 3) : fdpId(8, 4), corner, conf * (seen ? 0.6f : 0.2f));
   }
-  // Outer eye corner and the brow's rear end, where the eye white and the brow hair are seen:
-  // depth of the face's side, which the midline lacks. With exact points the fitting bench's
-  // error falls from 1.45 to 1.23 mm (--profile-extra 45,26); end to end on 20 ICT heads these
-  // detected ones give 1.425 -> 1.387 mm within 60 mm of the nose tip, 1.476 either way within
-  // 100 mm.
+  // Outer eye corner, the lids' lateral points and the brow's rear end, where the eye white and
+  // the brow hair are seen: depth of the face's side, which the midline lacks. With exact points
+  // the fitting bench's error falls from 1.45 to 1.23 mm (--profile-extra 45,26); end to end on
+  // 20 ICT heads these detected ones gave 1.425 -> 1.387 mm within 60 mm of the nose tip, 1.476
+  // either way within 100 mm. The lids (ibug 44 / 46: 0.30-0.36% of the head height from the
+  // truth on ICT renders, against 0.6% for the canthus) then took 30 heads from 1.235 / 1.240 to
+  // 1.226 / 1.232 mm; exact ones at full weight would give more (fitting bench --photos
+  // --profile-extra 44,46: 1.219 -> 1.062 mm), but as alignment points (confidence >= 0.7) they
+  // cost 1.151 -> 1.182 on 20 heads, and full weight outside the alignment 1.162.
   if (nasion >= 0) {
     const Vec2f n0 = front[size_t(nasion)];
     const float face_h = down.dot(menp - n0);
     const internal::ProfileEyeBrow eb =
         internal::findProfileEyeAndBrow(crgb, cmask, n0, ant, down, face_h);
     if (eb.canthus) put(left_side ? ibugId(45) : ibugId(36), *eb.canthus, conf * 0.6f);
+    if (eb.upper_lid) put(left_side ? ibugId(44) : ibugId(37), *eb.upper_lid, conf * 0.6f);
+    if (eb.lower_lid) put(left_side ? ibugId(46) : ibugId(41), *eb.lower_lid, conf * 0.6f);
     if (eb.brow_tail) put(left_side ? ibugId(26) : ibugId(17), *eb.brow_tail, conf * 0.6f);
   }
   // Ear and jaw angle from adult anthropometric norms (Farkas, Anthropometry of the Head and

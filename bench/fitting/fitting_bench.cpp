@@ -201,7 +201,7 @@ int main(int argc, char** argv) {
   // --photos: the e2e bench's photos of the --e2e-people (960 x 1200, orthographic), with their
   // ground-truth landmarks, masks at the pipeline's 800 fitting rows and the pipeline's
   // intrinsics: what separates this bench's exact inputs from the pipeline's.
-  bool photos = false, photo_seg = false;
+  bool photos = false, photo_seg = false, photo_profile_points = false;
   bool photo_front_fdp = false;  // --photo-front-fdp: the photos' true front FDP points too
   float extra_noise = 0;  // Gaussian noise on the --profile-extra points, fraction of head height
   std::string error_map;  // PNG prefix: per-vertex mean error of each stage drawn on the face
@@ -288,6 +288,8 @@ int main(int argc, char** argv) {
       photos = true;
     else if (a == "--photo-seg")  // with --photos: the product's segmentation, not the true masks
       photos = photo_seg = true;
+    else if (a == "--photo-profile-points")  // --photo-seg, and detectProfile's points too
+      photos = photo_seg = photo_profile_points = true;
     else if (a == "--photo-front-fdp")
       photos = photo_front_fdp = true;
     else if (a == "--e2e-people")
@@ -504,6 +506,7 @@ int main(int argc, char** argv) {
         std::cerr << "--photos: synth::makeIctHead's person differs from this bench's\n";
         return 1;
       }
+      Landmarks2D detected_profile;
       for (int view = 0; view < 2; ++view) {
         synth::PhotoOptions po;
         po.width = 960;
@@ -544,6 +547,9 @@ int main(int argc, char** argv) {
               return 1;
             }
             fv.mask = prof->mask;
+            // The pipeline's cut (PipelineOptions::min_profile_confidence).
+            for (const Landmark2D& l : prof->landmarks)
+              if (l.confidence >= 0.5f) detected_profile.push_back(l);
           } else {
             Eigen::AlignedBox2f face;
             for (const Landmark2D& l : photo->landmarks)
@@ -555,6 +561,10 @@ int main(int argc, char** argv) {
             }
             fv.mask = std::move(*seg);
           }
+        }
+        if (view == 1 && photo_profile_points) {
+          fv.landmarks = detected_profile;
+          continue;
         }
         for (Landmark2D l : photo->landmarks) {
           const auto n = ibugIndex(l.id);

@@ -12,6 +12,8 @@ namespace ph::internal {
 
 struct ProfileEyeBrow {
   std::optional<Vec2f> canthus;    // exocanthion: the rear corner of the eye fissure, pixels
+  std::optional<Vec2f> upper_lid;  // the fissure's highest point, at the upper lid, pixels
+  std::optional<Vec2f> lower_lid;  // the fissure's lowest point, at the lower lid, pixels
   std::optional<Vec2f> brow_tail;  // the rear (lateral) end of the brow, pixels
   float eye_area_px = 0;           // the eye-white blob the canthus came from
   float brow_length_px = 0;        // front-to-back extent of the brow blob

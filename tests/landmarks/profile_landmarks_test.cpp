@@ -273,14 +273,15 @@ Expected<synth::SynthPhoto> ictProfile(const synth::IctModel& model, unsigned se
 
 // ICT-FaceKit people (../shared, skipped without it) rendered with painted brows and irises:
 // the outer eye corner and the brow's rear end read from appearance lie within 1.5% of the
-// head height of the true iBUG 45 and 26; without brows no brow end is reported, and with the
-// eye whites in skin colour no eye corner. Fair skin with a brow reaching the outline keeps
-// its nasion (the cut once ran round the brow, 12% of the head height off).
+// head height of the true iBUG 45 and 26, the lids' lateral points (44, 46) within 1%; without
+// brows no brow end is reported, and with the eye whites in skin colour no eye point. Fair skin
+// with a brow reaching the outline keeps its nasion (the cut once ran round the brow, 12% of the
+// head height off).
 TEST(ProfileLandmarksTest, EyeCornerAndBrowEndOfIctPeople) {
   if (!haveIct()) GTEST_SKIP() << "no ICT-FaceKit at " << kIctDir;
   auto model = synth::loadIctModel(kIctDir, 30);
   ASSERT_TRUE(model.ok()) << model.error().toString();
-  int eyes = 0, brows = 0;
+  int eyes = 0, lids = 0, brows = 0;
   for (unsigned seed = 20261001; seed < 20261005; ++seed) {
     synth::IctOptions io;
     io.seed = seed;
@@ -296,17 +297,21 @@ TEST(ProfileLandmarksTest, EyeCornerAndBrowEndOfIctPeople) {
     auto r = detectProfile(photo->image);
     ASSERT_TRUE(r.ok()) << r.error().toString();
     const float hh = photo->head_height_px;
-    const auto near = [&](const char* id) {
+    const auto near = [&](const char* id, float tolerance) {
       const Landmark2D* d = findLandmark(r->landmarks, id);
       const Landmark2D* g = findLandmark(photo->landmarks, id);
       if (!d) return false;
       EXPECT_NE(g, nullptr) << id << " reported where it is hidden, seed " << seed;
-      if (g) EXPECT_LT((d->position - g->position).norm(), 0.015f * hh) << id << " seed " << seed;
+      if (g) {
+        EXPECT_LT((d->position - g->position).norm(), tolerance * hh) << id << " seed " << seed;
+      }
       return true;
     };
-    eyes += near("ibug.45");
-    brows += near("ibug.26");
-    EXPECT_EQ(findLandmark(r->landmarks, "ibug.36"), nullptr) << "the right eye is not seen";
+    eyes += near("ibug.45", 0.015f);
+    lids += near("ibug.44", 0.01f) && near("ibug.46", 0.01f);
+    brows += near("ibug.26", 0.015f);
+    for (const char* right : {"ibug.36", "ibug.37", "ibug.41"})
+      EXPECT_EQ(findLandmark(r->landmarks, right), nullptr) << right << ": the right eye is hidden";
     const Landmark2D* n = findLandmark(r->landmarks, "profile.nasion");
     const Landmark2D* gn = findLandmark(photo->landmarks, "profile.nasion");
     ASSERT_TRUE(n && gn);
@@ -323,9 +328,11 @@ TEST(ProfileLandmarksTest, EyeCornerAndBrowEndOfIctPeople) {
     auto b = detectProfile(bare_photo->image);
     ASSERT_TRUE(b.ok()) << b.error().toString();
     EXPECT_EQ(findLandmark(b->landmarks, "ibug.26"), nullptr) << "seed " << seed;
-    EXPECT_EQ(findLandmark(b->landmarks, "ibug.45"), nullptr) << "seed " << seed;
+    for (const char* eye : {"ibug.44", "ibug.45", "ibug.46"})
+      EXPECT_EQ(findLandmark(b->landmarks, eye), nullptr) << eye << " seed " << seed;
   }
   EXPECT_GE(eyes, 3);
+  EXPECT_GE(lids, 3);
   EXPECT_GE(brows, 3);
 }
 // ICT people whose chin recedes without a local maximum of its own (seeds checked by eye):
