@@ -83,4 +83,7 @@ class Mesh {
 Expected<Mesh> readMesh(const std::filesystem::path& path);
 Status writeMesh(const Mesh& mesh, const std::filesystem::path& path);
 
+// The point of triangle abc nearest to p (Ericson, Real-Time Collision Detection, 5.1.5).
+Vec3f closestPointOnTriangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c);
+
 }  // namespace ph

@@ -549,6 +549,14 @@ FitTemplate makeFitTemplate(const TemplateHead& head) {
       t.no_contour.insert(t.no_contour.end(), it->second.begin(), it->second.end());
   }
   for (int i = 0; i <= 16; ++i) t.outline_features.push_back(ibugId(i));
+  t.outer_faces = head.mesh.partFaces("skin");
+  std::vector<char> on_skin(size_t(head.mesh.numVertices()), 0);
+  for (int f : t.outer_faces)
+    for (int k = 0; k < 3; ++k) on_skin[size_t(head.mesh.triangles()[size_t(f)][k])] = 1;
+  for (int v : head.mesh.partVertices("mouth_cavity"))
+    if (!on_skin[size_t(v)]) t.inner.push_back(v);
+  t.inner_rest_depth =
+      depthsBehindSurface(head.mesh.triangles(), t.inner, t.outer_faces, head.mesh.positions());
   return t;
 }
 
@@ -559,6 +567,10 @@ Status FitOptions::check() const {
   if (!(max_log_scale >= 0 && max_log_scale <= 1)) return bad("max_log_scale must be in [0, 1]");
   if (!(global_taper_prior >= 0 && std::isfinite(global_taper_prior)))
     return bad("global_taper_prior must be >= 0");
+  if (!(inner_parts.margin >= 0 && inner_parts.margin < 0.05f))
+    return bad("inner_parts.margin must be in [0, 0.05)");
+  if (inner_parts.falloff_rings < 0 || inner_parts.falloff_rings > 20)
+    return bad("inner_parts.falloff_rings must be in [0, 20]");
   if (!(profile_alignment_min_confidence >= 0 && profile_alignment_min_confidence <= 1))
     return bad("profile_alignment_min_confidence must be in [0, 1]");
   if (global_contour_rounds < 0 || global_contour_rounds > 10)
@@ -1071,6 +1083,14 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
       placeRigid(followers, global, x);
     }
     result.arap_factorizations = deformer->numFactorizations();
+  }
+  if (options.keep_inner_parts_inside && !tmpl.inner.empty()) {
+    const std::vector<float> rest_depth =
+        tmpl.inner_rest_depth.size() == tmpl.inner.size()
+            ? tmpl.inner_rest_depth
+            : depthsBehindSurface(ctx.tris, tmpl.inner, tmpl.outer_faces, ctx.tmpl_pos);
+    result.inner_vertices_pushed = keepInnerPartsInside(ctx.tris, tmpl.inner, rest_depth,
+                                                        tmpl.outer_faces, options.inner_parts, &x);
   }
   result.mesh = tmpl.mesh;
   result.mesh.setPositions(x);

@@ -21,6 +21,7 @@
 #include "core/mesh.h"
 #include "core/types.h"
 #include "fitting/arap_deformer.h"
+#include "fitting/inner_parts.h"
 #include "fitting/soft_deformer.h"
 #include "head/template_head.h"
 
@@ -56,6 +57,12 @@ struct FitTemplate {
   std::vector<int> symmetry;           // #V mirror vertex, or empty (no symmetry prior)
   std::vector<int> rigid;              // vertices moved only rigidly (eyeballs, teeth ...)
   std::vector<int> no_contour;         // vertices never matched to a silhouette (neck ...)
+  // Inner surfaces (the mouth cavity's vertices that no skin face uses) kept behind
+  // `outer_faces` (the skin) after the fit, with their #inner depths behind it at rest
+  // (depthsBehindSurface); inner empty: no such step.
+  std::vector<int> inner;
+  std::vector<float> inner_rest_depth;
+  std::vector<int> outer_faces;
   // Landmark ids (e.g. "ibug.0".."ibug.16") that lie on the silhouette of the neutral head:
   // constrained in the front view only, as photo detectors put them on the visible outline.
   std::vector<std::string> outline_features;
@@ -163,6 +170,9 @@ struct FitOptions {
   float front_contour_max_height = 100.0f;   // > front_contour_min_height
   float profile_contour_below_chin = 0.05f;  // 0 .. 1
   int max_raster_size = 512;  // longer side of the internal silhouette raster, 64..4096
+  // FitTemplate::inner kept behind the skin after the non-rigid stage (see inner_parts.h).
+  bool keep_inner_parts_inside = true;
+  InnerPartOptions inner_parts;
 
   Status check() const;
 };
@@ -188,6 +198,7 @@ struct FitResult {
   float contour_rms_px[2] = {0, 0};  // per view, over the last round's correspondences
   int contour_matches[2] = {0, 0};
   int arap_factorizations = 0;
+  int inner_vertices_pushed = 0;  // FitTemplate::inner vertices the fit had left outside the skin
 };
 
 // Errors: INVALID_ARGUMENT (bad options, fewer than 4 matched front landmarks, mask size not the

@@ -52,9 +52,10 @@ std::string PipelineOptions::fingerprint() const {
   // Everything that changes the outputs (GLB, report, thumbnails); threads do not. The version
   // goes up when stage defaults change, so a resumed batch rebuilds older heads (v5: derived
   // front FDP points in the global fit only, soft weight 1, traced profile mouth corner; v6:
-  // soft-stage regularisation, lips of a receding chin).
+  // soft-stage regularisation, lips of a receding chin; v7: profile lid points, the mouth cavity
+  // kept behind the skin).
   std::ostringstream s;
-  s << "v6 tex=" << texture_size << " largest=" << pick_largest_face
+  s << "v7 tex=" << texture_size << " largest=" << pick_largest_face
     << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
     << "x" << thumbnail_size << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop
     << " mirror=" << front.mirror_average << " icp=" << fit.icp_rounds
@@ -62,7 +63,8 @@ std::string PipelineOptions::fingerprint() const {
     << fit.soft.regularization << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight
     << " jitter=" << front.jitter_crops << " slide=" << fit.landmark_slide_weight << "/"
     << fit.landmark_slide_min_cos << " seg=" << segmentation_rows
-    << " minconf=" << min_profile_confidence << " fit_fdp=";
+    << " minconf=" << min_profile_confidence << " inner=" << fit.keep_inner_parts_inside << "/"
+    << fit.inner_parts.margin << "/" << fit.inner_parts.falloff_rings << " fit_fdp=";
   for (const std::string& id : front_fit_fdp) s << id << ",";
   return s.str();
 }
