@@ -62,6 +62,8 @@ TEST(FitOptions, DefaultsAreValidAndBadValuesAreRejected) {
   EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_normal_max_cos = 0; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_step = 1.5f; }));
   EXPECT_TRUE(rejects([](FitOptions& o) { o.front_contour_max_height = -0.1f; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.inner_parts.margin = -0.001f; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.inner_parts.falloff_rings = -1; }));
 }
 
 TEST(ArapDeformer, ControlsReachTargetsAndRigidMotionIsReproduced) {
