@@ -79,7 +79,20 @@ struct View {
   bool pinhole = false;
   float inv_f = 1.0f;      // world units per visibility pixel at depth 1 (pinhole) or overall
   float vis_scale = 1.0f;  // visibility raster pixels per photo pixel
+  int mask_inset = 0;      // TextureBuilderOptions::mask_inset_px
 };
+
+// The mask is on within `inset` pixels of (x, y) (corners and centre of that square; off the
+// image counts as off).
+bool insideMask(const Raster<uint8_t>& mask, int x, int y, int inset) {
+  for (const int dy : {-inset, 0, inset})
+    for (const int dx : {-inset, 0, inset}) {
+      if ((dx != 0) != (dy != 0) && inset > 0) continue;  // the centre and the four corners
+      const int u = x + dx, v = y + dy;
+      if (u < 0 || v < 0 || u >= mask.width || v >= mask.height || mask.at(u, v) == 0) return false;
+    }
+  return true;
+}
 
 struct Sample {
   bool valid = false;
@@ -99,6 +112,8 @@ Status TextureBuilderOptions::check() const {
     return makeError(ErrorCode::kInvalidArgument, "split_angle_deg must be in (5, 85)");
   if (visibility_px < 64 || visibility_px > 8192)
     return makeError(ErrorCode::kInvalidArgument, "visibility_px must be in 64..8192");
+  if (mask_inset_px < 0 || mask_inset_px > 16)
+    return makeError(ErrorCode::kInvalidArgument, "mask_inset_px must be in 0..16");
   if (solve_cell_px < 0 || solve_cell_px > atlas.size / 16)
     return makeError(ErrorCode::kInvalidArgument, "solve_cell_px must be in 0..size/16");
   return {};
@@ -385,7 +400,7 @@ Sample sampleView(const View& v, const int* verts, const Vec3f& w, float toleran
     s.behind_ear = occluder >= 0 && ear_face[occluder];
     return s;
   }
-  if (v.photo->mask && v.photo->mask->at(ix, iy) == 0) return s;
+  if (v.photo->mask && !insideMask(*v.photo->mask, ix, iy, v.mask_inset)) return s;
   s.valid = true;
   s.color = sampleBilinear(*v.photo->image, px, py);
   return s;
@@ -432,10 +447,11 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
   double cpu_t = threadCpuMs();
   const std::vector<Vec3f> normals = fitted.vertexNormals();
   Status status;
-  const View vf = prepareView(fitted, normals, front, m.options.visibility_px, &status);
+  View vf = prepareView(fitted, normals, front, m.options.visibility_px, &status);
   PH_RETURN_IF_ERROR(status);
-  const View vs = prepareView(fitted, normals, profile, m.options.visibility_px, &status);
+  View vs = prepareView(fitted, normals, profile, m.options.visibility_px, &status);
   PH_RETURN_IF_ERROR(status);
+  vf.mask_inset = vs.mask_inset = m.options.mask_inset_px;
   st.ms_visibility = threadCpuMs() - cpu_t;
 
   // Which side of the head the profile shows (+1: the person's left, +X).

@@ -29,7 +29,12 @@ struct TextureBuilderOptions {
   // ahead) exceeds this belongs to the side region. Nose, lips, eyelids, brows: always front;
   // ears: always side.
   float split_angle_deg = 40.0f;
-  int visibility_px = 640;     // longer side of the depth rasters used for visibility, >= 64
+  int visibility_px = 640;  // longer side of the depth rasters used for visibility, >= 64
+  // With a mask, photo pixels within this many pixels of its edge do not texture: they blend
+  // head and background (anti-aliasing, a segmentation a pixel or two wide, and the sample's
+  // bilinear reach of one more), and at grazing views one pixel covers a long stretch of
+  // surface. The README demo: seam dE 5.5 -> 1.8 (light streaks along the neck and crown). 0..16
+  int mask_inset_px = 3;
   int solve_cell_px = 0;       // texels per cell of the coarse seam/fill grid; 0 = size / 128
   bool seam_blend = true;      // Poisson levelling of the side region to the front at the seam
   bool false_ear_fill = true;  // inpaint surface hidden behind the ears in the profile

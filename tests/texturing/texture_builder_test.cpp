@@ -98,6 +98,69 @@ TEST(TextureBuilder, ReconstructsKnownTextureWhereSeen) {
   EXPECT_LT(err_side / n_side, 0.03);
 }
 
+// A head mask two pixels too generous, over a blue background, and a fitted mesh 2% larger than
+// the photographed head (a fit's silhouette error): the rim pixels the mask takes in are
+// background, and the mesh's silhouette projects onto them. With the default inset almost no
+// skin texel takes the blue; without it, texels along the silhouettes do (the README demo's
+// neck and crown showed light streaks).
+TEST(TextureBuilder, MaskEdgePixelsDoNotTexture) {
+  const SyntheticHead s = testing::makeSyntheticHead();
+  Photos p = renderPhotos(s);
+  Raster<uint8_t> masks[2];
+  for (int view = 0; view < 2; ++view) {
+    Image& img = view == 0 ? p.front : p.profile;
+    const Camera& cam = view == 0 ? p.front_cam : p.profile_cam;
+    RenderOptions ro;
+    const Raster<uint8_t> inside = renderMesh(s.head.mesh, cam, ro)->mask;
+    Raster<uint8_t>& mask = masks[view];
+    mask = Raster<uint8_t>(inside.width, inside.height, 0);
+    for (int y = 0; y < mask.height; ++y)
+      for (int x = 0; x < mask.width; ++x) {
+        bool near = false;
+        for (int dy = -2; dy <= 2; ++dy)
+          for (int dx = -2; dx <= 2; ++dx)
+            near = near || (inside.contains(x + dx, y + dy) && inside.at(x + dx, y + dy) >= 128);
+        if (!near) continue;
+        mask.at(x, y) = 255;
+        if (inside.at(x, y) < 128) {  // the rim: background under the mask
+          uint8_t* px = img.pixel(x, y);
+          px[0] = 0, px[1] = 0, px[2] = 255;
+        }
+      }
+  }
+  Mesh fitted = s.head.mesh;
+  {
+    const auto rest = s.head.mesh.positions();
+    const Vec3f c = s.head.mesh.bounds().center();
+    std::vector<Vec3f> larger;
+    for (const Vec3f& q : rest) larger.push_back(c + 1.02f * (q - c));
+    fitted.setPositions(larger);
+  }
+  const auto blueTexels = [&](int inset) {
+    TextureBuilderOptions o = smallOptions();
+    o.mask_inset_px = inset;
+    auto b = TextureBuilder::create(s.head, o);
+    EXPECT_TRUE(b.ok()) << b.error().toString();
+    auto r = b->build(fitted, {&p.front, p.front_cam, &masks[0]},
+                      {&p.profile, p.profile_cam, &masks[1]});
+    EXPECT_TRUE(r.ok()) << r.error().toString();
+    int blue = 0;
+    for (size_t i = 0; i < r->source.data.size(); ++i) {
+      const auto src = TexelSource(r->source.data[i]);
+      if (src != TexelSource::kFront && src != TexelSource::kSide) continue;
+      const Vec3f c = texel(r->texture, i), truth = truthAt(*b, s, i);
+      // Where the truth is skin (redder than blue; the ears' checkerboard is not).
+      blue += truth.x() > truth.z() + 0.1f && c.z() > c.x() + 0.05f;
+    }
+    return blue;
+  };
+  const int leaked = blueTexels(0);
+  const int kept = blueTexels(TextureBuilderOptions{}.mask_inset_px);
+  std::cout << "blue photo texels: inset 0 " << leaked << ", default " << kept << "\n";
+  EXPECT_GT(leaked, 100);
+  EXPECT_LT(kept, leaked / 20);
+}
+
 TEST(TextureBuilder, PoissonSeamRemovesLightingStep) {
   const SyntheticHead s = testing::makeSyntheticHead();
   const Photos p = renderPhotos(s, Vec3f(1.12f, 0.96f, 0.85f));
