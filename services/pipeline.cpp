@@ -53,7 +53,7 @@ std::string PipelineOptions::fingerprint() const {
   // goes up when stage defaults change, so a resumed batch rebuilds older heads (v5: derived
   // front FDP points in the global fit only, soft weight 1, traced profile mouth corner; v6:
   // soft-stage regularisation, lips of a receding chin; v7: profile lid points, the mouth cavity
-  // kept behind the skin).
+  // kept behind the skin, the texture's inset from the mask's edge).
   std::ostringstream s;
   s << "v7 tex=" << texture_size << " largest=" << pick_largest_face
     << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
