@@ -159,28 +159,6 @@ inline float alignedMeanError(std::span<const Vec3f> a, std::span<const Vec3f> b
   return float(s / n);
 }
 
-// Closest point on triangle abc to p (Ericson, Real-Time Collision Detection, 5.1.5).
-inline Vec3f closestOnTriangle(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
-  const Vec3f ab = b - a, ac = c - a, ap = p - a;
-  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Vec3f bp = p - b;
-  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const float vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + d1 / (d1 - d3) * ab;
-  const Vec3f cp = p - c;
-  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const float vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + d2 / (d2 - d6) * ac;
-  const float va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return b + (d4 - d3) / ((d4 - d3) + (d5 - d6)) * (c - b);
-  const float denom = 1.0f / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
-
 // Mean distance from the true vertices [0, n) to the fitted surface (faces [0, nf)), after a
 // similarity alignment of the fitted mesh on those vertices.
 inline float alignedSurfaceError(std::span<const Vec3f> fitted, std::span<const Vec3i> tris, int nf,
@@ -196,8 +174,8 @@ inline float alignedSurfaceError(std::span<const Vec3f> fitted, std::span<const 
     float best = 1e30f;
     for (int t = 0; t < nf; ++t) {
       const Vec3i& tr = tris[size_t(t)];
-      best = std::min(best, (closestOnTriangle(truth[size_t(i)], f[size_t(tr[0])], f[size_t(tr[1])],
-                                               f[size_t(tr[2])]) -
+      best = std::min(best, (closestPointOnTriangle(truth[size_t(i)], f[size_t(tr[0])],
+                                                    f[size_t(tr[1])], f[size_t(tr[2])]) -
                              truth[size_t(i)])
                                 .squaredNorm());
     }
