@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <opencv2/imgproc.hpp>
 #include <set>
 
 #include "render/renderer.h"
@@ -79,19 +80,17 @@ struct View {
   bool pinhole = false;
   float inv_f = 1.0f;      // world units per visibility pixel at depth 1 (pinhole) or overall
   float vis_scale = 1.0f;  // visibility raster pixels per photo pixel
-  int mask_inset = 0;      // TextureBuilderOptions::mask_inset_px
+  Raster<uint8_t> mask;    // the photo's mask eroded by TextureBuilderOptions::mask_inset_px
 };
 
-// The mask is on within `inset` pixels of (x, y) (corners and centre of that square; off the
-// image counts as off).
-bool insideMask(const Raster<uint8_t>& mask, int x, int y, int inset) {
-  for (const int dy : {-inset, 0, inset})
-    for (const int dx : {-inset, 0, inset}) {
-      if ((dx != 0) != (dy != 0) && inset > 0) continue;  // the centre and the four corners
-      const int u = x + dx, v = y + dy;
-      if (u < 0 || v < 0 || u >= mask.width || v >= mask.height || mask.at(u, v) == 0) return false;
-    }
-  return true;
+// The mask eroded by a (2 inset + 1)-pixel square; off the image counts as off.
+Raster<uint8_t> erodeMask(const Raster<uint8_t>& mask, int inset) {
+  Raster<uint8_t> out(mask.width, mask.height, 0);
+  const cv::Mat in(mask.height, mask.width, CV_8UC1, const_cast<uint8_t*>(mask.data.data()));
+  cv::Mat dst(out.height, out.width, CV_8UC1, out.data.data());
+  cv::erode(in, dst, cv::getStructuringElement(cv::MORPH_RECT, {2 * inset + 1, 2 * inset + 1}),
+            {-1, -1}, 1, cv::BORDER_CONSTANT, cv::Scalar(0));
+  return out;
 }
 
 struct Sample {
@@ -400,7 +399,7 @@ Sample sampleView(const View& v, const int* verts, const Vec3f& w, float toleran
     s.behind_ear = occluder >= 0 && ear_face[occluder];
     return s;
   }
-  if (v.photo->mask && !insideMask(*v.photo->mask, ix, iy, v.mask_inset)) return s;
+  if (v.photo->mask && v.mask.at(ix, iy) == 0) return s;
   s.valid = true;
   s.color = sampleBilinear(*v.photo->image, px, py);
   return s;
@@ -451,7 +450,8 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
   PH_RETURN_IF_ERROR(status);
   View vs = prepareView(fitted, normals, profile, m.options.visibility_px, &status);
   PH_RETURN_IF_ERROR(status);
-  vf.mask_inset = vs.mask_inset = m.options.mask_inset_px;
+  for (View* v : {&vf, &vs})
+    if (v->photo->mask) v->mask = erodeMask(*v->photo->mask, m.options.mask_inset_px);
   st.ms_visibility = threadCpuMs() - cpu_t;
 
   // Which side of the head the profile shows (+1: the person's left, +X).
