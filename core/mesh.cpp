@@ -93,19 +93,24 @@ std::vector<Vec3f> Mesh::faceNormals() const {
   return normals;
 }
 
-std::vector<Vec3f> Mesh::vertexNormals() const {
-  auto p = positions();
-  std::vector<Vec3f> normals(p.size(), Vec3f::Zero());
-  for (const Vec3i& t : impl_->triangles) {
+std::vector<Vec3f> vertexNormals(std::span<const Vec3f> positions, std::span<const Vec3i> triangles,
+                                 const Vec3f& fallback) {
+  std::vector<Vec3f> normals(positions.size(), Vec3f::Zero());
+  for (const Vec3i& t : triangles) {
     // The unnormalised cross product weights each face by its area.
-    const Vec3f n = (p[t[1]] - p[t[0]]).cross(p[t[2]] - p[t[0]]);
-    for (int k = 0; k < 3; ++k) normals[t[k]] += n;
+    const Vec3f a = positions[size_t(t[0])];
+    const Vec3f n = (positions[size_t(t[1])] - a).cross(positions[size_t(t[2])] - a);
+    for (int k = 0; k < 3; ++k) normals[size_t(t[k])] += n;
   }
   for (Vec3f& n : normals) {
     const float len = n.norm();
-    n = len > 0 ? Vec3f(n / len) : Vec3f(0, 0, 1);
+    n = len > 0 ? Vec3f(n / len) : fallback;
   }
   return normals;
+}
+
+std::vector<Vec3f> Mesh::vertexNormals() const {
+  return ph::vertexNormals(positions(), impl_->triangles);
 }
 
 const std::vector<std::string>& Mesh::partNames() const { return impl_->part_names; }

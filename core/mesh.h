@@ -22,6 +22,11 @@ namespace ph {
 struct OpenMeshTraits;
 using OpenMeshTri = OpenMesh::TriMesh_ArrayKernelT<OpenMeshTraits>;
 
+// Unit area-weighted vertex normals (#V) of `positions` over `triangles`; a vertex whose faces
+// have no area (or that no face uses) gets `fallback`.
+std::vector<Vec3f> vertexNormals(std::span<const Vec3f> positions, std::span<const Vec3i> triangles,
+                                 const Vec3f& fallback = Vec3f(0, 0, 1));
+
 class Mesh {
  public:
   Mesh();
@@ -51,7 +56,7 @@ class Mesh {
   std::span<const Vec2f> cornerUvs() const;          // #F*3, or empty
   void setCornerUvs(std::vector<Vec2f> corner_uvs);  // #F*3
 
-  // Unit area-weighted vertex normals (#V) and face normals (#F).
+  // vertexNormals(positions(), triangles()) and unit face normals (#F).
   std::vector<Vec3f> vertexNormals() const;
   std::vector<Vec3f> faceNormals() const;
 

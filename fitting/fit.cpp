@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 
+#include "core/union_find.h"
 #include "fitting/silhouette.h"
 
 namespace ph {
@@ -37,21 +38,6 @@ int dominantVertex(const SurfacePoint& sp) {
   for (int k = 1; k < 3; ++k)
     if (sp.vertices[k] >= 0 && sp.weights[k] > sp.weights[best]) best = k;
   return sp.vertices[best];
-}
-
-// Area-weighted unit vertex normals (#V) of positions `pos` over `tris`.
-std::vector<Vec3f> vertexNormals(std::span<const Vec3f> pos, std::span<const Vec3i> tris) {
-  std::vector<Vec3f> n(pos.size(), Vec3f::Zero());
-  for (const Vec3i& t : tris) {
-    const Vec3f a = pos[size_t(t[0])];
-    const Vec3f fn = (pos[size_t(t[1])] - a).cross(pos[size_t(t[2])] - a);
-    for (int k = 0; k < 3; ++k) n[size_t(t[k])] += fn;
-  }
-  for (Vec3f& v : n) {
-    const float l = v.norm();
-    v = l > 0 ? Vec3f(v / l) : Vec3f::Zero();
-  }
-  return n;
 }
 
 // A 2D measurement of a model point: vertex (+ offset, or mirrored) seen in a view at a pixel.
@@ -341,26 +327,17 @@ struct RigidGroup {
 std::vector<RigidGroup> buildRigidGroups(const std::vector<char>& rigid, std::span<const Vec3f> pos,
                                          std::span<const Vec3i> tris) {
   const int nv = int(pos.size());
-  // Union-find over triangles whose corners are all rigid.
-  std::vector<int> parent(static_cast<size_t>(nv));
-  for (int v = 0; v < nv; ++v) parent[size_t(v)] = v;
-  auto find = [&](int v) {
-    while (parent[size_t(v)] != v) v = parent[size_t(v)] = parent[size_t(parent[size_t(v)])];
-    return v;
-  };
+  // Connected pieces: triangles whose corners are all rigid join their corners.
+  UnionFind sets(nv);
   for (const Vec3i& t : tris) {
     if (!rigid[size_t(t[0])] || !rigid[size_t(t[1])] || !rigid[size_t(t[2])]) continue;
-    const int a = find(t[0]);
-    for (int k = 1; k < 3; ++k) {
-      const int b = find(t[k]);
-      if (a != b) parent[size_t(std::max(a, b))] = std::min(a, b);
-    }
+    for (int k = 1; k < 3; ++k) sets.join(t[0], t[k]);
   }
   std::map<int, int> root_to_group;
   std::vector<RigidGroup> groups;
   for (int v = 0; v < nv; ++v) {
     if (!rigid[size_t(v)]) continue;
-    const int r = find(v);
+    const int r = sets.find(v);
     auto [it, inserted] = root_to_group.emplace(r, int(groups.size()));
     if (inserted) groups.emplace_back();
     groups[size_t(it->second)].vertices.push_back(v);
@@ -472,7 +449,8 @@ std::vector<Obs> contourObservations(const Context& ctx, std::span<const Vec3f> 
       pos, ctx.tris, ctx.adjacency, cam, eligible, ctx.opt.max_raster_size);
   const float max_px = ctx.opt.contour_max_distance * face_h * pixelsPerUnit(cam);
   const float max_cos = ctx.opt.contour_normal_max_cos;
-  const std::vector<Vec3f> vn = max_cos < 1 ? vertexNormals(pos, ctx.tris) : std::vector<Vec3f>{};
+  const std::vector<Vec3f> vn =
+      max_cos < 1 ? vertexNormals(pos, ctx.tris, Vec3f::Zero()) : std::vector<Vec3f>{};
   const Vec3f view_dir = cam.viewDirection();
   for (size_t i = 0; i < verts.size(); i += size_t(ctx.opt.contour_stride)) {
     const int v = verts[i];
@@ -848,27 +826,19 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
   if (options.icp_rounds + options.soft_rounds > 0) {
     // Parts of the deformable set without any feature handle cannot be solved; they follow rigidly
     // like the rigid parts. Components via union-find over non-rigid triangles.
-    std::vector<int> parent(static_cast<size_t>(nv));
-    for (int v = 0; v < nv; ++v) parent[size_t(v)] = v;
-    auto find = [&](int v) {
-      while (parent[size_t(v)] != v) v = parent[size_t(v)] = parent[size_t(parent[size_t(v)])];
-      return v;
-    };
+    UnionFind sets(nv);
     for (const Vec3i& t : ctx.tris) {
       if (rigid[size_t(t[0])] || rigid[size_t(t[1])] || rigid[size_t(t[2])]) continue;
-      for (int k = 1; k < 3; ++k) {
-        const int a = find(t[0]), b = find(t[k]);
-        if (a != b) parent[size_t(std::max(a, b))] = std::min(a, b);
-      }
+      for (int k = 1; k < 3; ++k) sets.join(t[0], t[k]);
     }
     std::set<int> handled;
     for (const FeatureMatch& m : ctx.matches)
-      handled.insert(find(dominantVertex(tmpl.features[size_t(m.feature)].point)));
+      handled.insert(sets.find(dominantVertex(tmpl.features[size_t(m.feature)].point)));
     std::vector<char> follow = rigid;
     std::vector<int> roi;
     for (int v = 0; v < nv; ++v) {
       if (rigid[size_t(v)]) continue;
-      if (handled.count(find(v)))
+      if (handled.count(sets.find(v)))
         roi.push_back(v);
       else
         follow[size_t(v)] = 1;

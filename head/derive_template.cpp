@@ -33,6 +33,7 @@
 
 #include "core/image.h"
 #include "core/mesh.h"
+#include "core/union_find.h"
 #include "head/template_format.h"
 
 namespace fs = std::filesystem;
@@ -191,24 +192,10 @@ Soup compact(const Soup& in) {
   return out;
 }
 
-// Union-find over faces.
-struct Dsu {
-  std::vector<int> p;
-  explicit Dsu(size_t n) : p(n) { std::iota(p.begin(), p.end(), 0); }
-  int find(int a) {
-    while (p[size_t(a)] != a) a = p[size_t(a)] = p[size_t(p[size_t(a)])];
-    return a;
-  }
-  void unite(int a, int b) {
-    a = find(a), b = find(b);
-    if (a != b) p[size_t(std::max(a, b))] = std::min(a, b);
-  }
-};
-
 // Faces connected through vertices (mesh components) or, with uv_islands, through edges whose
 // two corner UVs agree on both sides (texture islands). Returns a component id per face.
 std::vector<int> faceComponents(const Soup& s, bool uv_islands) {
-  Dsu d(s.tris.size());
+  ph::UnionFind d(int(s.tris.size()));
   if (!uv_islands) {
     std::vector<int> first(s.positions.size(), -1);
     for (size_t f = 0; f < s.tris.size(); ++f)
@@ -217,7 +204,7 @@ std::vector<int> faceComponents(const Soup& s, bool uv_islands) {
         if (v < 0)
           v = int(f);
         else
-          d.unite(v, int(f));
+          d.join(v, int(f));
       }
   } else {
     std::map<std::tuple<int, int, float, float, float, float>, int> edges;
@@ -228,7 +215,7 @@ std::vector<int> faceComponents(const Soup& s, bool uv_islands) {
         if (a > b) std::swap(a, b), std::swap(ua, ub);
         auto [it, inserted] =
             edges.emplace(std::tuple{a, b, ua.x(), ua.y(), ub.x(), ub.y()}, int(f));
-        if (!inserted) d.unite(it->second, int(f));
+        if (!inserted) d.join(it->second, int(f));
       }
   }
   std::vector<int> comp(s.tris.size());

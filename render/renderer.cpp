@@ -8,6 +8,8 @@
 #include <limits>
 #include <string>
 
+#include "core/bilinear.h"
+
 namespace ph {
 
 namespace {
@@ -193,19 +195,14 @@ struct LinearTexel {
 
 // Bilinear sample; UV (0,0) is the image's bottom-left corner, coordinates outside [0,1] repeat.
 LinearTexel sampleTexture(const Image& tex, const float* decode, Vec2f uv) {
-  // floor by truncation: fx, fy >= -0.5 after the repeat, so the +1/-1 shift keeps them positive.
   auto fract = [](float t) { return t >= 0.0f && t < 1.0f ? t : t - std::floor(t); };
-  const float fx = fract(uv.x()) * tex.width - 0.5f;
-  const float fy = (1.0f - fract(uv.y())) * tex.height - 0.5f;
-  const int x0 = int(fx + 1.0f) - 1, y0 = int(fy + 1.0f) - 1;
-  const float tx = fx - x0, ty = fy - y0;
-  const int xa = std::clamp(x0, 0, tex.width - 1), xb = std::clamp(x0 + 1, 0, tex.width - 1);
-  const int ya = std::clamp(y0, 0, tex.height - 1), yb = std::clamp(y0 + 1, 0, tex.height - 1);
-  const uint8_t* p00 = tex.pixel(xa, ya);
-  const uint8_t* p10 = tex.pixel(xb, ya);
-  const uint8_t* p01 = tex.pixel(xa, yb);
-  const uint8_t* p11 = tex.pixel(xb, yb);
-  const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
+  const BilinearTaps t = bilinearTaps(tex.width, tex.height, fract(uv.x()) * tex.width,
+                                      (1.0f - fract(uv.y())) * tex.height);
+  const uint8_t* p00 = tex.pixel(t.x0, t.y0);
+  const uint8_t* p10 = tex.pixel(t.x1, t.y0);
+  const uint8_t* p01 = tex.pixel(t.x0, t.y1);
+  const uint8_t* p11 = tex.pixel(t.x1, t.y1);
+  const float w00 = t.w00, w10 = t.w10, w01 = t.w01, w11 = t.w11;
   float c[3];
   const int rgb = tex.channels >= 3 ? 1 : 0;  // grey textures replicate channel 0
   for (int ch = 0; ch < 3; ++ch) {

@@ -9,6 +9,7 @@
 #include <opencv2/imgproc.hpp>
 #include <set>
 
+#include "core/bilinear.h"
 #include "render/renderer.h"
 #include "texturing/color.h"
 #include "texturing/poisson.h"
@@ -40,21 +41,16 @@ PartKind kindOf(const std::string& part) {
 // Bilinear sample of an 8-bit RGB image at continuous pixel coordinates (pixel centres at +0.5),
 // in gamma-encoded 0..1.
 Vec3f sampleBilinear(const Image& img, float px, float py) {
-  const float fx = px - 0.5f, fy = py - 0.5f;
-  const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
-  const float tx = fx - x0, ty = fy - y0;
-  const int xa = std::clamp(x0, 0, img.width - 1), xb = std::clamp(x0 + 1, 0, img.width - 1);
-  const int ya = std::clamp(y0, 0, img.height - 1), yb = std::clamp(y0 + 1, 0, img.height - 1);
-  const uint8_t* p00 = img.pixel(xa, ya);
-  const uint8_t* p10 = img.pixel(xb, ya);
-  const uint8_t* p01 = img.pixel(xa, yb);
-  const uint8_t* p11 = img.pixel(xb, yb);
-  const float w00 = (1 - tx) * (1 - ty), w10 = tx * (1 - ty), w01 = (1 - tx) * ty, w11 = tx * ty;
+  const BilinearTaps t = bilinearTaps(img.width, img.height, px, py);
+  const uint8_t* p00 = img.pixel(t.x0, t.y0);
+  const uint8_t* p10 = img.pixel(t.x1, t.y0);
+  const uint8_t* p01 = img.pixel(t.x0, t.y1);
+  const uint8_t* p11 = img.pixel(t.x1, t.y1);
   const int step = img.channels >= 3 ? 1 : 0;
   Vec3f c;
   for (int k = 0; k < 3; ++k) {
     const int i = k * step;
-    c[k] = (w00 * p00[i] + w10 * p10[i] + w01 * p01[i] + w11 * p11[i]) * (1.0f / 255.0f);
+    c[k] = (t.w00 * p00[i] + t.w10 * p10[i] + t.w01 * p01[i] + t.w11 * p11[i]) * (1.0f / 255.0f);
   }
   return c;
 }
