@@ -52,9 +52,8 @@ int runRender(const Args& args) {
     return 0;
   }
   if (parsed->positionals().size() != 1 || !parsed->has("-o")) {
-    std::cerr << kUsage;
-    return reportError(
-        makeError(ErrorCode::kInvalidArgument, "render needs one HEAD.glb and -o VIEW.png"));
+    std::cerr << kUsage;  // missing arguments are a usage error, as for every subcommand
+    return 2;
   }
   auto yaw = parsed->getDouble("--yaw", 0.0);
   auto pitch = parsed->getDouble("--pitch", 0.0);

@@ -12,7 +12,7 @@ root="$PHOTOHEAD_ROOT"
 build="$PHOTOHEAD_BUILD_DIR"
 shared="${PHOTOHEAD_SHARED_DIR:-$root/../shared}"
 count="${1:-20}"
-bin="$build/tests/landmarks/landmarks_bench"
+bin="$build/bench/landmarks/landmarks_bench"
 if [ ! -x "$bin" ]; then
   cmake --build "$build" --target landmarks_bench >&2
 fi

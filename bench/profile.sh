@@ -17,9 +17,9 @@ ict="$PHOTOHEAD_SHARED_DIR/datasets/ict-facekit"
 if [ -d "$ict" ]; then args+=(--ict-dir "$ict"); else echo "no $ict: ICT renders skipped" >&2; fi
 export OMP_NUM_THREADS=1 PHOTOHEAD_ASSET_DIR="${PHOTOHEAD_ASSET_DIR:-$PHOTOHEAD_ROOT/.cache/assets}"
 # The 800-row run's table goes to stderr; its JSON figures join the headline line.
-json800="$("$build/bench/profile_bench" "${args[@]}" --width 640 --height 800 2>/dev/null | tail -1)"
+json800="$("$build/bench/profile/profile_bench" "${args[@]}" --width 640 --height 800 2>/dev/null | tail -1)"
 echo "800 rows: $json800" >&2
-out="$("$build/bench/profile_bench" "${args[@]}")"
+out="$("$build/bench/profile/profile_bench" "${args[@]}")"
 head -n -1 <<<"$out"
 python3 - "$(tail -1 <<<"$out")" "$json800" <<'PY'
 import json, sys

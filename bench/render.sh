@@ -3,7 +3,7 @@
 # (orthographic, fills ~65% of the frame), one thread. CPU time is the stable figure on a
 # shared machine; wall time is reported too. Last line: one JSON object.
 set -euo pipefail
-bin="$PHOTOHEAD_BUILD_DIR/tests/render/render_bench"
+bin="$PHOTOHEAD_BUILD_DIR/bench/render/render_bench"
 if [ ! -x "$bin" ]; then
   echo "build it first: cmake --build $PHOTOHEAD_BUILD_DIR --target render_bench" >&2
   exit 1

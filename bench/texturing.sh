@@ -5,7 +5,7 @@
 # before/after the Poisson levelling and the time of one 2048^2 texture on one thread (thread
 # CPU time, best of 3; wall time too). Last line: one JSON object.
 set -euo pipefail
-bin="$PHOTOHEAD_BUILD_DIR/tests/texturing/texturing_bench"
+bin="$PHOTOHEAD_BUILD_DIR/bench/texturing/texturing_bench"
 if [ ! -x "$bin" ]; then
   echo "build it first: cmake --build $PHOTOHEAD_BUILD_DIR --target texturing_bench" >&2
   exit 1
