@@ -1,7 +1,9 @@
 #pragma once
 // Profile photo (yaw about 90 degrees): head silhouette and profile feature points.
 //
-// The person's facing direction is decided first and the work is done on a canonical copy
+// Stages (landmarks/internal/profile_stages.h): segmentation, view checks and facing, the
+// canonical outline, midline points, side points. The person's facing direction is decided
+// first and the work is done on a canonical copy
 // whose face points to +x; results are mapped back to the photo's own pixels. The head, hair
 // and neck are segmented with GrabCut seeded by skin colour (and the profile-face cascade when
 // it fires), then refined at full resolution in a band around the edge. Feature points are
@@ -29,26 +31,9 @@
 #include "core/image.h"
 #include "core/landmarks.h"
 #include "core/types.h"
+#include "landmarks/profile_options.h"
 
 namespace ph {
-
-struct ProfileOptions {
-  int work_height = 200;           // rows of the coarse segmentation image (aspect kept)
-  int grabcut_iterations = 4;      // coarse GrabCut iterations
-  bool refine_edges = true;        // full-resolution GrabCut in a band around the edge
-  int refine_band_px = 4;          // half-width of that band, full-resolution pixels
-  bool use_cascade = true;         // seed with models/haarcascades/haarcascade_profileface.xml
-  float min_head_fraction = 0.2f;  // head height / image height below which: NO_HEAD
-  float min_confidence = 0.15f;    // segmentation confidence below which: NO_HEAD
-  // Mirror-IoU of the head above which: WRONG_VIEW (a front view; fronts measure 0.96..0.99,
-  // profiles up to 0.94 when the head nods).
-  float max_symmetry = 0.95f;
-  // Nose tip ahead of its smoothed outline / head height; less means WRONG_VIEW.
-  float min_nose_protrusion = 0.02f;
-  int crop_margin_px = 1;  // head pixels this close to the top/left/right edge: HEAD_CROPPED
-
-  Status check() const;
-};
 
 struct ProfileResult {
   Landmarks2D landmarks;                 // photo pixels, ids above

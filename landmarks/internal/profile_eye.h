@@ -1,12 +1,13 @@
 #pragma once
 // Eye and brow on the visible side of a profile photo, from appearance: the eye fissure shows
 // the eyeball's white (and the iris), the brow is a band of dark hair above it. Internal to
-// photohead_landmarks (profile_landmarks.cpp calls it on its canonical, face-to-+x copy).
+// photohead_landmarks (profile_side.cpp calls it on its canonical, face-to-+x copy).
 
 #include <opencv2/core.hpp>
 #include <optional>
 
 #include "core/types.h"
+#include "landmarks/profile_options.h"
 
 namespace ph::internal {
 
@@ -23,6 +24,7 @@ struct ProfileEyeBrow {
 // outline, `ant` / `down` the head's pitch-corrected anterior and downward unit vectors, and
 // `face_height` nasion to menton, pixels (> 0).
 ProfileEyeBrow findProfileEyeAndBrow(const cv::Mat& rgb, const cv::Mat& mask, const Vec2f& nasion,
-                                     const Vec2f& ant, const Vec2f& down, float face_height);
+                                     const Vec2f& ant, const Vec2f& down, float face_height,
+                                     const ProfileEyeOptions& options = {});
 
 }  // namespace ph::internal

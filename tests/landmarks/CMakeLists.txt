@@ -6,9 +6,12 @@ target_compile_definitions(landmarks_test PRIVATE PHOTOHEAD_NPM_DIR="${PROJECT_S
 # Profile view (landmarks/profile_*), on committed synthetic renders.
 photohead_add_test(profile_landmarks_test SOURCES profile_landmarks_test.cpp
   LIBS photohead_landmarks nlohmann_json::nlohmann_json)
+# The profile detector's stages one by one (landmarks/internal/profile_stages.h).
+photohead_add_test(profile_stages_test SOURCES profile_stages_test.cpp
+  LIBS photohead_landmarks photohead_opencv nlohmann_json::nlohmann_json)
 # The head-pose tests and the skin-tone profile test render the template head.
 if(TARGET photohead_synth AND TARGET photohead_head)
-  foreach(t landmarks_test profile_landmarks_test)
+  foreach(t landmarks_test profile_landmarks_test profile_stages_test)
     target_link_libraries(${t} PRIVATE photohead_synth photohead_head)
     target_compile_definitions(${t} PRIVATE PHOTOHEAD_HAVE_SYNTH)
   endforeach()
