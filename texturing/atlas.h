@@ -15,8 +15,11 @@
 namespace ph {
 
 struct AtlasOptions {
-  int size = 2048;             // texture side in texels: 1024, 2048 or 4096
-  int gutter_px = 0;           // empty texels between islands; 0 = size / 128 (16 at 2048)
+  int size = 2048;    // texture side in texels: 1024, 2048 or 4096
+  int gutter_px = 0;  // empty texels between islands; 0 = size / gutter_divisor (16 at 2048)
+  // The default gutter as a fraction of the side: 1/128 keeps bilinear and the first mip
+  // levels of a texture at any of the allowed sizes from reading a neighbouring island. 16..1024
+  int gutter_divisor = 128;
   bool allow_rotation = true;  // islands may turn 90 degrees and to their minimum-area box
   // Pack islands by their occupancy masks (they nest into each other's concavities) when that
   // beats packing their bounding boxes; false packs boxes only.
@@ -30,7 +33,19 @@ struct AtlasOptions {
   std::vector<std::pair<std::string, float>> part_density = {
       {"mouth_cavity", 0.35f}, {"teeth_upper", 0.35f}, {"teeth_lower", 0.35f}, {"tongue", 0.35f}};
 
-  int gutter() const { return gutter_px > 0 ? gutter_px : size / 128; }
+  // Packing searches for the largest scale (texels per metre) at which all islands fit.
+  // Box packing: bisection steps from [0, the bound of the boxes' total area]; 40 halvings
+  // reach float precision. 1..64
+  int box_search_steps = 40;
+  // Mask packing is slower per trial, so it searches a narrower bracket: from this fraction of
+  // the box packing's scale up to the bound of the islands' total area, for at most
+  // mask_search_steps bisections, stopping when the bracket's ratio falls below
+  // mask_search_stop_ratio (0.2%: below one texel at 2048 on the head island).
+  float mask_search_start = 0.9f;         // (0, 1]
+  int mask_search_steps = 14;             // 0..64 (0 disables mask packing)
+  float mask_search_stop_ratio = 1.002f;  // > 1
+
+  int gutter() const { return gutter_px > 0 ? gutter_px : size / gutter_divisor; }
   Status check() const;
 };
 

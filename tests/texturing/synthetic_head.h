@@ -3,10 +3,12 @@
 // standing off its sides, a known procedural texture, and the TemplateHead annotations the
 // texture builder uses (parts, symmetry, ear regions).
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "head/template_head.h"
+#include "render/renderer.h"
 #include "texturing/uv_raster.h"
 
 namespace ph::testing {
@@ -142,6 +144,46 @@ inline SyntheticHead makeSyntheticHead(int nlat = 36, int nlon = 64, int texture
         s.truth.pixel(x, y)[k] = uint8_t(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255));
     }
   return s;
+}
+
+// The truth colour at texel i of a texel map on s.head.mesh, from its 3D point.
+inline Vec3f truthAtTexel(const TexelMap& map, const SyntheticHead& s, size_t i) {
+  const int f = map.face.data[i];
+  const Vec3f w = map.barycentric(int(i % size_t(map.width)), int(i / size_t(map.width)));
+  const auto t = s.head.mesh.triangles()[f];
+  const auto p = s.head.mesh.positions();
+  if (s.ear_param[t[0]].x() >= 0) {
+    const Vec2f e = w[0] * s.ear_param[t[0]] + w[1] * s.ear_param[t[1]] + w[2] * s.ear_param[t[2]];
+    return earColor(e.x(), e.y());
+  }
+  return skinColor(w[0] * p[t[0]] + w[1] * p[t[1]] + w[2] * p[t[2]]);
+}
+
+struct Photos {
+  Image front, profile;
+  Camera front_cam, profile_cam;
+};
+
+// Unlit renders of the truth; the profile optionally with a colour cast (another light).
+inline Photos renderPhotos(const SyntheticHead& s, Vec3f profile_gain = Vec3f(1, 1, 1)) {
+  Photos p;
+  p.front_cam = Camera::orbitOrthographic(0, 0, Vec3f::Zero(), 1000.0f, 256, 256);
+  p.profile_cam = Camera::orbitOrthographic(90, 0, Vec3f::Zero(), 1000.0f, 256, 256);
+  RenderOptions ro;
+  ro.light.ambient = 1.0f;
+  ro.light.diffuse = 0.0f;
+  ro.default_material.texture = &s.truth;
+  ro.supersample = 2;
+  p.front = renderMesh(s.head.mesh, p.front_cam, ro)->color;
+  p.profile = renderMesh(s.head.mesh, p.profile_cam, ro)->color;
+  for (size_t i = 0; i < p.profile.pixels.size(); ++i)
+    p.profile.pixels[i] =
+        uint8_t(std::clamp(p.profile.pixels[i] * profile_gain[i % 3], 0.0f, 255.0f));
+  return p;
+}
+
+inline Vec3f texelColor(const Image& img, size_t i) {
+  return Vec3f(img.pixels[3 * i], img.pixels[3 * i + 1], img.pixels[3 * i + 2]) / 255.0f;
 }
 
 }  // namespace ph::testing

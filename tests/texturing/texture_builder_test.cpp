@@ -13,45 +13,14 @@ namespace {
 
 using testing::SyntheticHead;
 
-struct Photos {
-  Image front, profile;
-  Camera front_cam, profile_cam;
-};
+using testing::Photos;
+using testing::renderPhotos;
 
-// Unlit renders of the truth; the profile optionally with a colour cast (another light).
-Photos renderPhotos(const SyntheticHead& s, Vec3f profile_gain = Vec3f(1, 1, 1)) {
-  Photos p;
-  p.front_cam = Camera::orbitOrthographic(0, 0, Vec3f::Zero(), 1000.0f, 256, 256);
-  p.profile_cam = Camera::orbitOrthographic(90, 0, Vec3f::Zero(), 1000.0f, 256, 256);
-  RenderOptions ro;
-  ro.light.ambient = 1.0f;
-  ro.light.diffuse = 0.0f;
-  ro.default_material.texture = &s.truth;
-  ro.supersample = 2;
-  p.front = renderMesh(s.head.mesh, p.front_cam, ro)->color;
-  p.profile = renderMesh(s.head.mesh, p.profile_cam, ro)->color;
-  for (size_t i = 0; i < p.profile.pixels.size(); ++i)
-    p.profile.pixels[i] =
-        uint8_t(std::clamp(p.profile.pixels[i] * profile_gain[i % 3], 0.0f, 255.0f));
-  return p;
-}
-
-Vec3f texel(const Image& img, size_t i) {
-  return Vec3f(img.pixels[3 * i], img.pixels[3 * i + 1], img.pixels[3 * i + 2]) / 255.0f;
-}
+Vec3f texel(const Image& img, size_t i) { return testing::texelColor(img, i); }
 
 // The truth colour of every atlas texel, from its 3D point.
 Vec3f truthAt(const TextureBuilder& b, const SyntheticHead& s, size_t i) {
-  const int f = b.texels().face.data[i];
-  const Vec3f w =
-      b.texels().barycentric(int(i % size_t(b.texels().width)), int(i / size_t(b.texels().width)));
-  const auto t = s.head.mesh.triangles()[f];
-  const auto p = s.head.mesh.positions();
-  if (s.ear_param[t[0]].x() >= 0) {
-    const Vec2f e = w[0] * s.ear_param[t[0]] + w[1] * s.ear_param[t[1]] + w[2] * s.ear_param[t[2]];
-    return testing::earColor(e.x(), e.y());
-  }
-  return testing::skinColor(w[0] * p[t[0]] + w[1] * p[t[1]] + w[2] * p[t[2]]);
+  return testing::truthAtTexel(b.texels(), s, i);
 }
 
 TextureBuilderOptions smallOptions() {
