@@ -9,6 +9,7 @@
 
 #include "core/union_find.h"
 #include "texturing/internal/atlas_pack.h"
+#include "texturing/internal/mesh_edges.h"
 
 namespace ph {
 namespace {
@@ -148,8 +149,7 @@ Status AtlasOptions::check() const {
     return invalid("atlas mask_search_start must be in (0, 1]");
   if (mask_search_steps < 0 || mask_search_steps > 64)
     return invalid("atlas mask_search_steps must be in 0..64");
-  if (!(mask_search_stop_ratio > 1.0f))
-    return invalid("atlas mask_search_stop_ratio must be > 1");
+  if (!(mask_search_stop_ratio > 1.0f)) return invalid("atlas mask_search_stop_ratio must be > 1");
   return {};
 }
 
@@ -159,28 +159,17 @@ std::vector<std::vector<int>> uvIslands(const Mesh& mesh, std::span<const int> f
   const auto parts = mesh.faceParts();
   const int nf = mesh.numFaces();
   UnionFind uf(nf);
-  // Undirected edge -> (face, corner of the edge's first vertex) seen so far.
-  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> edges;
-  for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = tris[f][k], b = tris[f][(k + 1) % 3];
-      edges[{std::min(a, b), std::max(a, b)}].push_back({f, k});
-    }
   auto cornerUv = [&](int f, int v) {
-    for (int k = 0; k < 3; ++k)
-      if (tris[f][k] == v) return uvs[3 * f + k];
-    return Vec2f(NAN, NAN);
+    return internal::cornerUv(tris, uvs, f, v, Vec2f(NAN, NAN));
   };
-  // Corner UVs closer than this (in [0,1] units) are the same point.
-  constexpr float kSameUv = 1e-6f;
-  for (const auto& [edge, users] : edges)
+  for (const auto& [edge, users] : internal::edgeFaces(tris))
     for (size_t i = 0; i < users.size(); ++i)
       for (size_t j = i + 1; j < users.size(); ++j) {
-        const int f = users[i].first, g = users[j].first;
+        const int f = users[i], g = users[j];
         if (parts[f] != parts[g]) continue;
         if (!face_zone.empty() && face_zone[f] != face_zone[g]) continue;
-        if ((cornerUv(f, edge.first) - cornerUv(g, edge.first)).norm() < kSameUv &&
-            (cornerUv(f, edge.second) - cornerUv(g, edge.second)).norm() < kSameUv)
+        if ((cornerUv(f, edge.first) - cornerUv(g, edge.first)).norm() < internal::kSameUv &&
+            (cornerUv(f, edge.second) - cornerUv(g, edge.second)).norm() < internal::kSameUv)
           uf.join(f, g);
       }
   std::map<int, std::vector<int>> groups;

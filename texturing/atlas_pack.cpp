@@ -1,11 +1,11 @@
 // Packing of atlas islands: skyline packing of boxes, bitmap packing of occupancy masks.
+#include "texturing/internal/atlas_pack.h"
+
 #include <algorithm>
 #include <bitset>
 #include <cmath>
 #include <cstdint>
 #include <numeric>
-
-#include "texturing/internal/atlas_pack.h"
 
 namespace ph::internal {
 

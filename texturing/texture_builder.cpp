@@ -164,8 +164,7 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
   st.ms_visibility = threadCpuMs() - cpu_t;
 
   cpu_t = threadCpuMs();
-  const internal::SampleRule rule{m.options.min_view_cos, m.options.depth_tolerance,
-                                  m.options.depth_slope_px, &m.ear_face};
+  const auto rule = internal::SampleRule::of(m.options, &m.ear_face);
   const internal::ShadingFit shading = internal::fitShading(m, *views, rule);
   st.delight_front_strength = shading.strength[0];
   st.delight_profile_strength = shading.strength[1];

@@ -6,8 +6,8 @@
 // surface hidden behind the ear ("false ear") and never-seen surface are inpainted, and eyes and
 // mouth come from stock textures.
 
-#include <cstdint>
 #include <algorithm>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -28,10 +28,10 @@ namespace ph {
 struct TexturePartitionOptions {
   // Template regions that always take the front photo: their normals turn every way, and a
   // seam through them would show.
-  std::vector<std::string> front_regions = {
-      "nose",           "lips_upper",     "lips_lower", "eyelid_upper_l", "eyelid_lower_l",
-      "eyelid_upper_r", "eyelid_lower_r", "brow_l",     "brow_r",         "eye_l",
-      "eye_r"};
+  std::vector<std::string> front_regions = {"nose",           "lips_upper",     "lips_lower",
+                                            "eyelid_upper_l", "eyelid_lower_l", "eyelid_upper_r",
+                                            "eyelid_lower_r", "brow_l",         "brow_r",
+                                            "eye_l",          "eye_r"};
   // Template regions that always take the profile (the front photo sees ears edge-on).
   std::vector<std::string> ear_regions = {"ear_l", "ear_r"};
   // Voting rounds over edge neighbours; each removes one-face spurs and notches of the border.

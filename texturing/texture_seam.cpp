@@ -107,9 +107,9 @@ Status levelSeam(const TemplateTables& t, SeamObservations obs, TextureResult* r
       Vec3f gain;
       if (!upsampleCells(t, corr, has, x, y, t.atlas.face_island[t.texels.face.data[i]], &gain))
         continue;
-      storeTexel(tex, i,
-                 (loadTexel(tex, i) + Vec3f::Constant(eps)).cwiseProduct(gain) -
-                     Vec3f::Constant(eps));
+      storeTexel(
+          tex, i,
+          (loadTexel(tex, i) + Vec3f::Constant(eps)).cwiseProduct(gain) - Vec3f::Constant(eps));
     }
   return {};
 }

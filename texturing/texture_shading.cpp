@@ -24,7 +24,8 @@ void collectShadeSamples(const TemplateTables& t, const Views& views, const Samp
       const Vec3i& tri = t.tris[f];
       if (!t.side_region[f]) {
         const Sample sf = sampleView(views.front, tri.data(), w, rule);
-        if (sf.valid) samples[0].push_back({interpolate(views.normals, tri.data(), w), luma(sf.color)});
+        if (sf.valid)
+          samples[0].push_back({interpolate(views.normals, tri.data(), w), luma(sf.color)});
       } else {
         int sv[3];
         profileVertices(t, f, views.profile_side, sv);
@@ -45,7 +46,8 @@ Eigen::Vector4d fitLuma(const ShadeSamples& samples, const TextureDelightOptions
       const Eigen::Vector4d a(1, nn.x(), nn.y(), nn.z());
       if (iter > 0) {
         const double pred = coef.dot(a);
-        if (pred <= 1e-3 || std::abs(l / pred - 1.0) > (iter == 1 ? o.first_reject : o.reject))
+        if (pred <= kMinShading ||
+            std::abs(l / pred - 1.0) > (iter == 1 ? o.first_reject : o.reject))
           continue;
       }
       ata += a * a.transpose();
@@ -71,6 +73,7 @@ ShadingFit fitShading(const TemplateTables& t, const Views& views, const SampleR
   for (int p = 0; p < 2; ++p) {
     fit.coef[p] = fitLuma(samples[p], o);
     const double a = fit.coef[p][0];
+    // No albedo term (an empty or black fit): no strength to report.
     fit.strength[p] = a > 1e-6 ? float(fit.coef[p].tail<3>().norm() / a) : 0.0f;
     // Reference: the mean fitted shading over the samples, so the overall exposure stays.
     double mean_shading = 0.0;

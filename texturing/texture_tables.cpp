@@ -22,16 +22,6 @@ std::vector<PartKind> faceKinds(const Mesh& mesh) {
   return kinds;
 }
 
-EdgeFaces edgeFaces(std::span<const Vec3i> tris) {
-  EdgeFaces edges;
-  for (int f = 0; f < int(tris.size()); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const int a = tris[f][k], c = tris[f][(k + 1) % 3];
-      edges[{std::min(a, c), std::max(a, c)}].push_back(f);
-    }
-  return edges;
-}
-
 std::vector<int> symmetryMap(const TemplateHead& head) {
   const int nv = head.mesh.numVertices();
   if (int(head.symmetry.size()) == nv) return head.symmetry;
@@ -180,10 +170,8 @@ void linkUvSeams(const EdgeFaces& edges, std::span<const Vec3i> tris, const Atla
                  int link_samples_per_cell, CoarseGrid* grid) {
   const int n = atlas.size;
   std::set<std::pair<int32_t, int32_t>> links;
-  auto cornerUv = [&](int f, int v) -> Vec2f {
-    for (int k = 0; k < 3; ++k)
-      if (tris[f][k] == v) return atlas.corner_uvs[3 * f + k];
-    return Vec2f::Zero();
+  auto cornerUv = [&](int f, int v) {
+    return internal::cornerUv(tris, atlas.corner_uvs, f, v, Vec2f::Zero());
   };
   auto cellOf = [&](const Vec2f& uv) {
     const Vec2f t = uvToTexel(uv, n, n);

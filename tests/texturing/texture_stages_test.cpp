@@ -22,8 +22,9 @@ struct Planes {
   std::vector<uint8_t> ear_face;  // #F
 };
 Planes makePlanes() {
-  const std::vector<Vec3f> pos = {{-0.1f, -0.1f, 0},     {0.1f, -0.1f, 0},     {0.1f, 0.1f, 0},
-                                  {-0.1f, 0.1f, 0},      {-0.09f, -0.09f, .05f}, {-0.03f, -0.09f, .05f},
+  const std::vector<Vec3f> pos = {{-0.1f, -0.1f, 0},      {0.1f, -0.1f, 0},
+                                  {0.1f, 0.1f, 0},        {-0.1f, 0.1f, 0},
+                                  {-0.09f, -0.09f, .05f}, {-0.03f, -0.09f, .05f},
                                   {-0.03f, -0.03f, .05f}, {-0.09f, -0.03f, .05f}};
   const std::vector<Vec3i> tris = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}};
   Planes p;
@@ -48,8 +49,7 @@ TEST(TextureStages, ViewSamplesPlaneHeadOnAndRejectsGrazing) {
   const Planes planes = makePlanes();
   const Image img = rampImage(256);
   TextureBuilderOptions options;
-  const SampleRule rule{options.min_view_cos, options.depth_tolerance, options.depth_slope_px,
-                        &planes.ear_face};
+  const SampleRule rule = SampleRule::of(options, &planes.ear_face);
   // The plane's upper-right point (0.05, 0.05, 0), well away from the occluder.
   const int tri[3] = {0, 1, 2};
   const Vec3f w(0.25f, 0.25f, 0.5f);  // 0.25 (-.1,-.1) + 0.25 (.1,-.1) + 0.5 (.1,.1)
@@ -100,8 +100,7 @@ TEST(TextureStages, SeamStagesMeasureAndRemoveKnownGain) {
   const TexturePhoto front{&p.front, p.front_cam}, profile{&p.profile, p.profile_cam};
   auto views = internal::prepareViews(s.head.mesh, front, profile, t->options);
   ASSERT_TRUE(views.ok());
-  const SampleRule rule{t->options.min_view_cos, t->options.depth_tolerance,
-                        t->options.depth_slope_px, &t->ear_face};
+  const SampleRule rule = SampleRule::of(t->options, &t->ear_face);
   TextureResult result;
   const int n = t->options.atlas.size;
   result.texture = Image(n, n, 3, 0);

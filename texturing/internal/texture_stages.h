@@ -22,6 +22,7 @@
 #include "head/template_head.h"
 #include "render/renderer.h"
 #include "texturing/atlas.h"
+#include "texturing/internal/mesh_edges.h"
 #include "texturing/poisson.h"
 #include "texturing/texture_builder.h"
 #include "texturing/uv_raster.h"
@@ -30,11 +31,12 @@ namespace ph::internal {
 
 // Below this camera-space depth a pinhole projection is undefined (the point is at the eye).
 constexpr float kMinPinholeDepth = 1e-6f;
-// Corner UVs closer than this (in [0,1] units, summed over an edge's two ends) are one point.
-constexpr float kSameUv = 1e-6f;
 // Bilinear read-back from the coarse grid: every same-island tap keeps at least this weight,
 // so a texel exactly on a cell centre still averages over the island's cells it touches.
 constexpr float kUpsampleWeightFloor = 1e-4f;
+// Fitted shading (and predictions of it) below this are no shading: the texel is black or the
+// fit degenerate there.
+constexpr double kMinShading = 1e-3;
 // Rec. 709 luma weights on gamma-encoded RGB: close enough to luminance for a shading fit.
 constexpr float kLumaR = 0.2126f, kLumaG = 0.7152f, kLumaB = 0.0722f;
 
@@ -42,10 +44,6 @@ enum class PartKind : uint8_t { kSkin, kEye, kMouth, kTeeth, kTongue };
 
 // From the template's part names: eye*, teeth*, tongue, mouth*; everything else is skin.
 PartKind partKind(const std::string& part);
-
-// Undirected edge (smaller vertex first) -> the faces that use it.
-using EdgeFaces = std::map<std::pair<int, int>, std::vector<int>>;
-EdgeFaces edgeFaces(std::span<const Vec3i> tris);
 
 // Which photo each face takes, from the template (texture_tables.cpp).
 struct Partition {
@@ -70,8 +68,8 @@ struct TemplateTables {
   TexelMap texels;
   int nv = 0, nf = 0;
   std::vector<Vec3i> tris;
-  std::vector<Vec2f> template_uvs;  // #F*3 source UVs (eye texture lookup)
-  std::vector<PartKind> face_kind;  // #F
+  std::vector<Vec2f> template_uvs;   // #F*3 source UVs (eye texture lookup)
+  std::vector<PartKind> face_kind;   // #F
   std::vector<uint8_t> side_region;  // #F, Partition::side_region
   std::vector<uint8_t> ear_face;     // #F, Partition::ear_face
   std::vector<float> face_x;         // #F, Partition::face_x
@@ -169,10 +167,14 @@ struct Sample {
 
 // How a view is sampled: TextureBuilderOptions' visibility fields.
 struct SampleRule {
-  float min_cos = 0.2f;
-  float tolerance = 0.003f;
-  float slope_px = 1.5f;
+  float min_cos = 0;                               // TextureBuilderOptions::min_view_cos
+  float tolerance = 0;                             // TextureBuilderOptions::depth_tolerance
+  float slope_px = 0;                              // TextureBuilderOptions::depth_slope_px
   const std::vector<uint8_t>* ear_face = nullptr;  // #F
+
+  static SampleRule of(const TextureBuilderOptions& o, const std::vector<uint8_t>* ear_face) {
+    return {o.min_view_cos, o.depth_tolerance, o.depth_slope_px, ear_face};
+  }
 };
 
 // Projects a surface point given by three vertices and weights into a view: invalid when the
@@ -228,12 +230,12 @@ struct ShadingFit {
   Eigen::Vector4d coef[2] = {Eigen::Vector4d(1, 0, 0, 0), Eigen::Vector4d(1, 0, 0, 0)};
   float gain_mean[2] = {1, 1};  // mean fitted shading over the samples (keeps the exposure)
   float strength[2] = {0, 0};   // |b| / a: front, profile
-  float min_gain = 0.67f, max_gain = 1.5f;
+  float min_gain = 1.0f, max_gain = 1.0f;  // TextureDelightOptions, set by fitShading
 
   // Factor that divides photo p's (0 front, 1 profile) fitted shading out at normal n.
   float gain(int p, const Vec3f& n) const {
     const double shading = coef[p][0] + coef[p].tail<3>().dot(n.cast<double>());
-    return std::clamp(float(gain_mean[p] / std::max(shading, 1e-3)), min_gain, max_gain);
+    return std::clamp(float(gain_mean[p] / std::max(shading, kMinShading)), min_gain, max_gain);
   }
 };
 
