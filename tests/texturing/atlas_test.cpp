@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "texturing/internal/atlas_pack.h"
 #include "texturing/uv_raster.h"
 
 namespace ph {
@@ -110,6 +111,34 @@ TEST(Atlas, OptionsAreChecked) {
   auto mesh = Mesh::create({{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}});
   ASSERT_TRUE(mesh.ok());
   EXPECT_EQ(buildAtlas(*mesh).code(), ErrorCode::kInvalidMesh);
+}
+
+}  // namespace
+}  // namespace ph
+
+namespace ph {
+namespace {
+
+// Four equal 1 m squares on a 1024 atlas with an 8-texel gutter: the best packing is 2 x 2,
+// each square plus its gutter half of the bin (1024 - 8): 500 texels per metre.
+TEST(AtlasPacking, BoxSearchFindsTheKnownBestScale) {
+  AtlasOptions opt;
+  opt.size = 1024;
+  opt.gutter_px = 8;
+  std::vector<internal::IslandShape> shapes(4);
+  for (auto& s : shapes) {
+    s.pts = {{0, 0}, {1, 0}, {1, 1}, {0, 0}, {1, 1}, {0, 1}};
+    s.extent = Vec2f(1, 1);
+  }
+  const internal::Packing boxes = internal::packBoxes(shapes, opt);
+  ASSERT_EQ(boxes.origin.size(), 4u);
+  EXPECT_NEAR(boxes.scale, 500.0f, 0.01f);
+  // Squares have no concavities to nest into: the mask packer cannot beat the boxes by more
+  // than its grid's rounding, and it never overlaps them.
+  const internal::Packing masks = internal::packMasks(shapes, boxes.scale, opt);
+  EXPECT_LE(masks.scale, 500.0f * 1.01f);
+  opt.mask_search_steps = 0;  // no search: no mask packing
+  EXPECT_EQ(internal::packMasks(shapes, boxes.scale, opt).scale, 0.0f);
 }
 
 }  // namespace
