@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 #include "synthetic_head.h"
 
@@ -136,6 +137,47 @@ TEST(TextureStages, SeamStagesMeasureAndRemoveKnownGain) {
   for (int k = 0; k < 3; ++k) {
     EXPECT_NEAR(before[k], gain[k], 0.03) << "channel " << k;
     EXPECT_NEAR(after[k], 1.0, 0.03) << "channel " << k;
+  }
+}
+
+// The shading fit of de-lighting finds the light: photos lit from a known direction give a
+// shading gradient b along it, and the gain brightens texels facing away from the light.
+TEST(TextureStages, ShadingFitFindsTheLightDirection) {
+  const testing::SyntheticHead s = testing::makeSyntheticHead();
+  const Vec3f light = Vec3f(0.2f, 0.9f, 0.4f).normalized();
+  testing::Photos p;
+  p.front_cam = Camera::orbitOrthographic(0, 0, Vec3f::Zero(), 1000.0f, 256, 256);
+  p.profile_cam = Camera::orbitOrthographic(90, 0, Vec3f::Zero(), 1000.0f, 256, 256);
+  RenderOptions ro;
+  ro.light.ambient = 0.45f;
+  ro.light.diffuse = 0.55f;
+  ro.light.direction = light;
+  ro.default_material.texture = &s.truth;
+  p.front = renderMesh(s.head.mesh, p.front_cam, ro)->color;
+  p.profile = renderMesh(s.head.mesh, p.profile_cam, ro)->color;
+  TextureBuilderOptions o = smallOptions();
+  o.delight = true;
+  auto t = internal::buildTemplateTables(s.head, o);
+  ASSERT_TRUE(t.ok());
+  const TexturePhoto front{&p.front, p.front_cam}, profile{&p.profile, p.profile_cam};
+  auto views = internal::prepareViews(s.head.mesh, front, profile, t->options);
+  ASSERT_TRUE(views.ok());
+  const internal::ShadingFit fit =
+      internal::fitShading(*t, *views, SampleRule::of(t->options, &t->ear_face));
+  ASSERT_TRUE(fit.enabled);
+  for (int photo = 0; photo < 2; ++photo) {
+    // Along the view axis the normals hardly vary over the region a photo textures, so that
+    // component of b trades off against the albedo a: compare across the image plane only.
+    const Vec3f axis = photo == 0 ? p.front_cam.viewDirection() : p.profile_cam.viewDirection();
+    auto across = [&](Vec3f v) { return Vec3f(v - v.dot(axis) * axis).normalized(); };
+    const Vec3f b = fit.coef[photo].tail<3>().cast<float>();
+    const float agreement = across(b).dot(across(light));
+    std::cout << "photo " << photo << " strength " << fit.strength[photo]
+              << " cos(b, light) across the view " << agreement << "\n";
+    EXPECT_GT(fit.strength[photo], 0.2f);
+    EXPECT_GT(agreement, 0.9f);
+    EXPECT_LT(fit.gain(photo, light), 1.0f);   // lit side darkened
+    EXPECT_GT(fit.gain(photo, -light), 1.0f);  // shaded side brightened
   }
 }
 
