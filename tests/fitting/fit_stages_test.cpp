@@ -1,0 +1,223 @@
+// The fit's stages on their own (fitting/internal/): parameter mapping, global fit, rigid groups.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "fitting/fit.h"
+#include "fitting/internal/fit_context.h"
+#include "fitting/internal/global_fit.h"
+#include "fitting/internal/global_params.h"
+#include "fitting/internal/rigid_groups.h"
+#include "tests/fitting/synthetic.h"
+
+namespace ph {
+namespace {
+
+using namespace fitting_internal;
+using enum GlobalParam;
+
+float radians(float deg) { return deg * std::numbers::pi_v<float> / 180; }
+
+TEST(GlobalParams, PackAndUnpackRoundTripByName) {
+  GlobalParams P;
+  for (int k = 0; k < kNumGlobalParams; ++k) P.values[size_t(k)] = 0.1 * (k + 1);
+  const std::vector<GlobalParam> free = {kShearZ, kFrontTx, kLogScaleX, kProfilePitch};
+  const Eigen::VectorXd x = packParams(P, free);
+  ASSERT_EQ(x.size(), 4);
+  EXPECT_DOUBLE_EQ(x[0], P[kShearZ]);
+  EXPECT_DOUBLE_EQ(x[1], P[kFrontTx]);
+  EXPECT_DOUBLE_EQ(x[2], P[kLogScaleX]);
+  EXPECT_DOUBLE_EQ(x[3], P[kProfilePitch]);
+  GlobalParams Q;
+  unpackParams(x, free, &Q);
+  for (int k = 0; k < kNumGlobalParams; ++k) {
+    const GlobalParam p = GlobalParam(k);
+    const bool is_free = std::find(free.begin(), free.end(), p) != free.end();
+    EXPECT_DOUBLE_EQ(Q[p], is_free ? P[p] : 0.0) << k;
+  }
+}
+
+TEST(GlobalParams, NamesMeanWhatTheySay) {
+  GlobalParams P;
+  P[kLogScaleX] = std::log(1.2);
+  P[kLogScaleZ] = std::log(0.9);
+  const Vec3f s = P.axisScale();
+  EXPECT_NEAR(s.x(), 1.2f, 1e-6f);
+  EXPECT_NEAR(s.z(), 0.9f, 1e-6f);
+  EXPECT_NEAR(s.x() * s.y() * s.z(), 1.0f, 1e-6f);  // the overall size stays with the cameras
+  EXPECT_TRUE(P.warp(Vec3f(1, 2, 3)).isApprox(s.cwiseProduct(Vec3f(1, 2, 3)), 1e-6f));
+  // Taper and shear act per face height above y0, and not at y0.
+  P.y0 = 0.5f, P.face_h = 2.0f;
+  P[kTaperX] = 0.1, P[kShearZ] = 0.05;
+  EXPECT_TRUE(P.warp(Vec3f(1, 0.5f, 1)).isApprox(s.cwiseProduct(Vec3f(1, 0.5f, 1)), 1e-6f));
+  const Vec3f up = P.warp(Vec3f(1, 2.5f, 1));  // one face height up
+  EXPECT_NEAR(up.x(), s.x() * std::exp(0.1f), 1e-5f);
+  EXPECT_NEAR(up.z(), s.z() + 0.05f * 2.0f, 1e-5f);
+  // Camera parameters per view.
+  ViewSetup vs;
+  vs.intrinsics = Camera::orbitOrthographic(0, 0, Vec3f::Zero(), 1, 200, 200);
+  P[kFrontLogScale] = std::log(300.0), P[kFrontTx] = 90, P[kFrontTy] = 110;
+  P[kProfileLogScale] = std::log(250.0), P[kProfileTx] = 80, P[kProfileTy] = 70;
+  const Camera front = buildCamera(vs, P, kFront), profile = buildCamera(vs, P, kProfile);
+  EXPECT_NEAR(front.fx, 300.0f, 1e-3f);
+  EXPECT_EQ(front.cx, 90.0f);
+  EXPECT_EQ(front.cy, 110.0f);
+  EXPECT_NEAR(profile.fx, 250.0f, 1e-3f);
+  EXPECT_EQ(profile.cy, 70.0f);
+  // Tied: the profile's scale and vertical offset follow the front's.
+  P.tie_profile = P.tie_ty = true;
+  P.tie_log_ratio = std::log(0.5), P.tie_ty_gain = 0.5, P.tie_ty_offset = 10;
+  const Camera tied = buildCamera(vs, P, kProfile);
+  EXPECT_NEAR(tied.fx, 150.0f, 1e-3f);
+  EXPECT_NEAR(tied.cy, 0.5f * 110 + 10, 1e-4f);
+  EXPECT_EQ(viewParams(kProfile).tx, kProfileTx);
+}
+
+// The person is the template scaled per axis, posed by a known roll and yaw in the front photo
+// and a known pitch in the profile: exact landmarks must give back exactly that scale and pose.
+TEST(GlobalFit, RecoversAKnownAnisotropicScaleAndPoseFromExactLandmarks) {
+  const test::SyntheticHead h = test::makeSyntheticHead();
+  const auto rest = h.tmpl.mesh.positions();
+  const Vec3f scale(1.10f, 0.92f, 1.05f);
+  const Mat3f front_pose = (Eigen::AngleAxisf(radians(8), Vec3f::UnitZ()) *
+                            Eigen::AngleAxisf(radians(6), Vec3f::UnitY()))
+                               .toRotationMatrix();
+  const Mat3f profile_pose = Eigen::AngleAxisf(radians(7), Vec3f::UnitX()).toRotationMatrix();
+  std::vector<Vec3f> pf, pp;
+  for (const Vec3f& p : rest)
+    pf.push_back(front_pose * scale.cwiseProduct(p)),
+        pp.push_back(profile_pose * scale.cwiseProduct(p));
+  FitInputs in;
+  in.front = test::oracleInputs(h, pf).front;
+  in.profile = test::oracleInputs(h, pp).profile;
+  in.front.mask = {}, in.profile.mask = {};  // landmarks only
+  for (bool taper : {false, true}) {
+    FitOptions o;
+    o.global_taper = taper;
+    auto ctx = setupFit(h.tmpl, in, o);
+    ASSERT_TRUE(ctx.ok()) << ctx.error().toString();
+    ASSERT_TRUE(ctx->has_profile);
+    const GlobalFit g = runGlobalFit(*ctx);
+    const GlobalParams& P = g.params;
+    const Vec3f truth = scale / std::cbrt(scale.prod());
+    EXPECT_TRUE(P.axisScale().isApprox(truth, 1e-4f)) << P.axisScale().transpose();
+    EXPECT_NEAR(P[kFrontRoll], radians(8), 1e-4);
+    EXPECT_NEAR(P[kFrontYaw], radians(6), 1e-4);
+    EXPECT_NEAR(std::abs(P[kProfilePitch]), radians(7), 1e-4);
+    for (GlobalParam t : kTaperParams) EXPECT_NEAR(P[t], 0.0, 1e-4) << int(t);
+    // Every landmark reprojects onto its pixel.
+    for (const FeatureMatch& m : ctx->matches) {
+      const Vec3f x = evalPoint(h.tmpl.features[size_t(m.feature)].point, g.positions);
+      EXPECT_LT((g.cameras[size_t(m.view)].project(x).head<2>() - m.pixel).norm(), 0.01f)
+          << m.id << " view " << m.view;
+    }
+  }
+}
+
+// Three separate spheres: a deformable head and two rigid "eyeballs".
+struct ThreeSpheres {
+  std::vector<Vec3f> pos;
+  std::vector<Vec3i> tris;
+  int b_begin = 0, c_begin = 0;  // first vertices of the two small spheres
+  std::vector<char> rigid;
+};
+ThreeSpheres threeSpheres() {
+  ThreeSpheres s;
+  test::addSphere(s.pos, s.tris, 12, 16, 0.1f, Vec3f::Zero());
+  s.b_begin = int(s.pos.size());
+  test::addSphere(s.pos, s.tris, 6, 8, 0.01f, Vec3f(-0.03f, 0.02f, 0.07f));
+  s.c_begin = int(s.pos.size());
+  test::addSphere(s.pos, s.tris, 6, 8, 0.01f, Vec3f(0.03f, 0.02f, 0.07f));
+  s.rigid.assign(s.pos.size(), 0);
+  std::fill(s.rigid.begin() + s.b_begin, s.rigid.end(), 1);
+  return s;
+}
+
+TEST(RigidGroups, FindsTheKnownComponentsAndTheirNearestAnchors) {
+  const ThreeSpheres s = threeSpheres();
+  const std::vector<RigidGroup> groups = buildRigidGroups(s.rigid, s.pos, s.tris, 40);
+  ASSERT_EQ(groups.size(), 2u);
+  const int ranges[2][2] = {{s.b_begin, s.c_begin}, {s.c_begin, int(s.pos.size())}};
+  for (int g = 0; g < 2; ++g) {
+    std::vector<int> expected;
+    for (int v = ranges[g][0]; v < ranges[g][1]; ++v) expected.push_back(v);
+    EXPECT_EQ(groups[size_t(g)].vertices, expected);
+    ASSERT_EQ(groups[size_t(g)].anchors.size(), 40u);
+    Vec3f c = Vec3f::Zero();
+    for (int v : expected) c += s.pos[size_t(v)];
+    c /= float(expected.size());
+    float farthest_anchor = 0;
+    for (int a : groups[size_t(g)].anchors) {
+      EXPECT_FALSE(s.rigid[size_t(a)]);
+      farthest_anchor = std::max(farthest_anchor, (s.pos[size_t(a)] - c).norm());
+    }
+    const auto& anchors = groups[size_t(g)].anchors;
+    for (int v = 0; v < s.b_begin; ++v)
+      if (std::find(anchors.begin(), anchors.end(), v) == anchors.end())
+        EXPECT_GE((s.pos[size_t(v)] - c).norm(), farthest_anchor) << v;
+  }
+}
+
+TEST(RigidGroups, FollowTheSimilarityOfTheirAnchors) {
+  const ThreeSpheres s = threeSpheres();
+  const std::vector<RigidGroup> groups = buildRigidGroups(s.rigid, s.pos, s.tris, 40);
+  const Mat3f R = Eigen::AngleAxisf(0.4f, Vec3f(1, -2, 0.5f).normalized()).toRotationMatrix();
+  const float k = 1.3f;
+  const Vec3f t(0.01f, -0.02f, 0.005f);
+  std::vector<Vec3f> current = s.pos;  // the deformable head moves, the rigid parts lag behind
+  for (int v = 0; v < s.b_begin; ++v) current[size_t(v)] = k * (R * s.pos[size_t(v)]) + t;
+  placeRigid(groups, s.pos, current, 4);
+  for (int v = s.b_begin; v < int(s.pos.size()); ++v)
+    EXPECT_LT((current[size_t(v)] - (k * (R * s.pos[size_t(v)]) + t)).norm(), 1e-5f) << v;
+  // Too few anchors: the group stays put.
+  std::vector<Vec3f> still = s.pos;
+  placeRigid(groups, s.pos, still, 41);
+  EXPECT_EQ(still, s.pos);
+}
+
+TEST(RigidGroups, DeformablePiecesWithoutHandlesFollow) {
+  ThreeSpheres s = threeSpheres();
+  // Only the first small sphere is rigid; the second is a deformable piece without a handle.
+  std::fill(s.rigid.begin() + s.c_begin, s.rigid.end(), 0);
+  const int handles[] = {0, 5};  // on the big sphere
+  const DeformableSplit split = splitDeformable(s.rigid, s.tris, handles);
+  std::vector<int> big;
+  for (int v = 0; v < s.b_begin; ++v) big.push_back(v);
+  EXPECT_EQ(split.roi, big);
+  for (int v = 0; v < int(s.pos.size()); ++v)
+    EXPECT_EQ(split.follow[size_t(v)], v >= s.b_begin) << v;
+}
+
+TEST(FitOptions, NewFieldsAreChecked) {
+  auto rejects = [](auto mutate) {
+    FitOptions o;
+    mutate(o);
+    return o.check().code() == ErrorCode::kInvalidArgument;
+  };
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.profile_pitch_min_points = 3; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.min_front_landmarks = 3; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.min_profile_landmarks = 2; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.face_height_fallback = 0; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.face_height_fallback = 1.5f; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_direction_min_px = -1; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_direction_min_cos = 1.1f; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.contour_normal_probe = 0; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.feature_patch_min_weight = -0.1f; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.target_regularization = NAN; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.target_regularization = 0.5f; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.rigid_anchor_count = 2; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.rigid_min_anchors = 2; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.rigid_min_anchors = 41; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.solver.global_contour_iterations = -1; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.solver.jacobian_step = 0; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.solver.global.max_tries = 0; }));
+  EXPECT_TRUE(rejects([](FitOptions& o) { o.solver.profile_alignment.initial_lambda = -1; }));
+  // Today's values stay valid.
+  FitOptions o;
+  o.profile_pitch_min_points = 4, o.rigid_min_anchors = o.rigid_anchor_count;
+  EXPECT_TRUE(o.check().ok());
+}
+
+}  // namespace
+}  // namespace ph
