@@ -153,9 +153,11 @@ TEST(RigidGroups, FindsTheKnownComponentsAndTheirNearestAnchors) {
       farthest_anchor = std::max(farthest_anchor, (s.pos[size_t(a)] - c).norm());
     }
     const auto& anchors = groups[size_t(g)].anchors;
-    for (int v = 0; v < s.b_begin; ++v)
-      if (std::find(anchors.begin(), anchors.end(), v) == anchors.end())
+    for (int v = 0; v < s.b_begin; ++v) {
+      if (std::find(anchors.begin(), anchors.end(), v) == anchors.end()) {
         EXPECT_GE((s.pos[size_t(v)] - c).norm(), farthest_anchor) << v;
+      }
+    }
   }
 }
 
