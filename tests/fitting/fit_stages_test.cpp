@@ -115,6 +115,56 @@ TEST(GlobalFit, RecoversAKnownAnisotropicScaleAndPoseFromExactLandmarks) {
   }
 }
 
+// The profile camera from points the front placed, whose depths the profile alone decides: a known
+// pitch, scale and offset are recovered whatever those depths are; with three points the head is
+// taken as level.
+TEST(GlobalFit, ProfileAlignmentRecoversAKnownProfileCamera) {
+  ViewSetup vs;
+  vs.intrinsics = Camera::orbitOrthographic(90, 0, Vec3f::Zero(), 1, 256, 256);
+  vs.base = vs.intrinsics.rotation;
+  vs.present = true;
+  const std::vector<Vec3f> points = {{0, 0.09f, 0.02f}, {0, 0, 0.1f},           {0, -0.08f, 0.07f},
+                                     {0, 0.03f, 0.09f}, {0.02f, -0.04f, 0.08f}, {0, 0.05f, -0.1f}};
+  const double depth_error[] = {0.01, -0.02, 0.015, 0.0, -0.01, 0.02};
+  for (bool level : {false, true}) {
+    GlobalParams truth;
+    truth[kProfilePitch] = level ? 0.0 : radians(9);
+    truth[kProfileLogScale] = std::log(900.0);
+    truth[kProfileTx] = 131, truth[kProfileTy] = 122;
+    const Camera cam = buildCamera(vs, truth, kProfile);
+    const size_t n = level ? 3 : points.size();
+    std::vector<Vec3f> front(points.begin(), points.begin() + long(n));
+    std::vector<Vec2f> pixels;
+    for (size_t i = 0; i < n; ++i) {
+      // The front's depth is off; the profile sees the true point.
+      pixels.push_back(cam.project(front[i]).head<2>());
+      front[i].z() += float(depth_error[i]);
+    }
+    GlobalParams P;
+    P[kProfilePitch] = radians(3);
+    P[kProfileLogScale] = std::log(800.0);
+    P[kProfileTx] = 128, P[kProfileTy] = 128;
+    alignProfileToFront(front, pixels, vs, FitOptions{}, &P);
+    EXPECT_NEAR(P[kProfilePitch], truth[kProfilePitch], 1e-5) << level;
+    EXPECT_NEAR(P[kProfileLogScale], truth[kProfileLogScale], 1e-5) << level;
+    // A common depth shift of the points moves the image along the depth axis, so the offset is
+    // known up to that direction only.
+    const Vec2f depth_dir = (cam.project(Vec3f(0, 0, 1)) - cam.project(Vec3f::Zero())).head<2>();
+    const Vec2f offset(float(P[kProfileTx] - truth[kProfileTx]),
+                       float(P[kProfileTy] - truth[kProfileTy]));
+    EXPECT_NEAR(offset.x() * depth_dir.normalized().y() - offset.y() * depth_dir.normalized().x(),
+                0.0f, 1e-3f)
+        << level;
+    // And the camera found explains every profile pixel with some depth.
+    const Camera found = buildCamera(vs, P, kProfile);
+    for (size_t i = 0; i < n; ++i) {
+      const Vec2f d = pixels[i] - found.project(front[i]).head<2>();
+      const Vec2f along = depth_dir.normalized() * d.dot(depth_dir.normalized());
+      EXPECT_LT((d - along).norm(), 1e-3f) << i;
+    }
+  }
+}
+
 // Three separate spheres: a deformable head and two rigid "eyeballs".
 struct ThreeSpheres {
   std::vector<Vec3f> pos;
