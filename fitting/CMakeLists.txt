@@ -2,4 +2,4 @@
 photohead_add_library(photohead_fitting
   SOURCES arap_deformer.cpp fit.cpp inner_parts.cpp silhouette.cpp soft_deformer.cpp
   PUBLIC photohead_core
-  PRIVATE photohead_opencv)
+  PRIVATE photohead_render photohead_opencv)

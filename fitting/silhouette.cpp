@@ -4,6 +4,8 @@
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
+#include "render/rasterize.h"
+
 namespace ph::fitting_internal {
 
 const Vec2f* ContourTarget::nearestTo(const Vec2f& pixel) const {
@@ -99,30 +101,13 @@ std::vector<int> outerContourVertices(std::span<const Vec3f> positions,
       std::max(1, int(std::ceil(double(std::max(camera.width, camera.height)) / max_raster)));
   const int rw = std::max(1, (camera.width + scale - 1) / scale);
   const int rh = std::max(1, (camera.height + scale - 1) / scale);
-  std::vector<uint8_t> cover(size_t(rw) * size_t(rh), 0);
   const float inv = 1.0f / float(scale);
-  for (const Vec3i& t : triangles) {
-    const Vec2f a = pix[size_t(t[0])] * inv, b = pix[size_t(t[1])] * inv,
-                c = pix[size_t(t[2])] * inv;
-    const float area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-    if (area == 0.0f) continue;
-    const int x0 = std::max(0, int(std::floor(std::min({a.x(), b.x(), c.x()}))));
-    const int x1 = std::min(rw - 1, int(std::ceil(std::max({a.x(), b.x(), c.x()}))));
-    const int y0 = std::max(0, int(std::floor(std::min({a.y(), b.y(), c.y()}))));
-    const int y1 = std::min(rh - 1, int(std::ceil(std::max({a.y(), b.y(), c.y()}))));
-    const float s = area > 0 ? 1.0f : -1.0f;
-    for (int y = y0; y <= y1; ++y) {
-      for (int x = x0; x <= x1; ++x) {
-        const Vec2f p(x + 0.5f, y + 0.5f);
-        const float w0 = s * ((b - p).x() * (c - p).y() - (b - p).y() * (c - p).x());
-        const float w1 = s * ((c - p).x() * (a - p).y() - (c - p).y() * (a - p).x());
-        const float w2 = s * ((a - p).x() * (b - p).y() - (a - p).y() * (b - p).x());
-        if (w0 >= 0 && w1 >= 0 && w2 >= 0) cover[size_t(y) * size_t(rw) + size_t(x)] = 1;
-      }
-    }
-  }
+  std::vector<Vec2f> cells(pix.size());
+  for (size_t v = 0; v < pix.size(); ++v) cells[v] = pix[v] * inv;
+  Raster<uint8_t> cover(rw, rh, 0);
+  fillTriangles(cells, triangles, 1, &cover);
   auto covered = [&](int x, int y) {
-    return x >= 0 && y >= 0 && x < rw && y < rh && cover[size_t(y) * size_t(rw) + size_t(x)] != 0;
+    return cover.contains(x, y) && cover.at(x, y) != 0;
   };
   std::vector<int> out;
   for (int v = 0; v < nv; ++v) {

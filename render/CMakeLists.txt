@@ -1,4 +1,4 @@
 # photohead_render: see docs/ARCHITECTURE.md
 photohead_add_library(photohead_render
-  SOURCES renderer.cpp
+  SOURCES rasterize.cpp renderer.cpp
   PUBLIC photohead_core)

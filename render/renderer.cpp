@@ -9,18 +9,12 @@
 #include <string>
 
 #include "core/bilinear.h"
+#include "render/rasterize.h"
 
 namespace ph {
 
 namespace {
 
-// Vertex coordinates are snapped to 1/256 of a sample so that edge functions are exact integers:
-// two triangles sharing an edge then agree bit for bit on which samples it covers.
-constexpr int kSubpixelBits = 8;
-constexpr int64_t kSubpixel = int64_t(1) << kSubpixelBits;
-constexpr int64_t kHalfSample = kSubpixel / 2;
-// Snapped coordinates beyond this (in samples) could overflow the 64-bit edge products.
-constexpr float kMaxSnappedSamples = float(1 << 22);
 // Pinhole triangles with a corner nearer than this (camera z) are dropped, not clipped.
 constexpr float kNearPlane = 1e-4f;
 // Samples per band when supersampling: bounds the temporary buffers to ~32 MB.
@@ -71,14 +65,14 @@ struct Projected {
 };
 
 // Rasterises all valid triangles into a sample grid of `scale` samples per pixel, rows
-// [row0, row1) of the grid. key: smaller is nearer; id: winning triangle or -1.
+// [row0, row1) of the grid (exact rule, render/rasterize.h). key: smaller is nearer; id:
+// winning triangle or -1.
 void rasterizeBand(std::span<const Vec3i> tris, const std::vector<Projected>& proj,
                    const std::vector<TriSetup>& setup, bool pinhole, int scale, int grid_w,
                    int row0, int row1, float* key, int32_t* id) {
   const size_t n = size_t(grid_w) * size_t(row1 - row0);
   std::fill(key, key + n, std::numeric_limits<float>::infinity());
   std::fill(id, id + n, -1);
-  const float s = float(scale) * float(kSubpixel);
   for (size_t f = 0; f < tris.size(); ++f) {
     if (!setup[f].valid) continue;
     const Vec3i& t = tris[f];
@@ -86,76 +80,25 @@ void rasterizeBand(std::span<const Vec3i> tris, const std::vector<Projected>& pr
     float kv[3];
     for (int k = 0; k < 3; ++k) {
       const Projected& p = proj[t[k]];
-      X[k] = std::llround(double(p.x) * s);
-      Y[k] = std::llround(double(p.y) * s);
+      X[k] = snapToSubpixel(double(p.x) * scale);
+      Y[k] = snapToSubpixel(double(p.y) * scale);
       kv[k] = pinhole ? -1.0f / p.z : p.z;
     }
-    int64_t area = (X[1] - X[0]) * (Y[2] - Y[0]) - (Y[1] - Y[0]) * (X[2] - X[0]);
-    if (area == 0) continue;
-    // Orient so that the inside has non-negative edge functions.
-    int o[3] = {0, 1, 2};
-    if (area < 0) {
-      std::swap(o[1], o[2]);
-      area = -area;
-    }
-    const int64_t x0 = X[o[0]], y0 = Y[o[0]], x1 = X[o[1]], y1 = Y[o[1]], x2 = X[o[2]],
-                  y2 = Y[o[2]];
-    // Sample (i, j) sits at subpixel ((i + 0.5) * 256, (j + 0.5) * 256) of the grid.
-    const int64_t minx = std::min({x0, x1, x2}), maxx = std::max({x0, x1, x2});
-    const int64_t miny = std::min({y0, y1, y2}), maxy = std::max({y0, y1, y2});
-    auto firstSample = [](int64_t v) {  // smallest i with i*256+128 >= v
-      const int64_t num = v - kHalfSample;
-      return num >= 0 ? (num + kSubpixel - 1) >> kSubpixelBits : -((-num) >> kSubpixelBits);
-    };
-    auto lastSample = [](int64_t v) {  // largest i with i*256+128 <= v
-      const int64_t num = v - kHalfSample;
-      return num >= 0 ? num >> kSubpixelBits : -((-num + kSubpixel - 1) >> kSubpixelBits);
-    };
-    const int ix0 = int(std::max<int64_t>(firstSample(minx), 0));
-    const int ix1 = int(std::min<int64_t>(lastSample(maxx), grid_w - 1));
-    const int iy0 = int(std::max<int64_t>(firstSample(miny), row0));
-    const int iy1 = int(std::min<int64_t>(lastSample(maxy), row1 - 1));
-    if (ix0 > ix1 || iy0 > iy1) continue;
-
-    // Edge k is opposite corner k: E_k(p) = (b - a) x (p - a) for the edge a -> b.
-    const int64_t ax[3] = {x1, x2, x0}, ay[3] = {y1, y2, y0};
-    const int64_t bxv[3] = {x2, x0, x1}, byv[3] = {y2, y0, y1};
-    int64_t row_e[3], step_x[3], step_y[3];
-    const int64_t px0 = int64_t(ix0) * kSubpixel + kHalfSample;
-    const int64_t py0 = int64_t(iy0) * kSubpixel + kHalfSample;
-    for (int k = 0; k < 3; ++k) {
-      const int64_t dx = bxv[k] - ax[k], dy = byv[k] - ay[k];
-      // Top-left rule: an edge owns the samples exactly on it only for one of its two
-      // directions, so a shared edge is covered exactly once.
-      const bool owns = dy > 0 || (dy == 0 && dx < 0);
-      row_e[k] = dx * (py0 - ay[k]) - dy * (px0 - ax[k]) - (owns ? 0 : 1);
-      step_x[k] = -dy * kSubpixel;
-      step_y[k] = dx * kSubpixel;
-    }
-    const float inv_area = 1.0f / float(area);
-    const float k0 = kv[o[0]] * inv_area, k1 = kv[o[1]] * inv_area, k2 = kv[o[2]] * inv_area;
+    ExactTriangle tri;
+    if (!setupExactTriangle(X, Y, grid_w, row0, row1, &tri)) continue;
+    const float inv_area = 1.0f / float(tri.area);
+    const float k0 = kv[tri.order[0]] * inv_area, k1 = kv[tri.order[1]] * inv_area,
+                k2 = kv[tri.order[2]] * inv_area;
     const int32_t face = int32_t(f);
-    for (int iy = iy0; iy <= iy1; ++iy) {
-      int64_t e0 = row_e[0], e1 = row_e[1], e2 = row_e[2];
-      float* krow = key + size_t(iy - row0) * size_t(grid_w);
-      int32_t* idrow = id + size_t(iy - row0) * size_t(grid_w);
-      for (int ix = ix0; ix <= ix1; ++ix) {
-        if ((e0 | e1 | e2) >= 0) {
-          // The bias of non-owning edges is at most 1 in 2^40; ignore it for depth.
-          const float z = float(e0) * k0 + float(e1) * k1 + float(e2) * k2;
-          if (z < krow[ix]) {
-            krow[ix] = z;
-            idrow[ix] = face;
-          }
-        }
-        e0 += step_x[0];
-        e1 += step_x[1];
-        e2 += step_x[2];
+    forEachExactSample(tri, [&](int ix, int iy, int64_t e0, int64_t e1, int64_t e2) {
+      // The bias of non-owning edges is at most 1 in 2^40; ignore it for depth.
+      const float z = float(e0) * k0 + float(e1) * k1 + float(e2) * k2;
+      const size_t i = size_t(iy - row0) * size_t(grid_w) + size_t(ix);
+      if (z < key[i]) {
+        key[i] = z;
+        id[i] = face;
       }
-      row_e[0] += step_y[0];
-      row_e[1] += step_y[1];
-      row_e[2] += step_y[2];
-    }
+    });
   }
 }
 
@@ -299,20 +242,10 @@ void resetRaster(Raster<T>& r, int w, int h, T fill) {
   r.data.assign(size_t(w) * size_t(h), fill);  // keeps the capacity of a reused result
 }
 
-}  // namespace
-
-Status renderMesh(const Mesh& mesh, const Camera& camera, const RenderOptions& options,
-                  RenderResult* result) {
-  assert(result);
-  PH_RETURN_IF_ERROR(options.check());
-  PH_RETURN_IF_ERROR(checkCamera(camera));
-  if (mesh.numFaces() == 0 || mesh.numVertices() == 0)
-    return makeError(ErrorCode::kInvalidMesh, "cannot render an empty mesh");
+// Every vertex projected once, so shared edges snap identically in every triangle.
+// k: samples per pixel along each axis (bounds the snapped coordinates).
+std::vector<Projected> projectVertices(const Mesh& mesh, const Camera& camera, int k) {
   const bool pinhole = camera.projection == Projection::kPinhole;
-  const int W = camera.width, H = camera.height;
-  const int k = options.supersample;
-
-  // Project every vertex once so shared edges snap identically in every triangle.
   const auto positions = mesh.positions();
   std::vector<Projected> proj(positions.size());
   for (size_t i = 0; i < positions.size(); ++i) {
@@ -334,11 +267,16 @@ Status renderMesh(const Mesh& mesh, const Camera& camera, const RenderOptions& o
     p.ok = p.ok && std::isfinite(p.x) && std::isfinite(p.y) && std::abs(p.x) < lim &&
            std::abs(p.y) < lim;
   }
+  return proj;
+}
 
-  const auto tris = mesh.triangles();
-  const size_t F = tris.size();
-  std::vector<TriSetup> setup(F);
-  for (size_t f = 0; f < F; ++f) {
+// Facing and screen-space barycentric planes of every triangle (#F); triangles with a corner
+// off the projection, zero area or culled stay invalid.
+std::vector<TriSetup> setupTriangles(std::span<const Vec3i> tris,
+                                     const std::vector<Projected>& proj, bool pinhole,
+                                     bool cull_backfaces) {
+  std::vector<TriSetup> setup(tris.size());
+  for (size_t f = 0; f < tris.size(); ++f) {
     const Vec3i& t = tris[f];
     const Projected &a = proj[t[0]], &b = proj[t[1]], &c = proj[t[2]];
     if (!a.ok || !b.ok || !c.ok) continue;
@@ -348,7 +286,7 @@ Status renderMesh(const Mesh& mesh, const Camera& camera, const RenderOptions& o
     TriSetup& s = setup[f];
     // Camera y points down, so a triangle facing the camera winds clockwise on screen.
     s.front = area < 0;
-    if (options.cull_backfaces && !s.front) continue;
+    if (cull_backfaces && !s.front) continue;
     s.valid = true;
     const Projected* v[3] = {&a, &b, &c};
     for (int i = 0; i < 3; ++i) {
@@ -363,88 +301,143 @@ Status renderMesh(const Mesh& mesh, const Camera& camera, const RenderOptions& o
       s.sy[i] = v[i]->y;
     }
   }
+  return setup;
+}
 
-  Shader shader{
-      tris,    mesh.cornerUvs(), options, setup, {}, {}, std::vector<const PartMaterial*>(F),
-      Vec3f(), pinhole};
-  if (options.shade) {
-    // Lighting per vertex and interpolated (Gouraud): for dense heads indistinguishable from
-    // per-pixel normals and several times cheaper.
-    const std::vector<Vec3f> normals = mesh.vertexNormals();
-    const Vec3f l = options.light.direction.normalized();
-    shader.light_front.resize(normals.size());
-    shader.light_back.resize(normals.size());
-    for (size_t v = 0; v < normals.size(); ++v) {
-      const float d = normals[v].dot(l);
-      shader.light_front[v] = options.light.ambient + options.light.diffuse * std::max(0.0f, d);
-      shader.light_back[v] = options.light.ambient + options.light.diffuse * std::max(0.0f, -d);
-    }
-    const auto parts = mesh.faceParts();
-    for (size_t f = 0; f < F; ++f) {
-      const int p = parts.empty() ? -1 : parts[f];
-      shader.face_material[f] = p >= 0 && p < int(options.part_materials.size())
-                                    ? &options.part_materials[p]
-                                    : &options.default_material;
-    }
-    shader.background = options.background;
+// Per-vertex lighting and per-face materials; empty when options.shade is false.
+void prepareShading(const Mesh& mesh, const RenderOptions& options, Shader* shader) {
+  if (!options.shade) return;
+  // Lighting per vertex and interpolated (Gouraud): for dense heads indistinguishable from
+  // per-pixel normals and several times cheaper.
+  const std::vector<Vec3f> normals = mesh.vertexNormals();
+  const Vec3f l = options.light.direction.normalized();
+  shader->light_front.resize(normals.size());
+  shader->light_back.resize(normals.size());
+  for (size_t v = 0; v < normals.size(); ++v) {
+    const float d = normals[v].dot(l);
+    shader->light_front[v] = options.light.ambient + options.light.diffuse * std::max(0.0f, d);
+    shader->light_back[v] = options.light.ambient + options.light.diffuse * std::max(0.0f, -d);
   }
+  const auto parts = mesh.faceParts();
+  for (size_t f = 0; f < shader->face_material.size(); ++f) {
+    const int p = parts.empty() ? -1 : parts[f];
+    shader->face_material[f] = p >= 0 && p < int(options.part_materials.size())
+                                   ? &options.part_materials[p]
+                                   : &options.default_material;
+  }
+  shader->background = options.background;
+}
 
-  RenderResult& out = *result;
-  resetRaster(out.depth, W, H, std::numeric_limits<float>::infinity());
-  resetRaster(out.mask, W, H, uint8_t(0));
-  resetRaster(out.triangle_id, W, H, int32_t(-1));
-  resetRaster(out.barycentric, W, H, Vec3f(Vec3f::Zero()));
-  if (options.shade) {
-    out.color.width = W;
-    out.color.height = H;
-    out.color.channels = 3;
-    out.color.pixels.resize(size_t(W) * H * 3);
+void resetResult(int W, int H, bool shade, RenderResult* out) {
+  resetRaster(out->depth, W, H, std::numeric_limits<float>::infinity());
+  resetRaster(out->mask, W, H, uint8_t(0));
+  resetRaster(out->triangle_id, W, H, int32_t(-1));
+  resetRaster(out->barycentric, W, H, Vec3f(Vec3f::Zero()));
+  if (shade) {
+    out->color.width = W;
+    out->color.height = H;
+    out->color.channels = 3;
+    out->color.pixels.resize(size_t(W) * H * 3);
   } else {
-    out.color = Image();
+    out->color = Image();
   }
+}
+
+// Writes the per-pixel outputs of one render.
+struct PixelWriter {
+  std::span<const Vec3i> tris;
+  const std::vector<Projected>& proj;
+  const std::vector<TriSetup>& setup;
+  RenderResult& out;
+  const ColorLuts& lut = luts();
 
   // Depth from the exact (unsnapped) barycentrics, not the z-buffer key: near silhouettes the
   // 1/256-sample snap moves the key noticeably, and depth must agree with the 3D point.
-  auto writeCentreBary = [&](size_t i, int32_t f, const Vec3f& b) {
+  void centreBary(size_t i, int32_t f, const Vec3f& b) const {
     const Vec3i& t = tris[f];
     out.depth.data[i] = b[0] * proj[t[0]].z + b[1] * proj[t[1]].z + b[2] * proj[t[2]].z;
     out.triangle_id.data[i] = f;
     out.barycentric.data[i] = b;
-  };
-  auto writeCentre = [&](size_t i, double x, double y, int32_t f) {
-    const Vec3f b = baryAt(setup[f], x, y, /*exact=*/true);
-    writeCentreBary(i, f, b);
-  };
-  const ColorLuts& lut = luts();
-  auto writeColor = [&](size_t i, const Vec3f& c) {
+  }
+  void centre(size_t i, double x, double y, int32_t f) const {
+    centreBary(i, f, baryAt(setup[f], x, y, /*exact=*/true));
+  }
+  void color(size_t i, const Vec3f& c) const {
     uint8_t* px = out.color.pixels.data() + 3 * i;
     px[0] = lut.toByte(c.x());
     px[1] = lut.toByte(c.y());
     px[2] = lut.toByte(c.z());
-  };
+  }
+};
 
-  if (k == 1) {
-    // One sample per pixel: rasterise straight into the outputs (depth holds the z key).
-    rasterizeBand(tris, proj, setup, pinhole, 1, W, 0, H, out.depth.data.data(),
-                  out.triangle_id.data.data());
-    for (int y = 0; y < H; ++y) {
-      for (int x = 0; x < W; ++x) {
-        const size_t i = size_t(y) * W + x;
-        const int32_t f = out.triangle_id.data[i];
-        if (f < 0) {
-          if (options.shade) writeColor(i, shader.background);
-          continue;
+// One sample per pixel: rasterise straight into the outputs (depth holds the z key first).
+void renderSingleSample(const Shader& shader, bool shade, const PixelWriter& w) {
+  RenderResult& out = w.out;
+  const int W = out.depth.width, H = out.depth.height;
+  rasterizeBand(shader.tris, w.proj, w.setup, shader.pinhole, 1, W, 0, H, out.depth.data.data(),
+                out.triangle_id.data.data());
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) {
+      const size_t i = size_t(y) * W + x;
+      const int32_t f = out.triangle_id.data[i];
+      if (f < 0) {
+        if (shade) w.color(i, shader.background);
+        continue;
+      }
+      out.mask.data[i] = 255;
+      const Vec3f b = baryAt(w.setup[f], x + 0.5, y + 0.5, /*exact=*/true);
+      if (shade) w.color(i, shader.shade(f, b));
+      w.centreBary(i, f, b);
+    }
+  }
+}
+
+// Colour and coverage of pixel (x, y) from its k x k samples in the band's id grid (rows from
+// the band's first pixel row).
+void resolvePixel(const Shader& shader, bool shade, const PixelWriter& w, const int32_t* id,
+                  int grid_w, int k, int x, int y, int band_y) {
+  const size_t i = size_t(y) * size_t(w.out.depth.width) + size_t(x);
+  const int samples = k * k;
+  int covered = 0;
+  bool uniform = true;  // all samples on one triangle
+  const int32_t first = id[size_t(band_y * k) * size_t(grid_w) + size_t(x * k)];
+  for (int sy = 0; sy < k; ++sy) {
+    const size_t row = size_t(band_y * k + sy) * size_t(grid_w);
+    for (int sx = 0; sx < k; ++sx) {
+      const int32_t f = id[row + size_t(x * k + sx)];
+      covered += f >= 0;
+      uniform = uniform && f == first;
+    }
+  }
+  Vec3f sum = Vec3f::Zero();
+  if (shade && covered > 0) {
+    if (uniform) {
+      // Like MSAA: a pixel inside one triangle is shaded once, at its centre.
+      sum = float(samples) * shader.shade(first, x + 0.5, y + 0.5);
+    } else {
+      for (int sy = 0; sy < k; ++sy) {
+        const size_t row = size_t(band_y * k + sy) * size_t(grid_w);
+        for (int sx = 0; sx < k; ++sx) {
+          const int32_t f = id[row + size_t(x * k + sx)];
+          if (f >= 0) sum += shader.shade(f, x + (sx + 0.5) / k, y + (sy + 0.5) / k);
         }
-        out.mask.data[i] = 255;
-        const Vec3f b = baryAt(setup[f], x + 0.5, y + 0.5, /*exact=*/true);
-        if (options.shade) writeColor(i, shader.shade(f, b));
-        writeCentreBary(i, f, b);
       }
     }
-    return {};
   }
+  w.out.mask.data[i] = uint8_t((255 * covered + samples / 2) / samples);
+  if (shade)
+    w.color(i, (sum + float(samples - covered) * shader.background) * (1.0f / float(samples)));
+  // With an odd factor the middle sample of each pixel is its centre.
+  if (k % 2 == 1) {
+    const int32_t f = id[size_t(band_y * k + k / 2) * size_t(grid_w) + size_t(x * k + k / 2)];
+    if (f >= 0) w.centre(i, x + 0.5, y + 0.5, f);
+  }
+}
 
-  // Supersampling: the sample grid is processed in bands of pixel rows to bound its memory.
+// k x k samples per pixel, the sample grid processed in bands of pixel rows to bound its
+// memory. With an even factor the pixel-centre buffers come from a separate 1x pass.
+void renderSupersampled(const Shader& shader, bool shade, int k, const PixelWriter& w) {
+  const int W = w.out.depth.width, H = w.out.depth.height;
   thread_local std::vector<float> key;
   thread_local std::vector<int32_t> id;
   const int grid_w = W * k;
@@ -454,67 +447,53 @@ Status renderMesh(const Mesh& mesh, const Camera& camera, const RenderOptions& o
     key.resize(band_samples);
     id.resize(band_samples);
   }
-  // With an odd factor the middle sample of each pixel is its centre; otherwise the
-  // pixel-centre buffers come from a separate 1x pass.
-  const bool centre_in_grid = k % 2 == 1;
-  const int samples = k * k;
-  const float inv_samples = 1.0f / float(samples);
   for (int py0 = 0; py0 < H; py0 += band_px) {
     const int py1 = std::min(H, py0 + band_px);
-    rasterizeBand(tris, proj, setup, pinhole, k, grid_w, py0 * k, py1 * k, key.data(), id.data());
-    for (int y = py0; y < py1; ++y) {
-      for (int x = 0; x < W; ++x) {
-        const size_t i = size_t(y) * W + x;
-        int covered = 0;
-        bool uniform = true;  // all samples on one triangle
-        const int32_t first = id[size_t((y - py0) * k) * size_t(grid_w) + size_t(x * k)];
-        for (int sy = 0; sy < k; ++sy) {
-          const size_t row = size_t((y - py0) * k + sy) * size_t(grid_w);
-          for (int sx = 0; sx < k; ++sx) {
-            const int32_t f = id[row + size_t(x * k + sx)];
-            covered += f >= 0;
-            uniform = uniform && f == first;
-          }
-        }
-        Vec3f sum = Vec3f::Zero();
-        if (options.shade && covered > 0) {
-          if (uniform) {
-            // Like MSAA: a pixel inside one triangle is shaded once, at its centre.
-            sum = float(samples) * shader.shade(first, x + 0.5, y + 0.5);
-          } else {
-            for (int sy = 0; sy < k; ++sy) {
-              const size_t row = size_t((y - py0) * k + sy) * size_t(grid_w);
-              for (int sx = 0; sx < k; ++sx) {
-                const int32_t f = id[row + size_t(x * k + sx)];
-                if (f >= 0) sum += shader.shade(f, x + (sx + 0.5) / k, y + (sy + 0.5) / k);
-              }
-            }
-          }
-        }
-        out.mask.data[i] = uint8_t((255 * covered + samples / 2) / samples);
-        if (options.shade)
-          writeColor(i, (sum + float(samples - covered) * shader.background) * inv_samples);
-        if (centre_in_grid) {
-          const int32_t f =
-              id[size_t((y - py0) * k + k / 2) * size_t(grid_w) + size_t(x * k + k / 2)];
-          if (f >= 0) writeCentre(i, x + 0.5, y + 0.5, f);
-        }
-      }
-    }
+    rasterizeBand(shader.tris, w.proj, w.setup, shader.pinhole, k, grid_w, py0 * k, py1 * k,
+                  key.data(), id.data());
+    for (int y = py0; y < py1; ++y)
+      for (int x = 0; x < W; ++x) resolvePixel(shader, shade, w, id.data(), grid_w, k, x, y, y - py0);
   }
-  if (!centre_in_grid) {
+  if (k % 2 == 0) {
     const size_t n = size_t(W) * H;
     if (key.size() < n) {
       key.resize(n);
       id.resize(n);
     }
-    rasterizeBand(tris, proj, setup, pinhole, 1, W, 0, H, key.data(), id.data());
+    rasterizeBand(shader.tris, w.proj, w.setup, shader.pinhole, 1, W, 0, H, key.data(), id.data());
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x) {
         const size_t i = size_t(y) * W + x;
-        if (id[i] >= 0) writeCentre(i, x + 0.5, y + 0.5, id[i]);
+        if (id[i] >= 0) w.centre(i, x + 0.5, y + 0.5, id[i]);
       }
   }
+}
+
+}  // namespace
+
+Status renderMesh(const Mesh& mesh, const Camera& camera, const RenderOptions& options,
+                  RenderResult* result) {
+  assert(result);
+  PH_RETURN_IF_ERROR(options.check());
+  PH_RETURN_IF_ERROR(checkCamera(camera));
+  if (mesh.numFaces() == 0 || mesh.numVertices() == 0)
+    return makeError(ErrorCode::kInvalidMesh, "cannot render an empty mesh");
+  const bool pinhole = camera.projection == Projection::kPinhole;
+  const int k = options.supersample;
+  const std::vector<Projected> proj = projectVertices(mesh, camera, k);
+  const auto tris = mesh.triangles();
+  const std::vector<TriSetup> setup = setupTriangles(tris, proj, pinhole, options.cull_backfaces);
+  Shader shader{tris,    mesh.cornerUvs(), options,
+                setup,   {},               {},
+                std::vector<const PartMaterial*>(tris.size()),
+                Vec3f(), pinhole};
+  prepareShading(mesh, options, &shader);
+  resetResult(camera.width, camera.height, options.shade, result);
+  const PixelWriter writer{tris, proj, setup, *result};
+  if (k == 1)
+    renderSingleSample(shader, options.shade, writer);
+  else
+    renderSupersampled(shader, options.shade, k, writer);
   return {};
 }
 

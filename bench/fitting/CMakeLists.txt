@@ -1,6 +1,6 @@
 # fitting_bench: bench/fitting.sh runs it (ICT-FaceKit oracle benchmark of photohead_fitting).
 add_executable(fitting_bench fitting_bench.cpp)
-target_link_libraries(fitting_bench PRIVATE photohead_flags photohead_fitting photohead_synth photohead_landmarks photohead_core photohead_opencv
+target_link_libraries(fitting_bench PRIVATE photohead_flags photohead_fitting photohead_render photohead_synth photohead_landmarks photohead_core photohead_opencv
   nlohmann_json::nlohmann_json)
 if(TARGET photohead_head)
   target_link_libraries(fitting_bench PRIVATE photohead_head)

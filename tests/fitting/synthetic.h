@@ -9,6 +9,7 @@
 #include "core/camera.h"
 #include "core/mesh.h"
 #include "fitting/fit.h"
+#include "render/rasterize.h"
 
 namespace ph::test {
 
@@ -95,30 +96,13 @@ inline SyntheticHead makeSyntheticHead() {
   return h;
 }
 
-// Rasterised silhouette (pixel centres) of a mesh.
+// Rasterised silhouette (pixel centres, closed rule) of a mesh.
 inline Raster<uint8_t> rasterise(std::span<const Vec3f> pos, std::span<const Vec3i> tris,
                                  const Camera& cam) {
   Raster<uint8_t> mask(cam.width, cam.height, 0);
   std::vector<Vec2f> p(pos.size());
   for (size_t i = 0; i < pos.size(); ++i) p[i] = cam.project(pos[i]).head<2>();
-  for (const Vec3i& t : tris) {
-    const Vec2f a = p[size_t(t[0])], b = p[size_t(t[1])], c = p[size_t(t[2])];
-    const float area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
-    if (area == 0) continue;
-    const float s = area > 0 ? 1.f : -1.f;
-    const int x0 = std::max(0, int(std::floor(std::min({a.x(), b.x(), c.x()}))));
-    const int x1 = std::min(cam.width - 1, int(std::ceil(std::max({a.x(), b.x(), c.x()}))));
-    const int y0 = std::max(0, int(std::floor(std::min({a.y(), b.y(), c.y()}))));
-    const int y1 = std::min(cam.height - 1, int(std::ceil(std::max({a.y(), b.y(), c.y()}))));
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) {
-        const Vec2f q(x + 0.5f, y + 0.5f);
-        const float w0 = s * ((b - q).x() * (c - q).y() - (b - q).y() * (c - q).x());
-        const float w1 = s * ((c - q).x() * (a - q).y() - (c - q).y() * (a - q).x());
-        const float w2 = s * ((a - q).x() * (b - q).y() - (a - q).y() * (b - q).x());
-        if (w0 >= 0 && w1 >= 0 && w2 >= 0) mask.at(x, y) = 255;
-      }
-  }
+  fillTriangles(p, tris, 255, &mask);
   return mask;
 }
 
