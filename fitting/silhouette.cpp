@@ -106,9 +106,7 @@ std::vector<int> outerContourVertices(std::span<const Vec3f> positions,
   for (size_t v = 0; v < pix.size(); ++v) cells[v] = pix[v] * inv;
   Raster<uint8_t> cover(rw, rh, 0);
   fillTriangles(cells, triangles, 1, &cover);
-  auto covered = [&](int x, int y) {
-    return cover.contains(x, y) && cover.at(x, y) != 0;
-  };
+  auto covered = [&](int x, int y) { return cover.contains(x, y) && cover.at(x, y) != 0; };
   std::vector<int> out;
   for (int v = 0; v < nv; ++v) {
     if (!eligible[size_t(v)]) continue;

@@ -282,175 +282,156 @@ Expected<std::vector<uint8_t>> writeGlb(const GltfScene& scene, const GlbWriteOp
   return writeGlb(scene, options, nullptr);
 }
 
-Expected<std::vector<uint8_t>> writeGlb(const GltfScene& scene, const GlbWriteOptions& options,
-                                        GlbWriteStats* stats) {
-  PH_RETURN_IF_ERROR(options.check());
-  PH_RETURN_IF_ERROR(checkScene(scene));
-  Builder b;
-  json doc;
-  doc["asset"] = {{"version", "2.0"}, {"generator", scene.generator}};
-  if (!scene.copyright.empty()) doc["asset"]["copyright"] = scene.copyright;
-  putExtras(doc["asset"], scene.asset_extras);
+namespace {
 
-  if (!scene.images.empty()) {
-    json images = json::array(), textures = json::array();
-    for (size_t i = 0; i < scene.images.size(); ++i) {
-      const GltfImage& im = scene.images[i];
-      json j = {{"bufferView", b.addView(im.bytes.data(), im.bytes.size())},
-                {"mimeType", im.mime_type}};
-      if (!im.name.empty()) j["name"] = im.name;
-      images.push_back(std::move(j));
-      textures.push_back({{"sampler", 0}, {"source", i}});
-    }
-    doc["images"] = std::move(images);
-    doc["textures"] = std::move(textures);
-    // LINEAR / LINEAR_MIPMAP_LINEAR, REPEAT: what the renderer does.
-    doc["samplers"] = json::array(
-        {{{"magFilter", 9729}, {"minFilter", 9987}, {"wrapS", 10497}, {"wrapT", 10497}}});
+// The images and textures (one per image) with the one sampler they share, into doc.
+void writeImages(const GltfScene& scene, Builder& b, json& doc) {
+  if (scene.images.empty()) return;
+  json images = json::array(), textures = json::array();
+  for (size_t i = 0; i < scene.images.size(); ++i) {
+    const GltfImage& im = scene.images[i];
+    json j = {{"bufferView", b.addView(im.bytes.data(), im.bytes.size())},
+              {"mimeType", im.mime_type}};
+    if (!im.name.empty()) j["name"] = im.name;
+    images.push_back(std::move(j));
+    textures.push_back({{"sampler", 0}, {"source", i}});
   }
+  doc["images"] = std::move(images);
+  doc["textures"] = std::move(textures);
+  // LINEAR / LINEAR_MIPMAP_LINEAR, REPEAT: what the renderer does.
+  doc["samplers"] =
+      json::array({{{"magFilter", 9729}, {"minFilter", 9987}, {"wrapS", 10497}, {"wrapT", 10497}}});
+}
 
-  if (!scene.materials.empty()) {
-    json mats = json::array();
-    for (const GltfMaterial& m : scene.materials) {
-      json pbr = {{"metallicFactor", m.metallic}, {"roughnessFactor", m.roughness}};
-      if (m.base_color_factor != Vec4f::Ones())
-        pbr["baseColorFactor"] = {m.base_color_factor[0], m.base_color_factor[1],
-                                  m.base_color_factor[2], m.base_color_factor[3]};
-      if (m.base_color_image >= 0) pbr["baseColorTexture"] = {{"index", m.base_color_image}};
-      json j = {{"pbrMetallicRoughness", std::move(pbr)}};
-      if (!m.name.empty()) j["name"] = m.name;
-      if (m.double_sided) j["doubleSided"] = true;
-      if (m.alpha_mode == GltfAlphaMode::kMask) {
-        j["alphaMode"] = "MASK";
-        j["alphaCutoff"] = m.alpha_cutoff;
-      } else if (m.alpha_mode == GltfAlphaMode::kBlend) {
-        j["alphaMode"] = "BLEND";
-      }
-      putExtras(j, m.extras);
-      mats.push_back(std::move(j));
-    }
-    doc["materials"] = std::move(mats);
+json materialJson(const GltfMaterial& m) {
+  json pbr = {{"metallicFactor", m.metallic}, {"roughnessFactor", m.roughness}};
+  if (m.base_color_factor != Vec4f::Ones())
+    pbr["baseColorFactor"] = {m.base_color_factor[0], m.base_color_factor[1],
+                              m.base_color_factor[2], m.base_color_factor[3]};
+  if (m.base_color_image >= 0) pbr["baseColorTexture"] = {{"index", m.base_color_image}};
+  json j = {{"pbrMetallicRoughness", std::move(pbr)}};
+  if (!m.name.empty()) j["name"] = m.name;
+  if (m.double_sided) j["doubleSided"] = true;
+  if (m.alpha_mode == GltfAlphaMode::kMask) {
+    j["alphaMode"] = "MASK";
+    j["alphaCutoff"] = m.alpha_cutoff;
+  } else if (m.alpha_mode == GltfAlphaMode::kBlend) {
+    j["alphaMode"] = "BLEND";
   }
+  putExtras(j, m.extras);
+  return j;
+}
 
-  if (!scene.meshes.empty()) {
-    json meshes = json::array();
-    for (const GltfMesh& mesh : scene.meshes) {
-      json prims = json::array();
-      for (const GltfPrimitive& p : mesh.primitives) {
-        const size_t nv = p.positions.size();
-        json attrs;
-        attrs["POSITION"] =
-            b.addFloat<3>(p.positions.data()->data(), nv, "VEC3", true, kArrayBuffer);
-        if (!p.normals.empty())
-          attrs["NORMAL"] =
-              b.addFloat<3>(p.normals.data()->data(), nv, "VEC3", false, kArrayBuffer);
-        if (!p.uvs.empty())
-          attrs["TEXCOORD_0"] =
-              b.addFloat<2>(p.uvs.data()->data(), nv, "VEC2", false, kArrayBuffer);
-        if (!p.vertex_ids.empty()) {
-          std::vector<float> ids(p.vertex_ids.begin(), p.vertex_ids.end());
-          attrs["_VERTEX_ID"] = b.addFloat<1>(ids.data(), nv, "SCALAR", false, kArrayBuffer);
-        }
-        json j = {{"attributes", std::move(attrs)},
-                  {"indices", b.addIndices(p.indices, nv)},
-                  {"mode", 4}};
-        if (p.material >= 0) j["material"] = p.material;
-        if (!p.targets.empty()) {
-          json targets = json::array();
-          for (const GltfMorphTarget& t : p.targets) {
-            json tj = {
-                {"POSITION", b.addTargetVec3(t.position_deltas, true, options.allow_sparse)}};
-            if (!t.normal_deltas.empty())
-              tj["NORMAL"] = b.addTargetVec3(t.normal_deltas, false, options.allow_sparse);
-            targets.push_back(std::move(tj));
-          }
-          j["targets"] = std::move(targets);
-        }
-        putExtras(j, p.extras);
-        prims.push_back(std::move(j));
-      }
-      json mj = {{"primitives", std::move(prims)}};
-      if (!mesh.name.empty()) mj["name"] = mesh.name;
-      if (!mesh.weights.empty()) mj["weights"] = mesh.weights;
-      json extras = mesh.extras.is_null() ? json() : mesh.extras;
-      if (!mesh.target_names.empty()) extras["targetNames"] = mesh.target_names;
-      putExtras(mj, extras);
-      meshes.push_back(std::move(mj));
-    }
-    doc["meshes"] = std::move(meshes);
+// A primitive's attributes, indices and morph targets, appended to the binary chunk in that
+// order.
+json primitiveJson(const GltfPrimitive& p, const GlbWriteOptions& options, Builder& b) {
+  const size_t nv = p.positions.size();
+  json attrs;
+  attrs["POSITION"] = b.addFloat<3>(p.positions.data()->data(), nv, "VEC3", true, kArrayBuffer);
+  if (!p.normals.empty())
+    attrs["NORMAL"] = b.addFloat<3>(p.normals.data()->data(), nv, "VEC3", false, kArrayBuffer);
+  if (!p.uvs.empty())
+    attrs["TEXCOORD_0"] = b.addFloat<2>(p.uvs.data()->data(), nv, "VEC2", false, kArrayBuffer);
+  if (!p.vertex_ids.empty()) {
+    std::vector<float> ids(p.vertex_ids.begin(), p.vertex_ids.end());
+    attrs["_VERTEX_ID"] = b.addFloat<1>(ids.data(), nv, "SCALAR", false, kArrayBuffer);
   }
-
-  if (!scene.nodes.empty()) {
-    json nodes = json::array();
-    for (const GltfNode& n : scene.nodes) {
-      json j = json::object();
-      if (!n.name.empty()) j["name"] = n.name;
-      if (n.mesh >= 0) j["mesh"] = n.mesh;
-      if (n.translation != Vec3f::Zero())
-        j["translation"] = {n.translation.x(), n.translation.y(), n.translation.z()};
-      if (n.rotation.coeffs() != Eigen::Quaternionf::Identity().coeffs())
-        j["rotation"] = {n.rotation.x(), n.rotation.y(), n.rotation.z(), n.rotation.w()};
-      if (n.scale != Vec3f::Ones()) j["scale"] = {n.scale.x(), n.scale.y(), n.scale.z()};
-      if (!n.children.empty()) j["children"] = n.children;
-      if (!n.weights.empty()) j["weights"] = n.weights;
-      putExtras(j, n.extras);
-      nodes.push_back(std::move(j));
+  json j = {
+      {"attributes", std::move(attrs)}, {"indices", b.addIndices(p.indices, nv)}, {"mode", 4}};
+  if (p.material >= 0) j["material"] = p.material;
+  if (!p.targets.empty()) {
+    json targets = json::array();
+    for (const GltfMorphTarget& t : p.targets) {
+      json tj = {{"POSITION", b.addTargetVec3(t.position_deltas, true, options.allow_sparse)}};
+      if (!t.normal_deltas.empty())
+        tj["NORMAL"] = b.addTargetVec3(t.normal_deltas, false, options.allow_sparse);
+      targets.push_back(std::move(tj));
     }
-    doc["nodes"] = std::move(nodes);
-    json sc = {{"nodes", scene.roots}};
-    putExtras(sc, scene.scene_extras);
-    doc["scenes"] = json::array({std::move(sc)});
-    doc["scene"] = 0;
+    j["targets"] = std::move(targets);
   }
+  putExtras(j, p.extras);
+  return j;
+}
 
-  if (!scene.animations.empty()) {
-    json anims = json::array();
-    for (const GltfAnimation& a : scene.animations) {
-      json channels = json::array(), samplers = json::array();
-      for (const GltfChannel& c : a.channels) {
-        const int input = b.addFloat<1>(c.times.data(), c.times.size(), "SCALAR", true, 0);
-        int output = -1;
-        const char* path = "weights";
-        switch (c.path) {
-          case GltfPath::kWeights:
-            output = b.addFloat<1>(c.values.data(), c.values.size(), "SCALAR", false, 0);
-            break;
-          case GltfPath::kRotation:
-            output = b.addFloat<4>(c.values.data(), c.times.size(), "VEC4", false, 0);
-            path = "rotation";
-            break;
-          case GltfPath::kTranslation:
-            output = b.addFloat<3>(c.values.data(), c.times.size(), "VEC3", false, 0);
-            path = "translation";
-            break;
-          case GltfPath::kScale:
-            output = b.addFloat<3>(c.values.data(), c.times.size(), "VEC3", false, 0);
-            path = "scale";
-            break;
-        }
-        samplers.push_back(
-            {{"input", input},
-             {"output", output},
-             {"interpolation", c.interpolation == GltfInterpolation::kStep ? "STEP" : "LINEAR"}});
-        channels.push_back(
-            {{"sampler", samplers.size() - 1}, {"target", {{"node", c.node}, {"path", path}}}});
-      }
-      json j = {{"channels", std::move(channels)}, {"samplers", std::move(samplers)}};
-      if (!a.name.empty()) j["name"] = a.name;
-      putExtras(j, a.extras);
-      anims.push_back(std::move(j));
+json meshJson(const GltfMesh& mesh, const GlbWriteOptions& options, Builder& b) {
+  json prims = json::array();
+  for (const GltfPrimitive& p : mesh.primitives) prims.push_back(primitiveJson(p, options, b));
+  json mj = {{"primitives", std::move(prims)}};
+  if (!mesh.name.empty()) mj["name"] = mesh.name;
+  if (!mesh.weights.empty()) mj["weights"] = mesh.weights;
+  json extras = mesh.extras.is_null() ? json() : mesh.extras;
+  if (!mesh.target_names.empty()) extras["targetNames"] = mesh.target_names;
+  putExtras(mj, extras);
+  return mj;
+}
+
+json nodeJson(const GltfNode& n) {
+  json j = json::object();
+  if (!n.name.empty()) j["name"] = n.name;
+  if (n.mesh >= 0) j["mesh"] = n.mesh;
+  if (n.translation != Vec3f::Zero())
+    j["translation"] = {n.translation.x(), n.translation.y(), n.translation.z()};
+  if (n.rotation.coeffs() != Eigen::Quaternionf::Identity().coeffs())
+    j["rotation"] = {n.rotation.x(), n.rotation.y(), n.rotation.z(), n.rotation.w()};
+  if (n.scale != Vec3f::Ones()) j["scale"] = {n.scale.x(), n.scale.y(), n.scale.z()};
+  if (!n.children.empty()) j["children"] = n.children;
+  if (!n.weights.empty()) j["weights"] = n.weights;
+  putExtras(j, n.extras);
+  return j;
+}
+
+// The nodes and the one scene of their roots, into doc.
+void writeNodes(const GltfScene& scene, json& doc) {
+  if (scene.nodes.empty()) return;
+  json nodes = json::array();
+  for (const GltfNode& n : scene.nodes) nodes.push_back(nodeJson(n));
+  doc["nodes"] = std::move(nodes);
+  json sc = {{"nodes", scene.roots}};
+  putExtras(sc, scene.scene_extras);
+  doc["scenes"] = json::array({std::move(sc)});
+  doc["scene"] = 0;
+}
+
+json animationJson(const GltfAnimation& a, Builder& b) {
+  json channels = json::array(), samplers = json::array();
+  for (const GltfChannel& c : a.channels) {
+    const int input = b.addFloat<1>(c.times.data(), c.times.size(), "SCALAR", true, 0);
+    int output = -1;
+    const char* path = "weights";
+    switch (c.path) {
+      case GltfPath::kWeights:
+        output = b.addFloat<1>(c.values.data(), c.values.size(), "SCALAR", false, 0);
+        break;
+      case GltfPath::kRotation:
+        output = b.addFloat<4>(c.values.data(), c.times.size(), "VEC4", false, 0);
+        path = "rotation";
+        break;
+      case GltfPath::kTranslation:
+        output = b.addFloat<3>(c.values.data(), c.times.size(), "VEC3", false, 0);
+        path = "translation";
+        break;
+      case GltfPath::kScale:
+        output = b.addFloat<3>(c.values.data(), c.times.size(), "VEC3", false, 0);
+        path = "scale";
+        break;
     }
-    doc["animations"] = std::move(anims);
+    samplers.push_back(
+        {{"input", input},
+         {"output", output},
+         {"interpolation", c.interpolation == GltfInterpolation::kStep ? "STEP" : "LINEAR"}});
+    channels.push_back(
+        {{"sampler", samplers.size() - 1}, {"target", {{"node", c.node}, {"path", path}}}});
   }
+  json j = {{"channels", std::move(channels)}, {"samplers", std::move(samplers)}};
+  if (!a.name.empty()) j["name"] = a.name;
+  putExtras(j, a.extras);
+  return j;
+}
 
-  while (b.bin.size() % 4) b.bin.push_back(0);
-  if (!b.bin.empty()) doc["buffers"] = json::array({{{"byteLength", b.bin.size()}}});
-  if (!b.buffer_views.empty()) doc["bufferViews"] = std::move(b.buffer_views);
-  if (!b.accessors.empty()) doc["accessors"] = std::move(b.accessors);
-
-  std::string text = doc.dump();
+// The GLB container: 12-byte header, the JSON chunk padded with spaces, the binary chunk.
+std::vector<uint8_t> glbContainer(std::string text, const std::vector<uint8_t>& bin) {
   while (text.size() % 4) text.push_back(' ');
-  const uint32_t total = uint32_t(12 + 8 + text.size() + (b.bin.empty() ? 0 : 8 + b.bin.size()));
+  const uint32_t total = uint32_t(12 + 8 + text.size() + (bin.empty() ? 0 : 8 + bin.size()));
   std::vector<uint8_t> out;
   out.reserve(total);
   auto put32 = [&out](uint32_t v) {
@@ -462,14 +443,51 @@ Expected<std::vector<uint8_t>> writeGlb(const GltfScene& scene, const GlbWriteOp
   put32(uint32_t(text.size()));
   put32(0x4E4F534A);  // "JSON"
   out.insert(out.end(), text.begin(), text.end());
-  if (!b.bin.empty()) {
-    put32(uint32_t(b.bin.size()));
+  if (!bin.empty()) {
+    put32(uint32_t(bin.size()));
     put32(0x004E4942);  // "BIN\0"
-    out.insert(out.end(), b.bin.begin(), b.bin.end());
+    out.insert(out.end(), bin.begin(), bin.end());
   }
+  return out;
+}
+
+}  // namespace
+
+Expected<std::vector<uint8_t>> writeGlb(const GltfScene& scene, const GlbWriteOptions& options,
+                                        GlbWriteStats* stats) {
+  PH_RETURN_IF_ERROR(options.check());
+  PH_RETURN_IF_ERROR(checkScene(scene));
+  Builder b;
+  json doc;
+  doc["asset"] = {{"version", "2.0"}, {"generator", scene.generator}};
+  if (!scene.copyright.empty()) doc["asset"]["copyright"] = scene.copyright;
+  putExtras(doc["asset"], scene.asset_extras);
+  // Binary data goes in this order: images, mesh attributes and targets, animations.
+  writeImages(scene, b, doc);
+  if (!scene.materials.empty()) {
+    json mats = json::array();
+    for (const GltfMaterial& m : scene.materials) mats.push_back(materialJson(m));
+    doc["materials"] = std::move(mats);
+  }
+  if (!scene.meshes.empty()) {
+    json meshes = json::array();
+    for (const GltfMesh& mesh : scene.meshes) meshes.push_back(meshJson(mesh, options, b));
+    doc["meshes"] = std::move(meshes);
+  }
+  writeNodes(scene, doc);
+  if (!scene.animations.empty()) {
+    json anims = json::array();
+    for (const GltfAnimation& a : scene.animations) anims.push_back(animationJson(a, b));
+    doc["animations"] = std::move(anims);
+  }
+  while (b.bin.size() % 4) b.bin.push_back(0);
+  if (!b.bin.empty()) doc["buffers"] = json::array({{{"byteLength", b.bin.size()}}});
+  if (!b.buffer_views.empty()) doc["bufferViews"] = std::move(b.buffer_views);
+  if (!b.accessors.empty()) doc["accessors"] = std::move(b.accessors);
+  std::vector<uint8_t> out = glbContainer(doc.dump(), b.bin);
   if (stats) {
     *stats = b.stats;
-    stats->json_bytes = text.size();
+    stats->json_bytes = out.size() - 12 - 8 - (b.bin.empty() ? 0 : 8 + b.bin.size());
     stats->binary_bytes = b.bin.size();
   }
   return out;

@@ -25,8 +25,8 @@ namespace ph {
 // Calls visit(x, y) for every pixel of [0, width) x [0, height) whose centre lies inside the
 // triangle (a, b, c) or on its edges; either winding. A zero-area triangle covers nothing.
 template <typename Visit>
-void forEachPixelInTriangle(const Vec2f& a, const Vec2f& b, const Vec2f& c, int width,
-                            int height, Visit&& visit) {
+void forEachPixelInTriangle(const Vec2f& a, const Vec2f& b, const Vec2f& c, int width, int height,
+                            Visit&& visit) {
   const float area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
   if (area == 0.0f) return;
   const float s = area > 0 ? 1.0f : -1.0f;
@@ -58,16 +58,14 @@ constexpr int64_t kSubpixel = int64_t(1) << kSubpixelBits;
 // Snapped coordinates beyond this many samples could overflow the 64-bit edge products.
 constexpr float kMaxSnappedSamples = float(1 << 22);
 
-inline int64_t snapToSubpixel(double samples) {
-  return std::llround(samples * double(kSubpixel));
-}
+inline int64_t snapToSubpixel(double samples) { return std::llround(samples * double(kSubpixel)); }
 
 // A snapped triangle ready for scanning: corners reordered so the inside has non-negative edge
 // functions, its bounding box of samples clipped to the grid, and the edge functions at the
 // box's first sample.
 struct ExactTriangle {
-  int order[3] = {0, 1, 2};  // corner k of the scan is input corner order[k]
-  int64_t area = 0;          // twice the area, 1/kSubpixel^2 samples, > 0
+  int order[3] = {0, 1, 2};                  // corner k of the scan is input corner order[k]
+  int64_t area = 0;                          // twice the area, 1/kSubpixel^2 samples, > 0
   int ix0 = 0, ix1 = -1, iy0 = 0, iy1 = -1;  // inclusive sample box
   int64_t edge0[3] = {0, 0, 0};              // edge k (opposite corner k) at (ix0, iy0)
   int64_t step_x[3] = {0, 0, 0}, step_y[3] = {0, 0, 0};

@@ -452,7 +452,8 @@ void renderSupersampled(const Shader& shader, bool shade, int k, const PixelWrit
     rasterizeBand(shader.tris, w.proj, w.setup, shader.pinhole, k, grid_w, py0 * k, py1 * k,
                   key.data(), id.data());
     for (int y = py0; y < py1; ++y)
-      for (int x = 0; x < W; ++x) resolvePixel(shader, shade, w, id.data(), grid_w, k, x, y, y - py0);
+      for (int x = 0; x < W; ++x)
+        resolvePixel(shader, shade, w, id.data(), grid_w, k, x, y, y - py0);
   }
   if (k % 2 == 0) {
     const size_t n = size_t(W) * H;
@@ -483,10 +484,15 @@ Status renderMesh(const Mesh& mesh, const Camera& camera, const RenderOptions& o
   const std::vector<Projected> proj = projectVertices(mesh, camera, k);
   const auto tris = mesh.triangles();
   const std::vector<TriSetup> setup = setupTriangles(tris, proj, pinhole, options.cull_backfaces);
-  Shader shader{tris,    mesh.cornerUvs(), options,
-                setup,   {},               {},
+  Shader shader{tris,
+                mesh.cornerUvs(),
+                options,
+                setup,
+                {},
+                {},
                 std::vector<const PartMaterial*>(tris.size()),
-                Vec3f(), pinhole};
+                Vec3f(),
+                pinhole};
   prepareShading(mesh, options, &shader);
   resetResult(camera.width, camera.height, options.shade, result);
   const PixelWriter writer{tris, proj, setup, *result};

@@ -12,6 +12,18 @@ Status RigOptions::check() const {
   if (!(translation_amplitude > 0) || !(tongue_roll_amplitude > 0) || !(pupil_amplitude > 0))
     return makeError(ErrorCode::kInvalidArgument, "rig amplitudes must be positive");
   if (!(min_delta >= 0)) return makeError(ErrorCode::kInvalidArgument, "min_delta must be >= 0");
+  return shape.check();
+}
+
+Status RigShape::check() const {
+  for (float f : {lip_middle_radius, lip_midpoint_radius, lip_corner_radius, chin_radius,
+                  brow_radius, cheek_radius, nostril_radius, nose_radius, eye_radius})
+    if (!(f > 0)) return makeError(ErrorCode::kInvalidArgument, "rig influence radii must be > 0");
+  for (float f : {lip_vertical, lip_corner_vertical, brow_vertical, head_pivot_below_chin,
+                  head_pivot_behind_jaw, jaw_pivot_ahead_of_ears, jaw_pivot_behind_chin})
+    if (!(f >= 0) || !std::isfinite(f))
+      return makeError(ErrorCode::kInvalidArgument,
+                       "rig vertical falloffs and pivot offsets must be >= 0");
   return Status::success();
 }
 
@@ -506,9 +518,160 @@ Vec3f estimateJawPivot(const Ctx& c) {
     Vec3f e;
     if (c.pointOf(id, &e)) sum += e, ++n;
   }
-  const float z =
-      n > 0 ? sum.z() / float(n) + 0.15f * c.rig.fapu.es0 : chin.z() - 1.4f * c.rig.fapu.es0;
+  const RigShape& s = c.opt.shape;
+  const float z = n > 0 ? sum.z() / float(n) + s.jaw_pivot_ahead_of_ears * c.rig.fapu.es0
+                        : chin.z() - s.jaw_pivot_behind_chin * c.rig.fapu.es0;
   return Vec3f(0, nose.y(), z);
+}
+
+// Eyeball centres and radius from the eye parts, else a point behind each pupil.
+void placeEyes(Ctx& c) {
+  FaceRig& rig = c.rig;
+  rig.eye_vertices_l = c.templ.mesh.partVertices("eye_l");
+  rig.eye_vertices_r = c.templ.mesh.partVertices("eye_r");
+  float rl = 0, rr = 0;
+  const bool eyes = fitSphere(c.p, rig.eye_vertices_l, &rig.eye_center_l, &rl) &&
+                    fitSphere(c.p, rig.eye_vertices_r, &rig.eye_center_r, &rr);
+  if (eyes) {
+    rig.eye_radius = 0.5f * (rl + rr);
+    return;
+  }
+  // No eyeball geometry: the lids rotate about a point behind the pupils.
+  Vec3f pl, pr;
+  c.pointOf("3.5", &pl);
+  c.pointOf("3.6", &pr);
+  rig.eye_radius = c.opt.shape.eye_radius * rig.fapu.es0;
+  rig.eye_center_l = pl - Vec3f(0, 0, rig.eye_radius);
+  rig.eye_center_r = pr - Vec3f(0, 0, rig.eye_radius);
+}
+
+// The jaw hinge, and the head's pivot at FDP 7.1 or below the chin behind the jaw hinge.
+void placePivots(Ctx& c) {
+  FaceRig& rig = c.rig;
+  rig.jaw_pivot = estimateJawPivot(c);
+  if (c.pointOf("7.1", &rig.head_pivot)) return;
+  Vec3f chin;
+  c.pointOf("2.1", &chin);
+  const RigShape& s = c.opt.shape;
+  rig.head_pivot = Vec3f(0, chin.y() - s.head_pivot_below_chin * rig.fapu.ens0,
+                         rig.jaw_pivot.z() - s.head_pivot_behind_jaw * rig.fapu.es0);
+}
+
+// Where a point-centred translation FAP may move the skin, and how far its influence reaches.
+struct Influence {
+  const std::vector<uint8_t>* allowed = nullptr;  // nullptr: not a translation FAP built here
+  float radius = 0;                               // geodesic falloff, m
+  float ry = 0;                                   // vertical falloff, m; 0: none
+};
+
+// The skin each group of translation FAPs may move.
+struct SkinMasks {
+  std::vector<uint8_t> upper_lip, lower_lip, lips_both, brow, cheek, nose;
+};
+
+SkinMasks skinMasks(const Ctx& c) {
+  SkinMasks m;
+  m.upper_lip = skinExcept(c, {"lips_lower", "nose"});
+  m.lower_lip = skinExcept(c, {"lips_upper"});
+  m.lips_both = skinExcept(c, {"nose", "eyelid_lower_l", "eyelid_lower_r"});
+  m.brow = skinExcept(c, {"eyelid_upper_l", "eyelid_upper_r", "eyelid_lower_l", "eyelid_lower_r"});
+  m.cheek = skinExcept(c, {"lips_upper", "lips_lower", "eyelid_upper_l", "eyelid_upper_r",
+                           "eyelid_lower_l", "eyelid_lower_r", "nose"});
+  m.nose = skinExcept(c, {"lips_upper", "lips_lower", "eyelid_upper_l", "eyelid_upper_r",
+                          "eyelid_lower_l", "eyelid_lower_r"});
+  return m;
+}
+
+Influence translationInfluence(int fap, const SkinMasks& m, const Fapu& u, const RigShape& s) {
+  switch (fap) {
+    case 4:
+    case 17:
+    case 51:  // upper lip middle
+      return {&m.upper_lip, s.lip_middle_radius * u.mw0, s.lip_vertical * u.mns0};
+    case 8:
+    case 9:
+    case 55:
+    case 56:  // upper lip midpoints
+      return {&m.upper_lip, s.lip_midpoint_radius * u.mw0, s.lip_vertical * u.mns0};
+    case 5:
+    case 16:
+    case 52:  // lower lip middle
+      return {&m.lower_lip, s.lip_middle_radius * u.mw0, s.lip_vertical * u.mns0};
+    case 10:
+    case 11:
+    case 57:
+    case 58:  // lower lip midpoints
+      return {&m.lower_lip, s.lip_midpoint_radius * u.mw0, s.lip_vertical * u.mns0};
+    case 6:
+    case 7:
+    case 12:
+    case 13:
+    case 53:
+    case 54:
+    case 59:
+    case 60:  // corners
+      return {&m.lips_both, s.lip_corner_radius * u.mw0, s.lip_corner_vertical * u.mns0};
+    case 18:  // chin
+      return {&m.lower_lip, s.chin_radius * u.mw0, 0.0f};
+    case 31:
+    case 32:
+    case 33:
+    case 34:
+    case 35:
+    case 36:
+    case 37:
+    case 38:  // brows
+      return {&m.brow, s.brow_radius * u.es0, s.brow_vertical * u.ens0};
+    case 39:
+    case 40:
+    case 41:
+    case 42:  // cheeks
+      return {&m.cheek, s.cheek_radius * u.es0, 0.0f};
+    case 61:
+    case 62:  // nostrils
+      return {&m.nose, s.nostril_radius * u.ens0, 0.0f};
+    case 63:
+    case 64:  // nose
+      return {&m.nose, s.nose_radius * u.ens0, 0.0f};
+    default:
+      return {};
+  }
+}
+
+// FAPs 4..68 on the face, lids and pupils, in FAP order (the skipped list keeps that order).
+void buildFaceTargets(Ctx& c) {
+  const SkinMasks masks = skinMasks(c);
+  for (int fap = 4; fap <= 68; ++fap) {
+    if (fap >= 19 && fap <= 22) {  // upper lids 19, 20; lower 21, 22; odd: left
+      buildLid(c, fap, fap <= 20, fap % 2 == 1);
+    } else if (fap == 29 || fap == 30) {
+      buildPupil(c, fap, fap == 29);
+    } else {
+      const Influence in = translationInfluence(fap, masks, c.rig.fapu, c.opt.shape);
+      if (in.allowed) buildTranslation(c, fap, *in.allowed, in.radius, in.ry);
+    }
+  }
+}
+
+// Node channels. Yaw is about +Y (positive turns towards the person's left), pitch about +X
+// (positive looks down), roll about +Z (positive tilts to the person's right).
+void addNodeChannels(FaceRig& rig) {
+  for (auto [fap, node, rot, axis] : {std::tuple{23, RigMesh::kEyeL, true, Vec3f::UnitY().eval()},
+                                      {24, RigMesh::kEyeR, true, Vec3f::UnitY().eval()},
+                                      {25, RigMesh::kEyeL, true, Vec3f::UnitX().eval()},
+                                      {26, RigMesh::kEyeR, true, Vec3f::UnitX().eval()},
+                                      {27, RigMesh::kEyeL, false, Vec3f::UnitZ().eval()},
+                                      {28, RigMesh::kEyeR, false, Vec3f::UnitZ().eval()},
+                                      {48, RigMesh::kFace, true, Vec3f::UnitX().eval()},
+                                      {49, RigMesh::kFace, true, Vec3f::UnitY().eval()},
+                                      {50, RigMesh::kFace, true, Vec3f::UnitZ().eval()}}) {
+    if (node != RigMesh::kFace &&
+        (node == RigMesh::kEyeL ? rig.eye_vertices_l : rig.eye_vertices_r).empty()) {
+      rig.skipped.push_back({fap, "the head has no eyeball part"});
+      continue;
+    }
+    rig.channels.push_back(NodeChannel{fap, node, rot, axis});
+  }
 }
 
 }  // namespace
@@ -530,148 +693,16 @@ Expected<FaceRig> buildRig(const TemplateHead& templ, const Mesh& fitted,
   Ctx c{templ, fitted.positions(), fitted.vertexNeighbors(), {}, options, rig};
   c.skin.assign(c.p.size(), 0);
   for (int v : templ.mesh.partVertices("skin")) c.skin[size_t(v)] = 1;
-
-  rig.eye_vertices_l = templ.mesh.partVertices("eye_l");
-  rig.eye_vertices_r = templ.mesh.partVertices("eye_r");
-  float rl = 0, rr = 0;
-  const bool eyes = fitSphere(c.p, rig.eye_vertices_l, &rig.eye_center_l, &rl) &&
-                    fitSphere(c.p, rig.eye_vertices_r, &rig.eye_center_r, &rr);
-  if (eyes) {
-    rig.eye_radius = 0.5f * (rl + rr);
-  } else {  // no eyeball geometry: rotate lids about a point behind the pupils
-    Vec3f pl, pr;
-    c.pointOf("3.5", &pl);
-    c.pointOf("3.6", &pr);
-    rig.eye_radius = 0.19f * rig.fapu.es0;
-    rig.eye_center_l = pl - Vec3f(0, 0, rig.eye_radius);
-    rig.eye_center_r = pr - Vec3f(0, 0, rig.eye_radius);
-  }
-  rig.jaw_pivot = estimateJawPivot(c);
-  if (!c.pointOf("7.1", &rig.head_pivot)) {
-    Vec3f chin;
-    c.pointOf("2.1", &chin);
-    rig.head_pivot =
-        Vec3f(0, chin.y() - 0.3f * rig.fapu.ens0, rig.jaw_pivot.z() - 0.2f * rig.fapu.es0);
-  }
-
-  const Fapu& u = rig.fapu;
-  const auto upper_lip = skinExcept(c, {"lips_lower", "nose"});
-  const auto lower_lip = skinExcept(c, {"lips_upper"});
-  const auto lips_both = skinExcept(c, {"nose", "eyelid_lower_l", "eyelid_lower_r"});
-  const auto brow =
-      skinExcept(c, {"eyelid_upper_l", "eyelid_upper_r", "eyelid_lower_l", "eyelid_lower_r"});
-  const auto cheek = skinExcept(c, {"lips_upper", "lips_lower", "eyelid_upper_l", "eyelid_upper_r",
-                                    "eyelid_lower_l", "eyelid_lower_r", "nose"});
-  const auto nose = skinExcept(c, {"lips_upper", "lips_lower", "eyelid_upper_l", "eyelid_upper_r",
-                                   "eyelid_lower_l", "eyelid_lower_r"});
+  placeEyes(c);
+  placePivots(c);
 
   buildJaw(c);
-  for (int fap = 4; fap <= 68; ++fap) {
-    switch (fap) {
-      case 4:
-      case 17:
-      case 51:  // upper lip middle
-        buildTranslation(c, fap, upper_lip, 0.5f * u.mw0, u.mns0);
-        break;
-      case 8:
-      case 9:
-      case 55:
-      case 56:  // upper lip midpoints
-        buildTranslation(c, fap, upper_lip, 0.35f * u.mw0, u.mns0);
-        break;
-      case 5:
-      case 16:
-      case 52:  // lower lip middle
-        buildTranslation(c, fap, lower_lip, 0.5f * u.mw0, u.mns0);
-        break;
-      case 10:
-      case 11:
-      case 57:
-      case 58:
-        buildTranslation(c, fap, lower_lip, 0.35f * u.mw0, u.mns0);
-        break;
-      case 6:
-      case 7:
-      case 12:
-      case 13:
-      case 53:
-      case 54:
-      case 59:
-      case 60:  // corners
-        buildTranslation(c, fap, lips_both, 0.45f * u.mw0, 1.2f * u.mns0);
-        break;
-      case 18:
-        buildTranslation(c, fap, lower_lip, 0.45f * u.mw0, 0.0f);
-        break;
-      case 19:
-        buildLid(c, fap, true, true);
-        break;
-      case 20:
-        buildLid(c, fap, true, false);
-        break;
-      case 21:
-        buildLid(c, fap, false, true);
-        break;
-      case 22:
-        buildLid(c, fap, false, false);
-        break;
-      case 29:
-        buildPupil(c, fap, true);
-        break;
-      case 30:
-        buildPupil(c, fap, false);
-        break;
-      case 31:
-      case 32:
-      case 33:
-      case 34:
-      case 35:
-      case 36:
-      case 37:
-      case 38:
-        buildTranslation(c, fap, brow, 0.3f * u.es0, 0.8f * u.ens0);
-        break;
-      case 39:
-      case 40:
-      case 41:
-      case 42:
-        buildTranslation(c, fap, cheek, 0.4f * u.es0, 0.0f);
-        break;
-      case 61:
-      case 62:
-        buildTranslation(c, fap, nose, 0.35f * u.ens0, 0.0f);
-        break;
-      case 63:
-      case 64:
-        buildTranslation(c, fap, nose, 0.6f * u.ens0, 0.0f);
-        break;
-      default:
-        break;
-    }
-  }
+  buildFaceTargets(c);
   buildTongue(c);
   buildEars(c);
   std::sort(rig.targets.begin(), rig.targets.end(),
             [](const MorphTarget& a, const MorphTarget& b) { return a.fap < b.fap; });
-
-  // Node channels. Yaw is about +Y (positive turns towards the person's left), pitch about +X
-  // (positive looks down), roll about +Z (positive tilts to the person's right).
-  for (auto [fap, node, rot, axis] : {std::tuple{23, RigMesh::kEyeL, true, Vec3f::UnitY().eval()},
-                                      {24, RigMesh::kEyeR, true, Vec3f::UnitY().eval()},
-                                      {25, RigMesh::kEyeL, true, Vec3f::UnitX().eval()},
-                                      {26, RigMesh::kEyeR, true, Vec3f::UnitX().eval()},
-                                      {27, RigMesh::kEyeL, false, Vec3f::UnitZ().eval()},
-                                      {28, RigMesh::kEyeR, false, Vec3f::UnitZ().eval()},
-                                      {48, RigMesh::kFace, true, Vec3f::UnitX().eval()},
-                                      {49, RigMesh::kFace, true, Vec3f::UnitY().eval()},
-                                      {50, RigMesh::kFace, true, Vec3f::UnitZ().eval()}}) {
-    if (node != RigMesh::kFace &&
-        (node == RigMesh::kEyeL ? rig.eye_vertices_l : rig.eye_vertices_r).empty()) {
-      rig.skipped.push_back({fap, "the head has no eyeball part"});
-      continue;
-    }
-    rig.channels.push_back(NodeChannel{fap, node, rot, axis});
-  }
+  addNodeChannels(rig);
   return rig;
 }
 

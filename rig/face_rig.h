@@ -20,11 +20,40 @@
 
 namespace ph::rig {
 
+// How far the point-centred FAPs reach over the skin, and where the pivots sit, in multiples
+// of the head's FAPU reference distances (MW0 mouth width, MNS0 mouth-nose, ES0 eye
+// separation, ENS0 eye-nose). Hand-set on the template head so that each FAP moves its feature
+// and fades out before the neighbouring one (no lip FAP reaches the nose, no brow FAP the lid).
+struct RigShape {
+  float lip_middle_radius = 0.5f;     // MW0; FAPs 4, 5, 16, 17, 51, 52
+  float lip_midpoint_radius = 0.35f;  // MW0; FAPs 8..11, 55..58
+  float lip_corner_radius = 0.45f;    // MW0; FAPs 6, 7, 12, 13, 53, 54, 59, 60
+  float chin_radius = 0.45f;          // MW0; FAP 18 (depress_chin)
+  float lip_vertical = 1.0f;          // MNS0; vertical falloff of the lip middles and midpoints
+  float lip_corner_vertical = 1.2f;   // MNS0; vertical falloff of the corners
+  float brow_radius = 0.3f;           // ES0; FAPs 31..38
+  float brow_vertical = 0.8f;         // ENS0; keeps brow FAPs off the upper lid
+  float cheek_radius = 0.4f;          // ES0; FAPs 39..42
+  float nostril_radius = 0.35f;       // ENS0; FAPs 61, 62
+  float nose_radius = 0.6f;           // ENS0; FAPs 63, 64
+  float eye_radius = 0.19f;           // ES0; eyeball radius for lids when the head has no eyeballs
+  // The head's pivot without FDP 7.1 (top of the spine): below the chin and behind the jaw hinge.
+  float head_pivot_below_chin = 0.3f;  // ENS0
+  float head_pivot_behind_jaw = 0.2f;  // ES0
+  // The jaw hinge sits this far in front of the ear points (FDP 10.x) or, without ears, this
+  // far behind the chin.
+  float jaw_pivot_ahead_of_ears = 0.15f;  // ES0, along +Z from the ear points' mean depth
+  float jaw_pivot_behind_chin = 1.4f;     // ES0
+
+  Status check() const;
+};
+
 struct RigOptions {
   float translation_amplitude = 1024.0f;   // FAP value at weight 1 for translation morphs
   float tongue_roll_amplitude = 50000.0f;  // AU (0.5 rad) at weight 1 for tongue_roll
   float pupil_amplitude = 256.0f;          // IRISD at weight 1 for dilate_*_pupil
   float min_delta = 1e-6f;                 // per-vertex deltas shorter than this are dropped (m)
+  RigShape shape;
 
   Status check() const;
 };

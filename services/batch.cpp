@@ -267,31 +267,21 @@ Expected<std::vector<BatchJob>> readManifest(const fs::path& manifest) {
   return jobs;
 }
 
-Expected<BatchSummary> runBatch(const std::vector<BatchJob>& jobs, const BatchOptions& options,
-                                const HeadBuilder& builder) {
-  PH_RETURN_IF_ERROR(options.check());
-  std::error_code ec;
-  fs::create_directories(options.out_dir, ec);
-  if (ec)
-    return makeError(ErrorCode::kIoError,
-                     "cannot create " + options.out_dir.string() + ": " + ec.message());
-  const auto start = std::chrono::steady_clock::now();
-  const auto elapsed = [&] {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  };
+namespace {
 
-  BatchSummary summary;
-  summary.total = int(jobs.size());
-  summary.quality_histogram.assign(10, 0);
-  summary.results.resize(jobs.size());
-  const auto addQuality = [&](double q) {
-    summary.quality_histogram[size_t(std::clamp(int(q * 10), 0, 9))]++;
-  };
+constexpr int kHistogramBins = 10;  // quality histogram bins over [0, 1]
 
-  // Resumption: a head whose done-file carries the same fingerprint is not rebuilt.
+void addQuality(double q, BatchSummary* summary) {
+  summary->quality_histogram[size_t(std::clamp(int(q * kHistogramBins), 0, kHistogramBins - 1))]++;
+}
+
+// Resumption: a head whose done-file carries the same fingerprint is not rebuilt. Fills the
+// skipped heads' results; returns the indices of the jobs to build.
+std::deque<int> resumeFinished(const std::vector<BatchJob>& jobs, const BatchOptions& options,
+                               BatchSummary* summary) {
   std::deque<int> pending;
   for (size_t i = 0; i < jobs.size(); ++i) {
-    BatchJobResult& r = summary.results[i];
+    BatchJobResult& r = summary->results[i];
     r.id = jobs[i].id;
     std::ifstream done(options.out_dir / jobs[i].id / kDoneFile);
     if (done) {
@@ -300,8 +290,8 @@ Expected<BatchSummary> runBatch(const std::vector<BatchJob>& jobs, const BatchOp
         if (j.value("fingerprint", "") == fingerprint(jobs[i], options.options_fingerprint)) {
           r.skipped = true;
           r.quality = j.value("quality", 0.0);
-          summary.skipped++;
-          addQuality(r.quality);
+          summary->skipped++;
+          addQuality(r.quality, summary);
           continue;
         }
       } catch (const Json::exception&) {
@@ -310,105 +300,143 @@ Expected<BatchSummary> runBatch(const std::vector<BatchJob>& jobs, const BatchOp
     }
     pending.push_back(int(i));
   }
+  return pending;
+}
 
-  const int to_build = int(pending.size());
-  int finished = 0;
-  std::vector<Worker> workers;
-  const auto finish = [&](int index, const Json& msg) {
-    BatchJobResult& r = summary.results[size_t(index)];
+// The parent's side of a batch: hands pending jobs to worker processes, records their
+// answers, and replaces workers that die or have built jobs_per_worker heads.
+class BatchRun {
+ public:
+  BatchRun(const std::vector<BatchJob>& jobs, const BatchOptions& options,
+           const HeadBuilder& builder, std::deque<int> pending, BatchSummary* summary,
+           std::chrono::steady_clock::time_point start)
+      : jobs_(jobs),
+        options_(options),
+        builder_(builder),
+        pending_(std::move(pending)),
+        summary_(*summary),
+        to_build_(int(pending_.size())),
+        start_(start) {}
+
+  // Runs until every pending job has an answer. Errors only when no worker can be started.
+  Status run() {
+    const int n_workers = std::min(options_.jobs, std::max(1, to_build_));
+    for (int k = 0; k < n_workers && !pending_.empty(); ++k) {
+      auto w = spawnWorker(jobs_, options_, builder_, workers_);
+      if (!w.ok()) return w.error();
+      workers_.push_back(*w);
+    }
+    for (auto& w : workers_) dispatch(w);
+    while (finished_ < to_build_) {
+      std::vector<pollfd> fds;
+      for (auto& w : workers_) fds.push_back({w.from_worker, POLLIN, 0});
+      if (::poll(fds.data(), fds.size(), -1) < 0) {
+        if (errno == EINTR) continue;
+        break;
+      }
+      for (size_t k = 0; k < workers_.size(); ++k)
+        if (fds[k].revents & (POLLIN | POLLHUP | POLLERR)) PH_RETURN_IF_ERROR(service(workers_[k]));
+    }
+    return {};
+  }
+
+  // Stops every worker (they exit at end-of-file on their job pipe).
+  void stop() {
+    for (auto& w : workers_) stopWorker(w);
+  }
+  int toBuild() const { return to_build_; }
+  double elapsed() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  void dispatch(Worker& w) {
+    if (pending_.empty()) return;
+    w.current = pending_.front();
+    pending_.pop_front();
+    writeAll(w.to_worker, std::to_string(w.current) + "\n");
+  }
+
+  void finish(int index, const Json& msg) {
+    BatchJobResult& r = summary_.results[size_t(index)];
     const std::string code = msg.value("code", "INTERNAL");
     r.seconds = msg.value("seconds", 0.0);
     if (code == "OK") {
       r.code = ErrorCode::kOk;
       r.quality = msg.value("quality", 0.0);
-      summary.built++;
-      addQuality(r.quality);
+      summary_.built++;
+      addQuality(r.quality, &summary_);
     } else {
       r.code = ErrorCode::kInternal;
       for (int c = 0; c < 100; ++c)
         if (errorCodeName(ErrorCode(c)) == code) r.code = ErrorCode(c);
       r.message = msg.value("message", "");
-      summary.failed++;
-      summary.failed_by_code[code]++;
+      summary_.failed++;
+      summary_.failed_by_code[code]++;
     }
-    ++finished;
-    if (options.progress) drawProgress(finished, to_build, summary.failed, elapsed());
-  };
-
-  // SIGPIPE from a dead worker must not kill the batch.
-  struct sigaction ignore {};
-  ignore.sa_handler = SIG_IGN;
-  struct sigaction old_pipe {};
-  ::sigaction(SIGPIPE, &ignore, &old_pipe);
-
-  const int n_workers = std::min(options.jobs, std::max(1, to_build));
-  for (int k = 0; k < n_workers && !pending.empty(); ++k) {
-    auto w = spawnWorker(jobs, options, builder, workers);
-    if (!w.ok()) return w.error();
-    workers.push_back(*w);
+    ++finished_;
+    if (options_.progress) drawProgress(finished_, to_build_, summary_.failed, elapsed());
   }
-  const auto dispatch = [&](Worker& w) {
-    if (pending.empty()) return;
-    w.current = pending.front();
-    pending.pop_front();
-    writeAll(w.to_worker, std::to_string(w.current) + "\n");
-  };
-  for (auto& w : workers) dispatch(w);
 
-  while (finished < to_build) {
-    std::vector<pollfd> fds;
-    for (auto& w : workers) fds.push_back({w.from_worker, POLLIN, 0});
-    if (::poll(fds.data(), fds.size(), -1) < 0) {
-      if (errno == EINTR) continue;
-      break;
+  Status replace(Worker& w) {
+    auto fresh = spawnWorker(jobs_, options_, builder_, workers_);
+    if (!fresh.ok()) return fresh.error();
+    w = *fresh;
+    return {};
+  }
+
+  // A worker's pipe is readable: its answers, or end-of-file when it died.
+  Status service(Worker& w) {
+    char buf[4096];
+    const ssize_t n = ::read(w.from_worker, buf, sizeof buf);
+    if (n <= 0) return onDeath(w);
+    w.buffer.append(buf, size_t(n));
+    size_t nl;
+    while ((nl = w.buffer.find('\n')) != std::string::npos) {
+      const std::string line = w.buffer.substr(0, nl);
+      w.buffer.erase(0, nl + 1);
+      Json msg = Json::parse(line, nullptr, false);
+      finish(msg.is_discarded() ? w.current : msg.value("index", w.current), msg);
+      w.current = -1;
+      w.done++;
     }
-    for (size_t k = 0; k < workers.size(); ++k) {
-      if (!(fds[k].revents & (POLLIN | POLLHUP | POLLERR))) continue;
-      Worker& w = workers[k];
-      char buf[4096];
-      const ssize_t n = ::read(w.from_worker, buf, sizeof buf);
-      if (n > 0) {
-        w.buffer.append(buf, size_t(n));
-        size_t nl;
-        while ((nl = w.buffer.find('\n')) != std::string::npos) {
-          const std::string line = w.buffer.substr(0, nl);
-          w.buffer.erase(0, nl + 1);
-          Json msg = Json::parse(line, nullptr, false);
-          finish(msg.is_discarded() ? w.current : msg.value("index", w.current), msg);
-          w.current = -1;
-          w.done++;
-        }
-        if (w.current < 0) {
-          if (w.done >= options.jobs_per_worker && !pending.empty()) {
-            stopWorker(w);
-            auto fresh = spawnWorker(jobs, options, builder, workers);
-            if (!fresh.ok()) return fresh.error();
-            w = *fresh;
-          }
-          dispatch(w);
-        }
-      } else {
-        // EOF or error: the worker died. Record its job and start a replacement.
-        const int lost = w.current;
-        const std::string why = describeDeath(w.pid);
-        ::close(w.to_worker);
-        ::close(w.from_worker);
-        w = Worker{};
-        if (lost >= 0) finish(lost, Json{{"code", "INTERNAL"}, {"message", why}});
-        if (!pending.empty() || finished < to_build) {
-          auto fresh = spawnWorker(jobs, options, builder, workers);
-          if (!fresh.ok()) return fresh.error();
-          w = *fresh;
-          dispatch(w);
-        }
+    if (w.current < 0) {
+      if (w.done >= options_.jobs_per_worker && !pending_.empty()) {
+        stopWorker(w);
+        PH_RETURN_IF_ERROR(replace(w));
       }
+      dispatch(w);
     }
+    return {};
   }
-  for (auto& w : workers) stopWorker(w);
-  ::sigaction(SIGPIPE, &old_pipe, nullptr);
-  if (options.progress && to_build > 0) std::cerr << "\n";
-  summary.wall_seconds = elapsed();
 
+  // EOF or error: the worker died. Record its job and start a replacement.
+  Status onDeath(Worker& w) {
+    const int lost = w.current;
+    const std::string why = describeDeath(w.pid);
+    ::close(w.to_worker);
+    ::close(w.from_worker);
+    w = Worker{};
+    if (lost >= 0) finish(lost, Json{{"code", "INTERNAL"}, {"message", why}});
+    if (!pending_.empty() || finished_ < to_build_) {
+      PH_RETURN_IF_ERROR(replace(w));
+      dispatch(w);
+    }
+    return {};
+  }
+
+  const std::vector<BatchJob>& jobs_;
+  const BatchOptions& options_;
+  const HeadBuilder& builder_;
+  std::deque<int> pending_;
+  BatchSummary& summary_;
+  const int to_build_;
+  int finished_ = 0;
+  std::vector<Worker> workers_;
+  const std::chrono::steady_clock::time_point start_;
+};
+
+void writeSummaryJson(const BatchSummary& summary, const fs::path& path) {
   Json out = {{"total", summary.total},
               {"built", summary.built},
               {"skipped", summary.skipped},
@@ -425,7 +453,38 @@ Expected<BatchSummary> runBatch(const std::vector<BatchJob>& jobs, const BatchOp
     if (!r.message.empty()) j["message"] = r.message;
     out["heads"].push_back(j);
   }
-  std::ofstream(options.out_dir / "summary.json") << out.dump(2) << "\n";
+  std::ofstream(path) << out.dump(2) << "\n";
+}
+
+}  // namespace
+
+Expected<BatchSummary> runBatch(const std::vector<BatchJob>& jobs, const BatchOptions& options,
+                                const HeadBuilder& builder) {
+  PH_RETURN_IF_ERROR(options.check());
+  std::error_code ec;
+  fs::create_directories(options.out_dir, ec);
+  if (ec)
+    return makeError(ErrorCode::kIoError,
+                     "cannot create " + options.out_dir.string() + ": " + ec.message());
+  const auto start = std::chrono::steady_clock::now();
+  BatchSummary summary;
+  summary.total = int(jobs.size());
+  summary.quality_histogram.assign(kHistogramBins, 0);
+  summary.results.resize(jobs.size());
+  BatchRun batch(jobs, options, builder, resumeFinished(jobs, options, &summary), &summary, start);
+
+  // SIGPIPE from a dead worker must not kill the batch.
+  struct sigaction ignore {};
+  ignore.sa_handler = SIG_IGN;
+  struct sigaction old_pipe {};
+  ::sigaction(SIGPIPE, &ignore, &old_pipe);
+  const Status ran = batch.run();
+  batch.stop();
+  ::sigaction(SIGPIPE, &old_pipe, nullptr);
+  if (!ran.ok()) return ran.error();
+  if (options.progress && batch.toBuild() > 0) std::cerr << "\n";
+  summary.wall_seconds = batch.elapsed();
+  writeSummaryJson(summary, options.out_dir / "summary.json");
   return summary;
 }
 

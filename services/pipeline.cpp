@@ -17,11 +17,38 @@
 #include "landmarks/profile_landmarks.h"
 #include "render/renderer.h"
 #include "rig/rig_gltf.h"
+#include "services/internal/pipeline_stages.h"
 
 namespace ph {
 
 namespace fs = std::filesystem;
 using Json = nlohmann::json;
+
+Status HeadTopOptions::check() const {
+  if (!(face_inset >= 0 && face_inset < 0.5f))
+    return makeError(ErrorCode::kInvalidArgument, "head_top.face_inset must be in [0, 0.5)");
+  if (cropped_rows < 0)
+    return makeError(ErrorCode::kInvalidArgument, "head_top.cropped_rows must be >= 0");
+  if (!(min_above_eyes >= 0) || !std::isfinite(min_above_eyes))
+    return makeError(ErrorCode::kInvalidArgument, "head_top.min_above_eyes must be >= 0");
+  if (!(confidence > 0 && confidence <= 1))
+    return makeError(ErrorCode::kInvalidArgument, "head_top.confidence must be in (0, 1]");
+  return {};
+}
+
+Status QaOptions::check() const {
+  if (!(reason_below >= 0 && reason_below <= 1) ||
+      !(unregistered_profile >= 0 && unregistered_profile <= 1))
+    return makeError(ErrorCode::kInvalidArgument,
+                     "qa.reason_below and qa.unregistered_profile must be in [0, 1]");
+  for (double span : {landmark_span, seam_span, photo_agreement_span, silhouette_span})
+    if (!(span > 0) || !std::isfinite(span))
+      return makeError(ErrorCode::kInvalidArgument, "qa score spans must be positive");
+  for (double v : {landmark_full, seam_full, photo_agreement_full, silhouette_zero})
+    if (!std::isfinite(v))
+      return makeError(ErrorCode::kInvalidArgument, "qa bounds must be finite");
+  return {};
+}
 
 Status PipelineOptions::check() const {
   if (texture_size != 1024 && texture_size != 2048 && texture_size != 4096)
@@ -41,6 +68,8 @@ Status PipelineOptions::check() const {
     if (id.rfind("fdp.", 0) != 0)
       return makeError(ErrorCode::kInvalidArgument,
                        "front_fit_fdp holds FDP ids (fdp.G.I), not '" + id + "'");
+  PH_RETURN_IF_ERROR(head_top.check());
+  PH_RETURN_IF_ERROR(qa.check());
   PH_RETURN_IF_ERROR(front.check());
   PH_RETURN_IF_ERROR(profile.check());
   PH_RETURN_IF_ERROR(fit.check());
@@ -50,10 +79,7 @@ Status PipelineOptions::check() const {
 
 std::string PipelineOptions::fingerprint() const {
   // Everything that changes the outputs (GLB, report, thumbnails); threads do not. The version
-  // goes up when stage defaults change, so a resumed batch rebuilds older heads (v5: derived
-  // front FDP points in the global fit only, soft weight 1, traced profile mouth corner; v6:
-  // soft-stage regularisation, lips of a receding chin; v7: profile lid points, the mouth cavity
-  // kept behind the skin, the texture's inset from the mask's edge).
+  // goes up when stage defaults change, so a resumed batch rebuilds older heads.
   std::ostringstream s;
   s << "v7 tex=" << texture_size << " largest=" << pick_largest_face
     << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
@@ -125,30 +151,10 @@ Expected<Pipeline> Pipeline::create(const PipelineOptions& options) {
 
 namespace {
 
+using namespace services_internal;
+
 Error inStage(const Error& e, const std::string& stage) {
   return Error{e.code, stage + ": " + e.message};
-}
-
-Json landmarksJson(const Landmarks2D& l) {
-  Json out = Json::array();
-  for (const auto& p : l)
-    out.push_back(Json{
-        {"id", p.id}, {"x", p.position.x()}, {"y", p.position.y()}, {"confidence", p.confidence}});
-  return out;
-}
-
-Json cameraJson(const Camera& c) {
-  Json r = Json::array();
-  for (int i = 0; i < 3; ++i) r.push_back({c.rotation(i, 0), c.rotation(i, 1), c.rotation(i, 2)});
-  return {{"projection", c.projection == Projection::kOrthographic ? "orthographic" : "pinhole"},
-          {"rotation", r},
-          {"translation", {c.translation.x(), c.translation.y(), c.translation.z()}},
-          {"fx", c.fx},
-          {"fy", c.fy},
-          {"cx", c.cx},
-          {"cy", c.cy},
-          {"width", c.width},
-          {"height", c.height}};
 }
 
 // Intrinsics from EXIF: pinhole when a 35 mm-equivalent focal length is known.
@@ -165,34 +171,23 @@ Camera intrinsicsFor(const Image& img, const ImageInfo& info) {
   return cam;
 }
 
-// IoU of the rendered head `model` with the photo's head mask, over the rows the model
-// reaches: the photo shows more neck than the template, which ends at its neck cut.
-double iou(const Raster<uint8_t>& model, const Raster<uint8_t>& photo) {
-  if (model.width != photo.width || model.height != photo.height || model.empty()) return -1.0;
-  int last_row = -1;
-  for (int y = 0; y < model.height; ++y)
-    for (int x = 0; x < model.width; ++x)
-      if (model.at(x, y) >= 128) last_row = y;
-  size_t inter = 0, uni = 0;
-  for (int y = 0; y <= last_row; ++y)
-    for (int x = 0; x < model.width; ++x) {
-      const bool a = model.at(x, y) >= 128, b = photo.at(x, y) >= 128;
-      inter += a && b;
-      uni += a || b;
-    }
-  return uni ? double(inter) / double(uni) : -1.0;
-}
+// How thumbnails look: a light grey backdrop, the head filling 90% of the frame, 2x2 samples
+// per pixel; the mouth cavity, which has no texture, in a dark red.
+constexpr float kThumbnailFill = 0.9f;
+constexpr int kThumbnailSupersample = 2;
+const Vec3f kThumbnailBackground(0.92f, 0.92f, 0.94f);
+const Vec3f kMouthCavityColor(0.25f, 0.06f, 0.06f);
 
 // The textured head as a reviewer sees it, framed on the mesh bounds.
 Expected<Image> thumbnail(const Mesh& mesh, const Image& skin, const Image& eyes, float yaw_deg,
                           int size) {
   const Eigen::AlignedBox3f box = mesh.bounds();
   const float extent = box.sizes().maxCoeff();
-  Camera cam =
-      Camera::orbitOrthographic(yaw_deg, 0, box.center(), 0.9f * size / extent, size, size);
+  Camera cam = Camera::orbitOrthographic(yaw_deg, 0, box.center(), kThumbnailFill * size / extent,
+                                         size, size);
   RenderOptions ro;
-  ro.background = Vec3f(0.92f, 0.92f, 0.94f);
-  ro.supersample = 2;
+  ro.background = kThumbnailBackground;
+  ro.supersample = kThumbnailSupersample;
   ro.part_materials.resize(mesh.partNames().size());
   for (size_t i = 0; i < mesh.partNames().size(); ++i) {
     const std::string& n = mesh.partNames()[i];
@@ -201,7 +196,7 @@ Expected<Image> thumbnail(const Mesh& mesh, const Image& skin, const Image& eyes
     else if (n == "eye_l" || n == "eye_r")
       ro.part_materials[i].texture = &eyes;
     else if (n == "mouth_cavity")
-      ro.part_materials[i].color = Vec3f(0.25f, 0.06f, 0.06f);
+      ro.part_materials[i].color = kMouthCavityColor;
   }
   auto r = renderMesh(mesh, cam, ro);
   if (!r) return r.error();
@@ -230,27 +225,16 @@ Downscaled downscaleForSegmentation(const Image& img, int max_rows) {
   return d;
 }
 
-// The camera of a copy of the photo resized by `scale` to width x height.
-Camera scaledCamera(Camera c, float scale, int width, int height) {
-  c.fx *= scale;
-  c.fy *= scale;
-  c.cx *= scale;
-  c.cy *= scale;
-  c.width = width;
-  c.height = height;
-  return c;
-}
-
 // The top of the head in the front photo from its head mask: the highest mask pixel over the
-// middle half of the face box. Both photos show it (the profile's fdp.11.4 comes from its
+// middle of the face box. Both photos show it (the profile's fdp.11.4 comes from its
 // silhouette too), so it ties the two photos' vertical scales together where the profile's
 // lips and chin are unsure. Nothing when the head runs into the top edge or the mask ends
 // implausibly close above the eyes. `face_*`, `eye_y`, `chin_y`: mask pixels.
 std::optional<Landmark2D> frontHeadTop(const Raster<uint8_t>& mask, float face_x0, float face_x1,
-                                       float eye_y, float chin_y) {
+                                       float eye_y, float chin_y, const HeadTopOptions& o) {
   const float w = face_x1 - face_x0;
-  const int x0 = std::max(0, int(face_x0 + 0.25f * w)),
-            x1 = std::min(mask.width - 1, int(face_x1 - 0.25f * w));
+  const int x0 = std::max(0, int(face_x0 + o.face_inset * w)),
+            x1 = std::min(mask.width - 1, int(face_x1 - o.face_inset * w));
   if (x1 <= x0 || chin_y <= eye_y) return std::nullopt;
   for (int y = 0; y < mask.height; ++y) {
     int n = 0;
@@ -258,9 +242,9 @@ std::optional<Landmark2D> frontHeadTop(const Raster<uint8_t>& mask, float face_x
     for (int x = x0; x <= x1; ++x)
       if (mask.at(x, y) >= 128) ++n, sx += x + 0.5;
     if (n == 0) continue;
-    // y <= 1: cropped by the top edge; closer above the eyes than 0.6 eye-to-chin: not a head.
-    if (y <= 1 || eye_y - float(y) < 0.6f * (chin_y - eye_y)) return std::nullopt;
-    return Landmark2D{fdpId(11, 4), Vec2f(float(sx / n), float(y)), 0.8f};
+    if (y <= o.cropped_rows || eye_y - float(y) < o.min_above_eyes * (chin_y - eye_y))
+      return std::nullopt;
+    return Landmark2D{fdpId(11, 4), Vec2f(float(sx / n), float(y)), o.confidence};
   }
   return std::nullopt;
 }
@@ -276,385 +260,338 @@ Raster<uint8_t> upscaleMask(const Raster<uint8_t>& mask, int width, int height) 
   return out;
 }
 
-}  // namespace
+// ---- stages -----------------------------------------------------------------------------
 
-Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::path& profile_path,
-                                       const PipelineOutputs& outputs, Json* report_out,
-                                       Mesh* fitted_mesh, const LandmarkCorrections* corrections) {
-  Impl& m = *impl_;
-  const auto t_start = Clock::now();
-  Json report;
-  report["schema"] = "photohead.report/1";
-  report["inputs"] = {{"front", front_path.string()}, {"profile", profile_path.string()}};
-  Json& timings = report["timings_ms"];
-  report["setup_ms"] = m.setup_ms;
-
-  // Decode only the resolution the texture needs.
-  auto t = Clock::now();
+// Decodes only the resolution the texture needs.
+Expected<DecodedPhotos> decodePhotos(const fs::path& front_path, const fs::path& profile_path,
+                                     const PipelineOptions& options) {
   ImageReadOptions read;
-  read.max_pixels = m.options.max_pixels;
-  read.max_needed_dimension = m.options.decodeDimension();
-  ImageInfo front_info, profile_info;
-  auto front = readImage(front_path, read, &front_info);
+  read.max_pixels = options.max_pixels;
+  read.max_needed_dimension = options.decodeDimension();
+  DecodedPhotos d;
+  auto front = readImage(front_path, read, &d.front_info);
   if (!front) return inStage(front.error(), "front photo");
-  auto profile = readImage(profile_path, read, &profile_info);
+  auto profile = readImage(profile_path, read, &d.profile_info);
   if (!profile) return inStage(profile.error(), "profile photo");
-  timings["decode"] = msSince(t);
-  report["photos"] = {{"front",
-                       {{"width", front_info.width},
-                        {"height", front_info.height},
-                        {"decoded_width", front->width},
-                        {"decode_scale", front_info.decode_scale},
-                        {"focal_35mm", front_info.focal_length_35mm}}},
-                      {"profile",
-                       {{"width", profile_info.width},
-                        {"height", profile_info.height},
-                        {"decoded_width", profile->width},
-                        {"decode_scale", profile_info.decode_scale},
-                        {"focal_35mm", profile_info.focal_length_35mm}}}};
+  d.front = std::move(*front);
+  d.profile = std::move(*profile);
+  return d;
+}
 
-  // Front landmarks.
-  t = Clock::now();
-  auto lm = m.landmarker->run(*front);
+Expected<FrontStage> detectFront(FrontLandmarker& landmarker, const DecodedPhotos& photos,
+                                 const PipelineOptions& options,
+                                 const LandmarkCorrections* corrections) {
+  const Image& front = photos.front;
+  auto lm = landmarker.run(front);
   if (!lm) return inStage(lm.error(), "front landmarks");
-  Json corrected = {{"front", Json::array()}, {"profile", Json::array()}};
-  std::vector<std::string> fit_fdp = m.options.front_fit_fdp;  // + the reviewer's FDP points
-  if (corrections != nullptr && !corrections->front.empty()) {
-    // Reviewer's points, from original to decoded pixels; corrected iBUG points re-derive the
-    // FDPs and the pose, explicit FDP corrections then win.
-    const float s = float(front->width) / float(std::max(1, front_info.width));
-    Landmarks2D ibug_fix, fdp_fix;
-    for (const Landmark2D& c : corrections->front) {
-      (ibugIndex(c.id) ? ibug_fix : fdp_fix).push_back(c);
-      if (!ibugIndex(c.id)) fit_fdp.push_back(c.id);
-      corrected["front"].push_back(c.id);
-    }
-    if (!ibug_fix.empty()) {
-      applyCorrections(ibug_fix, s, lm->ibug);
-      auto fdp = fdpFromIbug(*front, lm->ibug, m.options.front.find_pupils);
-      if (!fdp) return inStage(fdp.error(), "landmark corrections");
-      lm->fdp = std::move(*fdp);
-      std::vector<Vec2f> pts;
-      for (const Landmark2D& l : lm->ibug) pts.push_back(l.position);
-      lm->pose = estimateHeadPose(pts, front->width, front->height);
-    }
-    applyCorrections(fdp_fix, s, lm->fdp);
+  FrontStage out;
+  out.landmarks = std::move(*lm);
+  out.fit_fdp = options.front_fit_fdp;  // + the reviewer's FDP points
+  if (corrections == nullptr || corrections->front.empty()) return out;
+  // Reviewer's points, from original to decoded pixels; corrected iBUG points re-derive the
+  // FDPs and the pose, explicit FDP corrections then win.
+  FrontLandmarks& l = out.landmarks;
+  const float s = float(front.width) / float(std::max(1, photos.front_info.width));
+  Landmarks2D ibug_fix, fdp_fix;
+  for (const Landmark2D& c : corrections->front) {
+    (ibugIndex(c.id) ? ibug_fix : fdp_fix).push_back(c);
+    if (!ibugIndex(c.id)) out.fit_fdp.push_back(c.id);
+    out.corrected.push_back(c.id);
   }
-  timings["front_landmarks"] = msSince(t);
-  report["front"] = {
-      {"faces_found", lm->faces_found},
-      {"face_index", lm->face_index},
-      {"detector", lm->face.detector},
-      {"face_box", {lm->face.min.x(), lm->face.min.y(), lm->face.max.x(), lm->face.max.y()}},
-      {"pose_deg",
-       {{"yaw", lm->pose.yaw_deg}, {"pitch", lm->pose.pitch_deg}, {"roll", lm->pose.roll_deg}}},
-      {"quality",
-       {{"overall", lm->quality.overall},
-        {"size", lm->quality.size_score},
-        {"blur", lm->quality.blur_score},
-        {"exposure", lm->quality.exposure_score},
-        {"pose", lm->quality.pose_score}}},
-      {"ibug", landmarksJson(lm->ibug)},
-      {"fdp", landmarksJson(lm->fdp)}};
+  if (!ibug_fix.empty()) {
+    applyCorrections(ibug_fix, s, l.ibug);
+    auto fdp = fdpFromIbug(front, l.ibug, options.front.find_pupils);
+    if (!fdp) return inStage(fdp.error(), "landmark corrections");
+    l.fdp = std::move(*fdp);
+    std::vector<Vec2f> pts;
+    for (const Landmark2D& p : l.ibug) pts.push_back(p.position);
+    l.pose = estimateHeadPose(pts, front.width, front.height);
+  }
+  applyCorrections(fdp_fix, s, l.fdp);
+  return out;
+}
 
-  // Profile landmarks and head silhouette.
-  t = Clock::now();
-  const Downscaled small_profile = downscaleForSegmentation(*profile, m.options.segmentation_rows);
-  auto prof = detectProfile(small_profile.image, m.options.profile);
+// Profile landmarks and head silhouette, detected on the segmentation copy.
+Expected<ProfileStage> detectProfileView(const DecodedPhotos& photos,
+                                         const PipelineOptions& options,
+                                         const LandmarkCorrections* corrections) {
+  const Image& profile = photos.profile;
+  const Downscaled small = downscaleForSegmentation(profile, options.segmentation_rows);
+  auto prof = detectProfile(small.image, options.profile);
   if (!prof) return inStage(prof.error(), "profile landmarks");
-  for (Landmark2D& l : prof->landmarks) l.position /= small_profile.scale;
-  prof->head_height_px /= small_profile.scale;
+  ProfileStage out;
+  out.result = std::move(*prof);
+  for (Landmark2D& l : out.result.landmarks) l.position /= small.scale;
+  out.result.head_height_px /= small.scale;
   if (corrections != nullptr && !corrections->profile.empty()) {
     applyCorrections(corrections->profile,
-                     float(profile->width) / float(std::max(1, profile_info.width)),
-                     prof->landmarks);
-    for (const Landmark2D& c : corrections->profile) corrected["profile"].push_back(c.id);
+                     float(profile.width) / float(std::max(1, photos.profile_info.width)),
+                     out.result.landmarks);
+    for (const Landmark2D& c : corrections->profile) out.corrected.push_back(c.id);
   }
-  const Raster<uint8_t> profile_mask_small = prof->mask;  // for the fit and QA
-  const float small_profile_scale = small_profile.scale;
-  prof->mask = upscaleMask(prof->mask, profile->width, profile->height);
-  timings["profile_landmarks"] = msSince(t);
-  report["profile"] = {{"facing_left", prof->facing_left},
-                       {"segmentation_confidence", prof->segmentation_confidence},
-                       {"head_height_px", prof->head_height_px},
-                       {"landmarks", landmarksJson(prof->landmarks)}};
-  report["corrected_landmarks"] = corrected;
+  out.mask_small = out.result.mask;  // for the fit and QA
+  out.small_scale = small.scale;
+  out.result.mask = upscaleMask(out.result.mask, profile.width, profile.height);
+  return out;
+}
 
-  // Front head mask: silhouette term for the fit, texture mask and QA. Optional: a photo
-  // whose head cannot be segmented is still built, without the front silhouette.
-  t = Clock::now();
-  Raster<uint8_t> front_mask, front_mask_small;
-  float front_small_scale = 1.0f;
-  if (m.options.front_silhouette) {
-    const Downscaled small_front = downscaleForSegmentation(*front, m.options.segmentation_rows);
-    const Eigen::AlignedBox2f seed(lm->face.min * small_front.scale,
-                                   lm->face.max * small_front.scale);
-    auto seg = segmentHead(small_front.image, m.options.profile, {seed});
-    if (seg) {
-      front_mask_small = std::move(*seg);
-      front_small_scale = small_front.scale;
-      front_mask = upscaleMask(front_mask_small, front->width, front->height);
-    }
+// Front head mask: silhouette term for the fit, texture mask and QA. Optional: a photo whose
+// head cannot be segmented is still built, without the front silhouette.
+FrontMask segmentFront(const Image& front, const FaceDetection& face,
+                       const PipelineOptions& options) {
+  FrontMask out;
+  if (!options.front_silhouette) return out;
+  const Downscaled small = downscaleForSegmentation(front, options.segmentation_rows);
+  const Eigen::AlignedBox2f seed(face.min * small.scale, face.max * small.scale);
+  auto seg = segmentHead(small.image, options.profile, {seed});
+  if (seg) {
+    out.small = std::move(*seg);
+    out.small_scale = small.scale;
+    out.full = upscaleMask(out.small, front.width, front.height);
   }
-  timings["front_mask"] = msSince(t);
+  return out;
+}
 
-  // Fit, in the pixels of the segmentation copies: the silhouette terms' distance transforms
-  // cost per pixel, and landmarks keep their sub-pixel positions at any scale.
-  t = Clock::now();
-  const float front_fit_scale = front_mask_small.empty() ? 1.0f : front_small_scale;
-  const float profile_fit_scale = small_profile_scale;
-  FitInputs inputs;
-  inputs.front.mask = front_mask_small;
-  inputs.front.camera = scaledCamera(intrinsicsFor(*front, front_info), front_fit_scale,
-                                     int(std::lround(front->width * front_fit_scale)),
-                                     int(std::lround(front->height * front_fit_scale)));
-  if (!front_mask_small.empty()) {
-    inputs.front.camera.width = front_mask_small.width;
-    inputs.front.camera.height = front_mask_small.height;
+// The front view's fit inputs at scale `s` (segmentation copy / photo pixels). A head top
+// found in the mask joins both the inputs and front.landmarks.fdp (photo pixels).
+FitView frontFitView(const DecodedPhotos& photos, FrontStage& front, const FrontMask& mask, float s,
+                     const PipelineOptions& options) {
+  FrontLandmarks& lm = front.landmarks;
+  FitView v;
+  v.mask = mask.small;
+  v.camera = scaledCamera(intrinsicsFor(photos.front, photos.front_info), s,
+                          int(std::lround(photos.front.width * s)),
+                          int(std::lround(photos.front.height * s)));
+  if (!mask.small.empty()) {
+    v.camera.width = mask.small.width;
+    v.camera.height = mask.small.height;
   }
-  inputs.front.landmarks = lm->ibug;
+  v.landmarks = lm.ibug;
   // The front FDP points measured in the photo itself (or placed by a reviewer) constrain the
   // whole fit; the others are the 68 again (copies and means) under slightly different
   // template anchors: they steady the global fit's proportions (without them the cranium can
   // end short of the head top, and the head-top point then pulls a cone) but in the non-rigid
   // stage they would double-count the 68 and pull against them.
-  inputs.front.landmarks.insert(inputs.front.landmarks.end(), lm->fdp.begin(), lm->fdp.end());
-  for (const Landmark2D& l : lm->fdp)
-    if (std::find(fit_fdp.begin(), fit_fdp.end(), l.id) == fit_fdp.end())
-      inputs.front.global_only.push_back(l.id);
-  for (Landmark2D& l : inputs.front.landmarks) l.position *= front_fit_scale;
-  if (!front_mask_small.empty() && findLandmark(inputs.front.landmarks, fdpId(11, 4)) == nullptr) {
-    const auto& f = inputs.front.landmarks;
+  v.landmarks.insert(v.landmarks.end(), lm.fdp.begin(), lm.fdp.end());
+  for (const Landmark2D& l : lm.fdp)
+    if (std::find(front.fit_fdp.begin(), front.fit_fdp.end(), l.id) == front.fit_fdp.end())
+      v.global_only.push_back(l.id);
+  for (Landmark2D& l : v.landmarks) l.position *= s;
+  if (!mask.small.empty() && findLandmark(v.landmarks, fdpId(11, 4)) == nullptr) {
+    const auto& f = v.landmarks;
     const float eye_y = 0.5f * (f[36].position.y() + f[45].position.y());
-    if (auto top = frontHeadTop(front_mask_small, lm->face.min.x() * front_fit_scale,
-                                lm->face.max.x() * front_fit_scale, eye_y, f[8].position.y())) {
-      inputs.front.landmarks.push_back(*top);
+    if (auto top = frontHeadTop(mask.small, lm.face.min.x() * s, lm.face.max.x() * s, eye_y,
+                                f[8].position.y(), options.head_top)) {
+      v.landmarks.push_back(*top);
       Landmark2D in_photo = *top;
-      in_photo.position /= front_fit_scale;
-      lm->fdp.push_back(in_photo);
-      report["front"]["fdp"] = landmarksJson(lm->fdp);
+      in_photo.position /= s;
+      lm.fdp.push_back(in_photo);
     }
   }
-  inputs.profile.camera = scaledCamera(intrinsicsFor(*profile, profile_info), profile_fit_scale,
-                                       profile_mask_small.width, profile_mask_small.height);
+  for (const std::string& id : front.corrected) v.pinned.push_back(id);
+  return v;
+}
+
+FitView profileFitView(const DecodedPhotos& photos, const ProfileStage& profile,
+                       const PipelineOptions& options) {
+  const float s = profile.small_scale;
+  FitView v;
+  v.camera = scaledCamera(intrinsicsFor(photos.profile, photos.profile_info), s,
+                          profile.mask_small.width, profile.mask_small.height);
   // Appearance-only profile points (ear, jaw angle, mouth corner) are priors with low
   // confidence; as hard fitting handles they distort the skull, so only the outline points
   // the detector is sure of constrain the fit.
-  for (const Landmark2D& l : prof->landmarks)
-    if (l.confidence >= m.options.min_profile_confidence) {
-      inputs.profile.landmarks.push_back(l);
-      inputs.profile.landmarks.back().position *= profile_fit_scale;
+  for (const Landmark2D& l : profile.result.landmarks)
+    if (l.confidence >= options.min_profile_confidence) {
+      v.landmarks.push_back(l);
+      v.landmarks.back().position *= s;
     }
-  inputs.profile.mask = profile_mask_small;
-  for (const auto& id : corrected["front"]) inputs.front.pinned.push_back(id.get<std::string>());
-  for (const auto& id : corrected["profile"])
-    inputs.profile.pinned.push_back(id.get<std::string>());
-  auto fit = fitHead(m.fit_template, inputs, m.options.fit);
+  v.mask = profile.mask_small;
+  for (const std::string& id : profile.corrected) v.pinned.push_back(id);
+  return v;
+}
+
+// Fits in the pixels of the segmentation copies (the silhouette terms' distance transforms
+// cost per pixel, and landmarks keep their sub-pixel positions at any scale), then brings
+// cameras and residuals back to the photos' pixels.
+Expected<FitResult> fitToPhotos(const FitTemplate& tmpl, const DecodedPhotos& photos,
+                                FrontStage& front, const ProfileStage& profile,
+                                const FrontMask& mask, const PipelineOptions& options) {
+  const float front_scale = mask.small.empty() ? 1.0f : mask.small_scale;
+  const float profile_scale = profile.small_scale;
+  FitInputs inputs;
+  inputs.front = frontFitView(photos, front, mask, front_scale, options);
+  inputs.profile = profileFitView(photos, profile, options);
+  auto fit = fitHead(tmpl, inputs, options.fit);
   if (!fit) return inStage(fit.error(), "fitting");
-  // Back to the photos' pixels.
   fit->front_camera =
-      scaledCamera(fit->front_camera, 1.0f / front_fit_scale, front->width, front->height);
-  fit->profile_camera =
-      scaledCamera(fit->profile_camera, 1.0f / profile_fit_scale, profile->width, profile->height);
-  const float view_scale[2] = {front_fit_scale, profile_fit_scale};
+      scaledCamera(fit->front_camera, 1.0f / front_scale, photos.front.width, photos.front.height);
+  fit->profile_camera = scaledCamera(fit->profile_camera, 1.0f / profile_scale,
+                                     photos.profile.width, photos.profile.height);
+  const float view_scale[2] = {front_scale, profile_scale};
   for (int v = 0; v < 2; ++v) {
     fit->landmark_rms_px[v] /= view_scale[v];
     fit->contour_rms_px[v] /= view_scale[v];
   }
   for (ConstraintResidual& r : fit->landmark_residuals) r.pixels /= view_scale[r.view == 0 ? 0 : 1];
-  timings["fit"] = msSince(t);
+  return fit;
+}
 
-  // Texture.
-  t = Clock::now();
-  TexturePhoto front_photo{&*front, fit->front_camera, front_mask.empty() ? nullptr : &front_mask};
-  TexturePhoto profile_photo{&*profile, fit->profile_camera, &prof->mask};
-  if (!fit->has_profile) profile_photo = front_photo;  // no profile registration: front only
-  auto tex = m.texture_builder->build(fit->mesh, front_photo, profile_photo);
+Expected<TextureResult> textureHead(TextureBuilder& builder, const DecodedPhotos& photos,
+                                    const FitResult& fit, const ProfileStage& profile,
+                                    const FrontMask& mask) {
+  TexturePhoto front_photo{&photos.front, fit.front_camera,
+                           mask.full.empty() ? nullptr : &mask.full};
+  TexturePhoto profile_photo{&photos.profile, fit.profile_camera, &profile.result.mask};
+  if (!fit.has_profile) profile_photo = front_photo;  // no profile registration: front only
+  auto tex = builder.build(fit.mesh, front_photo, profile_photo);
   if (!tex) return inStage(tex.error(), "texturing");
-  timings["texture"] = msSince(t);
-  report["texture_cpu_ms"] = {{"visibility", tex->stats.ms_visibility},
-                              {"projection", tex->stats.ms_projection},
-                              {"seam", tex->stats.ms_seam},
-                              {"fill", tex->stats.ms_fill},
-                              {"total", tex->stats.cpu_ms_total}};
+  return tex;
+}
 
-  // Rig.
-  t = Clock::now();
-  auto face_rig = rig::buildRig(m.head, fit->mesh, m.options.rig);
-  if (!face_rig) return inStage(face_rig.error(), "rig");
-  timings["rig"] = msSince(t);
+// Writes under a temporary name first so an interrupted build never leaves a half file.
+Status writeFileAtomically(const fs::path& path, const std::vector<uint8_t>& bytes) {
+  std::error_code ec;
+  if (path.has_parent_path()) fs::create_directories(path.parent_path(), ec);
+  const fs::path tmp = path.string() + ".part";
+  std::ofstream f(tmp, std::ios::binary);
+  f.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+  f.close();
+  if (!f) return makeError(ErrorCode::kIoError, "cannot write " + path.string());
+  fs::rename(tmp, path, ec);
+  if (ec)
+    return makeError(ErrorCode::kIoError, "cannot write " + path.string() + ": " + ec.message());
+  return {};
+}
 
-  // GLB: skin faces take the atlas; the eyes keep the template's UVs into the stock eye texture.
-  t = Clock::now();
-  Mesh out_mesh = fit->mesh;
-  std::vector<Vec2f> uvs = tex->corner_uvs;
-  const auto template_uvs = m.head.mesh.cornerUvs();
-  const auto parts = out_mesh.faceParts();
-  for (int f = 0; f < out_mesh.numFaces(); ++f) {
-    const std::string& part = out_mesh.partNames()[size_t(parts[size_t(f)])];
+// The GLB: skin faces take the atlas; the eyes keep the template's UVs into the stock eye
+// texture.
+Expected<GlbStage> writeHeadGlb(const TemplateHead& head, const FitResult& fit,
+                                const TextureResult& tex, const rig::FaceRig& face_rig,
+                                const PipelineOptions& options, const fs::path& path) {
+  GlbStage out;
+  out.mesh = fit.mesh;
+  std::vector<Vec2f> uvs = tex.corner_uvs;
+  const auto template_uvs = head.mesh.cornerUvs();
+  const auto parts = out.mesh.faceParts();
+  for (int f = 0; f < out.mesh.numFaces(); ++f) {
+    const std::string& part = out.mesh.partNames()[size_t(parts[size_t(f)])];
     if ((part == "eye_l" || part == "eye_r") && !template_uvs.empty())
       for (int k = 0; k < 3; ++k) uvs[size_t(3 * f + k)] = template_uvs[size_t(3 * f + k)];
   }
-  out_mesh.setCornerUvs(uvs);
+  out.mesh.setCornerUvs(uvs);
   rig::RigGltfOptions gopt;
-  gopt.jpeg_quality = m.options.jpeg_quality;
-  auto scene = rig::rigToGltf(out_mesh, *face_rig, &tex->texture, &m.head.eye_texture, gopt);
+  gopt.jpeg_quality = options.jpeg_quality;
+  auto scene = rig::rigToGltf(out.mesh, face_rig, &tex.texture, &head.eye_texture, gopt);
   if (!scene) return inStage(scene.error(), "glTF");
   auto glb = writeGlb(*scene);
   if (!glb) return inStage(glb.error(), "glTF");
-  {
-    std::error_code ec;
-    if (outputs.glb.has_parent_path()) fs::create_directories(outputs.glb.parent_path(), ec);
-    // Write to a temporary name first so an interrupted build never leaves a half GLB.
-    const fs::path tmp = outputs.glb.string() + ".part";
-    std::ofstream f(tmp, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(glb->data()), std::streamsize(glb->size()));
-    f.close();
-    if (!f) return makeError(ErrorCode::kIoError, "cannot write " + outputs.glb.string());
-    fs::rename(tmp, outputs.glb, ec);
-    if (ec)
-      return makeError(ErrorCode::kIoError,
-                       "cannot write " + outputs.glb.string() + ": " + ec.message());
-  }
-  timings["glb"] = msSince(t);
+  out.bytes = std::move(*glb);
+  PH_RETURN_IF_ERROR(writeFileAtomically(path, out.bytes));
+  return out;
+}
 
-  // QA.
-  t = Clock::now();
-  Json qa;
-  const float face_width = std::max(1.0f, lm->quality.face_width_px);
-  qa["landmark_rms_px"] = {fit->landmark_rms_px[0], fit->landmark_rms_px[1]};
-  qa["landmark_rms_rel_face_width"] = fit->landmark_rms_px[0] / face_width;
-  qa["contour_rms_px"] = {fit->contour_rms_px[0], fit->contour_rms_px[1]};
-  qa["contour_matches"] = {fit->contour_matches[0], fit->contour_matches[1]};
-  qa["seam_delta_e_before"] = tex->stats.seam_delta_e_before;
-  qa["seam_delta_e_after"] = tex->stats.seam_delta_e_after;
-  qa["texture_coverage"] = {{"front", tex->stats.coverage_front},
-                            {"side", tex->stats.coverage_side},
-                            {"filled", tex->stats.coverage_filled},
-                            {"false_ear", tex->stats.coverage_false_ear},
-                            {"stock", tex->stats.coverage_stock}};
-  Json residuals = Json::array();
-  for (const auto& r : fit->landmark_residuals)
-    residuals.push_back(
-        Json{{"id", r.id}, {"view", r.view}, {"px", r.pixels}, {"global_only", r.global_only}});
-  qa["fit_residuals"] = residuals;
-  qa["has_profile_registration"] = fit->has_profile;
-  // Silhouette IoU: the fitted head rendered in the photo's camera against the photo's head
-  // mask (null where the photo could not be segmented).
-  // Both are compared at the segmentation's resolution, where the masks were made.
-  double profile_iou = -1.0, front_iou = -1.0;
-  RenderOptions mask_only;
-  mask_only.shade = false;
-  if (!front_mask_small.empty()) {
-    auto r = renderMesh(fit->mesh,
-                        scaledCamera(fit->front_camera, front_small_scale, front_mask_small.width,
-                                     front_mask_small.height),
-                        mask_only);
-    if (r) front_iou = iou(r->mask, front_mask_small);
+// Front, 45-degree and side renders of the textured head.
+Status writeThumbnails(const Mesh& mesh, const Image& skin, const Image& eyes, int size,
+                       const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const std::pair<float, const char*> views[] = {
+      {0.0f, "front.png"}, {45.0f, "45.png"}, {90.0f, "side.png"}};
+  for (const auto& [yaw, name] : views) {
+    auto img = thumbnail(mesh, skin, eyes, yaw, size);
+    if (!img) return inStage(img.error(), "thumbnails");
+    PH_RETURN_IF_ERROR(writeImage(*img, dir / name));
   }
-  if (fit->has_profile) {
-    auto r = renderMesh(fit->mesh,
-                        scaledCamera(fit->profile_camera, small_profile_scale,
-                                     profile_mask_small.width, profile_mask_small.height),
-                        mask_only);
-    if (r) profile_iou = iou(r->mask, profile_mask_small);
-  }
-  qa["silhouette_iou"] = {front_iou >= 0 ? Json(front_iou) : Json(nullptr),
-                          profile_iou >= 0 ? Json(profile_iou) : Json(nullptr)};
+  return {};
+}
 
-  // Overall score: the weakest component, with a reason for each weak one.
-  Json reasons = Json::array();
-  double score = 1.0;
-  const auto component = [&](const std::string& name, double value, const std::string& why) {
-    value = std::clamp(value, 0.0, 1.0);
-    qa["scores"][name] = value;
-    score = std::min(score, value);
-    if (value < 0.6) reasons.push_back(name + ": " + why);
-  };
-  component("face_quality", lm->quality.overall,
-            "the front photo's face is small, blurred, badly exposed or turned");
-  // Good builds miss the detected front landmarks by 1.3..1.6% of the face width (20 ICT heads:
-  // the detector's own noise and the template's limits); full marks to 1.2%, 0.6 (where a
-  // reason is given) at 2.2%. Within good builds no QA figure follows the true error (Spearman
-  // |rho| < 0.3 on those heads): the score flags failures, it does not rank good heads.
-  {
-    const double rel = fit->landmark_rms_px[0] / face_width;
-    char why[160];
-    std::snprintf(why, sizeof why,
-                  "the fitted head misses the front landmarks by %.1f%% of the face width (good "
-                  "builds: 1.3 to 1.6%%)",
-                  100.0 * rel);
-    component("landmark_fit", 1.0 - (rel - 0.012) / 0.025, why);
+// Wall time of each stage into the report's timings_ms.
+class StageClock {
+ public:
+  explicit StageClock(Json* timings) : timings_(timings) {}
+  void lap(const char* stage) {
+    (*timings_)[stage] = msSince(t_);
+    t_ = Clock::now();
   }
-  component("seam", 1.0 - (tex->stats.seam_delta_e_after - 2.0) / 6.0,
-            "visible colour step at the front/side seam");
-  // The skin's colour step between the photos before any blending: 3.9..5.9 on 20 ICT pairs
-  // and 7.8 on the demo pair, 4.4..23.4 (median 8.4) when each front came with another
-  // person's profile. A large step means the light changed between the shots or the photos
-  // show two people; the geometry alone hardly tells (those mismatched pairs scored 0.56..0.69,
-  // like true pairs). Full marks up to 10, none from 20.
-  component("photo_agreement", 1.0 - (tex->stats.seam_delta_e_before - 10.0) / 10.0,
-            "the skin colour differs between the photos (delta E " +
-                std::to_string(int(std::lround(tex->stats.seam_delta_e_before))) +
-                "): the light changed between them, or they show different people");
-  // The photo mask includes hair and neck, which the bald template lacks: 0.75 is already good.
-  if (profile_iou >= 0)
-    component("silhouette", (profile_iou - 0.5) / 0.25,
-              "the fitted head's profile silhouette departs from the photo's");
-  if (!fit->has_profile)
-    component("profile", 0.3,
-              "the profile photo was not registered: depth comes from the template");
-  qa["quality"] = score;
-  qa["reasons"] = reasons;
-  report["qa"] = qa;
-  report["fdp_model"] = Json::array();
-  for (const auto& p : face_rig->fdp)
-    report["fdp_model"].push_back(
-        Json{{"id", p.id}, {"x", p.position.x()}, {"y", p.position.y()}, {"z", p.position.z()}});
-  // Reference distances in metres; one FAPU is the distance / 1024 (AU is 1e-5 rad).
-  report["fapu_reference_m"] = {{"ES0", face_rig->fapu.es0},
-                                {"IRISD0", face_rig->fapu.irisd0},
-                                {"ENS0", face_rig->fapu.ens0},
-                                {"MNS0", face_rig->fapu.mns0},
-                                {"MW0", face_rig->fapu.mw0}};
-  report["fit"] = {{"front_camera", cameraJson(fit->front_camera)},
-                   {"profile_camera", cameraJson(fit->profile_camera)},
-                   {"axis_scale", {fit->axis_scale.x(), fit->axis_scale.y(), fit->axis_scale.z()}},
-                   {"front_roll_deg", fit->front_roll_deg},
-                   {"front_yaw_deg", fit->front_yaw_deg},
-                   {"profile_pitch_deg", fit->profile_pitch_deg}};
-  timings["qa"] = msSince(t);
+  void restart() { t_ = Clock::now(); }
 
-  if (m.options.thumbnails && !outputs.thumbnail_dir.empty()) {
-    t = Clock::now();
-    std::error_code ec;
-    fs::create_directories(outputs.thumbnail_dir, ec);
-    const std::pair<float, const char*> views[] = {
-        {0.0f, "front.png"}, {45.0f, "45.png"}, {90.0f, "side.png"}};
-    for (const auto& [yaw, name] : views) {
-      auto img =
-          thumbnail(out_mesh, tex->texture, m.head.eye_texture, yaw, m.options.thumbnail_size);
-      if (!img) return inStage(img.error(), "thumbnails");
-      PH_RETURN_IF_ERROR(writeImage(*img, outputs.thumbnail_dir / name));
-    }
-    timings["thumbnails"] = msSince(t);
+ private:
+  Json* timings_;
+  Clock::time_point t_ = Clock::now();
+};
+
+}  // namespace
+
+namespace services_internal {
+Camera scaledCamera(Camera c, float scale, int width, int height) {
+  c.fx *= scale;
+  c.fy *= scale;
+  c.cx *= scale;
+  c.cy *= scale;
+  c.width = width;
+  c.height = height;
+  return c;
+}
+}  // namespace services_internal
+
+Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::path& profile_path,
+                                       const PipelineOutputs& outputs, Json* report_out,
+                                       Mesh* fitted_mesh, const LandmarkCorrections* corrections) {
+  Impl& m = *impl_;
+  const PipelineOptions& o = m.options;
+  const auto t_start = Clock::now();
+  Json report;
+  report["schema"] = "photohead.report/1";
+  report["inputs"] = {{"front", front_path.string()}, {"profile", profile_path.string()}};
+  report["setup_ms"] = m.setup_ms;
+  StageClock clock(&report["timings_ms"]);
+
+  auto photos = decodePhotos(front_path, profile_path, o);
+  if (!photos) return photos.error();
+  clock.lap("decode");
+  auto front = detectFront(*m.landmarker, *photos, o, corrections);
+  if (!front) return front.error();
+  clock.lap("front_landmarks");
+  auto profile = detectProfileView(*photos, o, corrections);
+  if (!profile) return profile.error();
+  clock.lap("profile_landmarks");
+  const FrontMask front_mask = segmentFront(photos->front, front->landmarks.face, o);
+  clock.lap("front_mask");
+  auto fit = fitToPhotos(m.fit_template, *photos, *front, *profile, front_mask, o);
+  if (!fit) return fit.error();
+  clock.lap("fit");
+  auto tex = textureHead(*m.texture_builder, *photos, *fit, *profile, front_mask);
+  if (!tex) return tex.error();
+  clock.lap("texture");
+  auto face_rig = rig::buildRig(m.head, fit->mesh, o.rig);
+  if (!face_rig) return inStage(face_rig.error(), "rig");
+  clock.lap("rig");
+  auto glb = writeHeadGlb(m.head, *fit, *tex, *face_rig, o, outputs.glb);
+  if (!glb) return glb.error();
+  clock.lap("glb");
+  const BuildRecord record{*photos, *front, *profile, *fit, *tex, *face_rig, *glb};
+  const QaResult qa = assessBuild(record, front_mask, o.qa);
+  addBuildReport(record, qa, outputs.glb.string(), &report);
+  clock.lap("qa");
+  if (o.thumbnails && !outputs.thumbnail_dir.empty()) {
+    PH_RETURN_IF_ERROR(writeThumbnails(glb->mesh, tex->texture, m.head.eye_texture,
+                                       o.thumbnail_size, outputs.thumbnail_dir));
+    clock.lap("thumbnails");
   }
 
   BuildSummary summary;
-  summary.quality = score;
-  summary.glb_bytes = glb->size();
+  summary.quality = qa.quality;
+  summary.glb_bytes = glb->bytes.size();
   summary.wall_ms = msSince(t_start);
-  timings["total"] = summary.wall_ms;
-  report["output"] = Json{{"glb", outputs.glb.string()},
-                          {"glb_bytes", glb->size()},
-                          {"morph_targets", face_rig->targets.size()}};
+  report["timings_ms"]["total"] = summary.wall_ms;
   if (!outputs.report.empty()) {
     std::ofstream f(outputs.report);
     f << report.dump(2) << "\n";
     if (!f) return makeError(ErrorCode::kIoError, "cannot write " + outputs.report.string());
   }
   if (report_out) *report_out = std::move(report);
-  if (fitted_mesh) *fitted_mesh = std::move(out_mesh);
+  if (fitted_mesh) *fitted_mesh = std::move(glb->mesh);
   return summary;
 }
 

@@ -19,21 +19,49 @@
 namespace ph {
 
 // The fitter's settings for detected landmarks, which are noisier and sparser than the fitting
-// bench's exact ones (30 ICT heads end to end, median mm within 100 / 60 mm of the nose tip):
-// - a weaker observation penalty in the soft stage: soft_weight 10 -> 1: 1.432 -> 1.390,
-//   1.365 -> 1.358;
-// - a pull of the soft stage towards the ARAP result, which keeps a correction near the point
-//   that asked for it: a profile eye corner set deeper than the template's no longer sinks the
-//   whole cheek (about 3 mm too deep below the eye before). Regularisation 1e-6 -> 1e-2:
-//   1.362 -> 1.273, 1.322 -> 1.266, p95 fitted-to-true 4.16 -> 3.50 (5e-3: 1.271; 20 heads:
-//   1e-3 1.173, 5e-3 1.163, 1e-2 1.167, 3e-2 1.179, 1e-1 1.194). With the bench's exact
-//   landmarks it costs a little (0.883 -> 0.912), so it is not the fitter's default.
+// bench's exact ones: a weaker observation penalty in the soft stage, and a pull of the soft
+// stage towards the ARAP result, which keeps a correction near the point that asked for it (a
+// profile eye corner set deeper than the template's no longer sinks the whole cheek). With
+// exact landmarks the pull costs a little accuracy, so it is not the fitter's default.
 inline FitOptions detectedLandmarkFitOptions() {
   FitOptions o;
   o.soft_weight = 1.0f;
   o.soft.regularization = 1e-2;
   return o;
 }
+
+// The top of the head (fdp.11.4) in the front photo, from its head mask: the highest mask
+// pixel over the middle of the face box.
+struct HeadTopOptions {
+  float face_inset = 0.25f;  // of the face box width, left out on each side (the middle half)
+  // Mask pixels this close to the photo's top edge: the head is cropped, no head top.
+  int cropped_rows = 1;
+  // A head top closer above the eyes than this fraction of eye-to-chin is not a head's.
+  float min_above_eyes = 0.6f;
+  float confidence = 0.8f;  // of the point, for the fit's weights
+
+  Status check() const;
+};
+
+// How the QA report scores a build (docs/report.md): each component maps a figure linearly
+// onto 0..1 and the quality is the weakest component. The scores flag failures; they do not
+// rank good heads (bench/RESULTS.md has the figures the bounds come from).
+struct QaOptions {
+  double reason_below = 0.6;  // components scoring below this give a reason in the report
+  // Front landmark RMS / face width: full marks up to landmark_full, none landmark_span above.
+  double landmark_full = 0.012, landmark_span = 0.025;
+  // Delta E of the front/side seam after blending: full marks up to seam_full.
+  double seam_full = 2.0, seam_span = 6.0;
+  // Delta E of the skin between the photos before blending: a large step means the light
+  // changed between the shots or the photos show two people.
+  double photo_agreement_full = 10.0, photo_agreement_span = 10.0;
+  // Profile silhouette IoU (the photo mask has hair and neck the bald template lacks, so
+  // silhouette_zero + silhouette_span is already good): 0 at silhouette_zero.
+  double silhouette_zero = 0.5, silhouette_span = 0.25;
+  double unregistered_profile = 0.3;  // the score when the profile was not registered
+
+  Status check() const;
+};
 
 struct PipelineOptions {
   int texture_size = 2048;         // 1024, 2048 or 4096
@@ -52,14 +80,15 @@ struct PipelineOptions {
   // Front FDP points that constrain the whole fit besides the 68: those measured in the photo
   // (the pupils, by their dark-blob search); the head top (11.4, from the front head mask)
   // always does. The FDP points derived from the 68 shape the global fit only
-  // (FitView::global_only). 30 ICT heads end to end, derived points in the whole fit instead:
-  // p95 4.39 against 4.14 mm (medians 1.390 / 1.392); out of the fit altogether, the cranium
-  // can end short of the head top and the head-top point pulls it into a cone.
+  // (FitView::global_only): in the whole fit they double-count the 68, and out of it the
+  // cranium can end short of the head top, which then pulls it into a cone.
   std::vector<std::string> front_fit_fdp = {"fdp.3.5", "fdp.3.6"};
   FrontLandmarksOptions front;
   ProfileOptions profile;
   FitOptions fit = detectedLandmarkFitOptions();
   rig::RigOptions rig;
+  HeadTopOptions head_top;
+  QaOptions qa;
 
   Status check() const;
   int decodeDimension() const {

@@ -1,5 +1,5 @@
 photohead_add_test(render_test
-  SOURCES renderer_test.cpp
+  SOURCES rasterize_test.cpp renderer_test.cpp
   LIBS photohead_render)
 
 # Timing program for bench/render.sh (not a test).

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <set>
@@ -229,6 +230,35 @@ TEST(FaceRig, RejectsOtherTopology) {
   RigOptions bad;
   bad.translation_amplitude = 0;
   EXPECT_EQ(buildRig(h, h.mesh, bad).code(), ErrorCode::kInvalidArgument);
+}
+
+// The influence radii are options: a wider upper-lip radius moves more skin with FAP 4, never
+// less, and the FDP point still moves by the FAP amount; a bad radius is refused.
+TEST(RigShape, LipRadiusWidensTheInfluenceAndIsChecked) {
+  const TemplateHead head = testing::syntheticHead();
+  auto base = buildRig(head, head.mesh);
+  ASSERT_TRUE(base.ok()) << base.error().toString();
+  RigOptions wide;
+  wide.shape.lip_middle_radius = 2.0f * RigOptions().shape.lip_middle_radius;
+  auto wider = buildRig(head, head.mesh, wide);
+  ASSERT_TRUE(wider.ok()) << wider.error().toString();
+  const MorphTarget* a = base->target(4);
+  const MorphTarget* b = wider->target(4);
+  ASSERT_TRUE(a && b);
+  EXPECT_GT(b->vertices.size(), a->vertices.size());
+  EXPECT_TRUE(std::includes(b->vertices.begin(), b->vertices.end(), a->vertices.begin(),
+                            a->vertices.end()));
+  // Targets of other FAP groups do not change.
+  const MorphTarget* brow_a = base->target(31);
+  const MorphTarget* brow_b = wider->target(31);
+  ASSERT_TRUE(brow_a && brow_b);
+  EXPECT_EQ(brow_a->vertices, brow_b->vertices);
+
+  RigOptions bad;
+  bad.shape.brow_radius = 0.0f;
+  auto refused = buildRig(head, head.mesh, bad);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
 }
 
 }  // namespace

@@ -237,6 +237,22 @@ TEST(PipelineOptions, Checked) {
   o.texture_size = 1024;
   o.threads = 0;
   EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
+  // The QA bounds, the head-top search and the rig's influence radii are checked too.
+  PipelineOptions q;
+  q.qa.seam_span = 0;
+  EXPECT_EQ(q.check().code(), ErrorCode::kInvalidArgument);
+  q = PipelineOptions{};
+  q.qa.reason_below = 1.5;
+  EXPECT_EQ(q.check().code(), ErrorCode::kInvalidArgument);
+  q = PipelineOptions{};
+  q.head_top.face_inset = 0.5f;
+  EXPECT_EQ(q.check().code(), ErrorCode::kInvalidArgument);
+  q = PipelineOptions{};
+  q.head_top.confidence = 0.0f;
+  EXPECT_EQ(q.check().code(), ErrorCode::kInvalidArgument);
+  q = PipelineOptions{};
+  q.rig.shape.nose_radius = -1.0f;
+  EXPECT_EQ(q.check().code(), ErrorCode::kInvalidArgument);
   PipelineOptions a, b;
   b.texture_size = 4096;
   EXPECT_NE(a.fingerprint(), b.fingerprint());

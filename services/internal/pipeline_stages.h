@@ -1,0 +1,80 @@
+#pragma once
+// Internal to photohead_services: the typed results of Pipeline::build's stages, in data-flow
+// order (decode -> front landmarks -> profile landmarks -> front mask -> fit -> texture -> rig
+// -> GLB -> QA), and the QA and report assembly that reads them.
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "core/image.h"
+#include "fitting/fit.h"
+#include "landmarks/front_landmarks.h"
+#include "landmarks/profile_landmarks.h"
+#include "rig/face_rig.h"
+#include "services/pipeline.h"
+#include "texturing/texture_builder.h"
+
+namespace ph::services_internal {
+
+// The two photos, decoded at the resolution the texture needs.
+struct DecodedPhotos {
+  Image front, profile;
+  ImageInfo front_info, profile_info;  // sizes of the files, before the decode scale
+};
+
+// Front landmarks after any reviewer's corrections, in decoded photo pixels.
+struct FrontStage {
+  FrontLandmarks landmarks;
+  std::vector<std::string> fit_fdp;    // FDP ids that constrain the whole fit
+  std::vector<std::string> corrected;  // ids a reviewer placed
+};
+
+// Profile landmarks (photo pixels) and head mask, at photo size and at segmentation size.
+struct ProfileStage {
+  ProfileResult result;  // mask: photo size
+  Raster<uint8_t> mask_small;
+  float small_scale = 1.0f;  // segmentation copy / photo pixels
+  std::vector<std::string> corrected;
+};
+
+// The front photo's head mask; empty where the photo could not be segmented.
+struct FrontMask {
+  Raster<uint8_t> full, small;
+  float small_scale = 1.0f;  // segmentation copy / photo pixels
+};
+
+// The GLB as written, and the mesh in it (the atlas UVs, the eyes' stock UVs).
+struct GlbStage {
+  Mesh mesh;
+  std::vector<uint8_t> bytes;
+};
+
+struct QaResult {
+  nlohmann::json qa;     // the report's "qa" object
+  double quality = 0.0;  // overall score: the weakest component
+};
+
+// Everything the report is assembled from.
+struct BuildRecord {
+  const DecodedPhotos& photos;
+  const FrontStage& front;
+  const ProfileStage& profile;
+  const FitResult& fit;
+  const TextureResult& texture;
+  const rig::FaceRig& rig;
+  const GlbStage& glb;
+};
+
+// The camera of a copy of the photo resized by `scale` to width x height.
+Camera scaledCamera(Camera c, float scale, int width, int height);
+
+// QA figures and scores (docs/report.md); renders the fitted head for the silhouette IoU.
+QaResult assessBuild(const BuildRecord& r, const FrontMask& front_mask, const QaOptions& options);
+
+// The report's stage sections (photos, front, profile, corrected_landmarks, texture_cpu_ms,
+// qa, fdp_model, fapu_reference_m, fit, output) into `report`.
+void addBuildReport(const BuildRecord& r, const QaResult& qa, const std::string& glb_path,
+                    nlohmann::json* report);
+
+}  // namespace ph::services_internal
