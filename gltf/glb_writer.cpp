@@ -140,9 +140,8 @@ void putExtras(json& object, const json& extras) {
   if (!extras.is_null()) object["extras"] = extras;
 }
 
-Status checkScene(const GltfScene& s) {
-  const int ni = int(s.images.size()), nm = int(s.materials.size()), nme = int(s.meshes.size()),
-            nn = int(s.nodes.size());
+Status checkImagesAndMaterials(const GltfScene& s) {
+  const int ni = int(s.images.size());
   for (const GltfImage& im : s.images) {
     if (im.mime_type != "image/png" && im.mime_type != "image/jpeg")
       return invalid("image mime type must be image/png or image/jpeg, got " + im.mime_type);
@@ -157,6 +156,12 @@ Status checkScene(const GltfScene& s) {
       if (!(m.base_color_factor[c] >= 0 && m.base_color_factor[c] <= 1))
         return invalid("material base colour factor must be in 0..1");
   }
+  return {};
+}
+
+// Primitives: attribute and target counts, index and value ranges.
+Status checkMeshes(const GltfScene& s) {
+  const int nm = int(s.materials.size());
   for (const GltfMesh& mesh : s.meshes) {
     if (mesh.primitives.empty()) return badMesh("mesh '" + mesh.name + "' has no primitives");
     const size_t nt = mesh.primitives[0].targets.size();
@@ -198,6 +203,12 @@ Status checkScene(const GltfScene& s) {
       }
     }
   }
+  return {};
+}
+
+// Node indices, transforms and weights; every node has at most one parent.
+Status checkNodes(const GltfScene& s) {
+  const int nme = int(s.meshes.size()), nn = int(s.nodes.size());
   std::vector<int> parents(nn, 0);
   for (const GltfNode& n : s.nodes) {
     if (n.mesh < -1 || n.mesh >= nme) return invalid("node mesh index out of range");
@@ -219,6 +230,12 @@ Status checkScene(const GltfScene& s) {
   }
   for (int i = 0; i < nn; ++i)
     if (parents[i] > 1) return invalid("node " + std::to_string(i) + " has several parents");
+  return {};
+}
+
+// Channels: targets, strictly increasing times, value counts, unit rotations.
+Status checkAnimations(const GltfScene& s) {
+  const int nn = int(s.nodes.size());
   for (const GltfAnimation& a : s.animations) {
     if (a.channels.empty()) return invalid("animation '" + a.name + "' has no channels");
     for (const GltfChannel& c : a.channels) {
@@ -259,6 +276,13 @@ Status checkScene(const GltfScene& s) {
     }
   }
   return {};
+}
+
+Status checkScene(const GltfScene& s) {
+  PH_RETURN_IF_ERROR(checkImagesAndMaterials(s));
+  PH_RETURN_IF_ERROR(checkMeshes(s));
+  PH_RETURN_IF_ERROR(checkNodes(s));
+  return checkAnimations(s);
 }
 
 }  // namespace
