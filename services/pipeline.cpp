@@ -225,30 +225,6 @@ Downscaled downscaleForSegmentation(const Image& img, int max_rows) {
   return d;
 }
 
-// The top of the head in the front photo from its head mask: the highest mask pixel over the
-// middle of the face box. Both photos show it (the profile's fdp.11.4 comes from its
-// silhouette too), so it ties the two photos' vertical scales together where the profile's
-// lips and chin are unsure. Nothing when the head runs into the top edge or the mask ends
-// implausibly close above the eyes. `face_*`, `eye_y`, `chin_y`: mask pixels.
-std::optional<Landmark2D> frontHeadTop(const Raster<uint8_t>& mask, float face_x0, float face_x1,
-                                       float eye_y, float chin_y, const HeadTopOptions& o) {
-  const float w = face_x1 - face_x0;
-  const int x0 = std::max(0, int(face_x0 + o.face_inset * w)),
-            x1 = std::min(mask.width - 1, int(face_x1 - o.face_inset * w));
-  if (x1 <= x0 || chin_y <= eye_y) return std::nullopt;
-  for (int y = 0; y < mask.height; ++y) {
-    int n = 0;
-    double sx = 0;
-    for (int x = x0; x <= x1; ++x)
-      if (mask.at(x, y) >= 128) ++n, sx += x + 0.5;
-    if (n == 0) continue;
-    if (y <= o.cropped_rows || eye_y - float(y) < o.min_above_eyes * (chin_y - eye_y))
-      return std::nullopt;
-    return Landmark2D{fdpId(11, 4), Vec2f(float(sx / n), float(y)), o.confidence};
-  }
-  return std::nullopt;
-}
-
 // A mask of the downscaled copy brought back to the photo's size (nearest neighbour).
 Raster<uint8_t> upscaleMask(const Raster<uint8_t>& mask, int width, int height) {
   if (mask.width == width && mask.height == height) return mask;
@@ -524,6 +500,25 @@ class StageClock {
 }  // namespace
 
 namespace services_internal {
+std::optional<Landmark2D> frontHeadTop(const Raster<uint8_t>& mask, float face_x0, float face_x1,
+                                       float eye_y, float chin_y, const HeadTopOptions& o) {
+  const float w = face_x1 - face_x0;
+  const int x0 = std::max(0, int(face_x0 + o.face_inset * w)),
+            x1 = std::min(mask.width - 1, int(face_x1 - o.face_inset * w));
+  if (x1 <= x0 || chin_y <= eye_y) return std::nullopt;
+  for (int y = 0; y < mask.height; ++y) {
+    int n = 0;
+    double sx = 0;
+    for (int x = x0; x <= x1; ++x)
+      if (mask.at(x, y) >= 128) ++n, sx += x + 0.5;
+    if (n == 0) continue;
+    if (y <= o.cropped_rows || eye_y - float(y) < o.min_above_eyes * (chin_y - eye_y))
+      return std::nullopt;
+    return Landmark2D{fdpId(11, 4), Vec2f(float(sx / n), float(y)), o.confidence};
+  }
+  return std::nullopt;
+}
+
 Camera scaledCamera(Camera c, float scale, int width, int height) {
   c.fx *= scale;
   c.fy *= scale;

@@ -4,6 +4,7 @@
 // -> GLB -> QA), and the QA and report assembly that reads them.
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,14 @@ struct BuildRecord {
   const rig::FaceRig& rig;
   const GlbStage& glb;
 };
+
+// The top of the head (fdp.11.4) in the front photo from its head mask: the highest mask
+// pixel over the middle of the face box. Both photos show it (the profile's fdp.11.4 comes from
+// its silhouette too), so it ties the two photos' vertical scales together where the profile's
+// lips and chin are unsure. Nothing when the head runs into the top edge or the mask ends
+// implausibly close above the eyes. `face_*`, `eye_y`, `chin_y`: mask pixels.
+std::optional<Landmark2D> frontHeadTop(const Raster<uint8_t>& mask, float face_x0, float face_x1,
+                                       float eye_y, float chin_y, const HeadTopOptions& options);
 
 // The camera of a copy of the photo resized by `scale` to width x height.
 Camera scaledCamera(Camera c, float scale, int width, int height);
