@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <string>
 #include <tuple>
 
 #include "gltf/gltf_mesh.h"
@@ -232,6 +233,44 @@ TEST(Gltf, RoundTripsMeshTextureTargetsAnimationAndExtras) {
     EXPECT_EQ(mesh->targets[t].name, targets[t].name);
     EXPECT_EQ(mesh->targets[t].position_deltas, targets[t].position_deltas);
   }
+}
+
+// The reader's node and animation stages on a hand-written glTF: a node given by a matrix
+// (translation (1, 2, 3), 90 degrees about +Z, uniform scale 2) comes back as TRS, and a STEP
+// translation channel keeps its keys.
+TEST(Gltf, ReadsNodeMatricesAndStepChannels) {
+  const std::string text = R"({
+    "asset": {"version": "2.0", "generator": "hand"},
+    "nodes": [{"name": "n", "matrix": [0,2,0,0, -2,0,0,0, 0,0,2,0, 1,2,3,1]}],
+    "scenes": [{"nodes": [0]}], "scene": 0,
+    "buffers": [{"byteLength": 32,
+                 "uri": "data:application/octet-stream;base64,AAAAAAAAgD8AAAAAAAAAAAAAAAAAAIA/AACAPwAAgD8="}],
+    "bufferViews": [{"buffer": 0, "byteOffset": 0, "byteLength": 8},
+                    {"buffer": 0, "byteOffset": 8, "byteLength": 24}],
+    "accessors": [{"bufferView": 0, "componentType": 5126, "count": 2, "type": "SCALAR",
+                   "min": [0], "max": [1]},
+                  {"bufferView": 1, "componentType": 5126, "count": 2, "type": "VEC3"}],
+    "animations": [{"name": "move",
+                    "samplers": [{"input": 0, "output": 1, "interpolation": "STEP"}],
+                    "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}]
+  })";
+  auto s =
+      readGlb(std::span<const uint8_t>(reinterpret_cast<const uint8_t*>(text.data()), text.size()));
+  ASSERT_TRUE(s.ok()) << s.error().toString();
+  ASSERT_EQ(s->nodes.size(), 1u);
+  const GltfNode& n = s->nodes[0];
+  EXPECT_TRUE(n.translation.isApprox(Vec3f(1, 2, 3)));
+  EXPECT_TRUE(n.scale.isApprox(Vec3f(2, 2, 2)));
+  const Eigen::Quaternionf expected(Eigen::AngleAxisf(float(M_PI / 2), Vec3f::UnitZ()));
+  EXPECT_NEAR(std::abs(n.rotation.dot(expected)), 1.0f, 1e-6f);
+  EXPECT_EQ(s->roots, std::vector<int>{0});
+  ASSERT_EQ(s->animations.size(), 1u);
+  ASSERT_EQ(s->animations[0].channels.size(), 1u);
+  const GltfChannel& c = s->animations[0].channels[0];
+  EXPECT_EQ(c.path, GltfPath::kTranslation);
+  EXPECT_EQ(c.interpolation, GltfInterpolation::kStep);
+  EXPECT_EQ(c.times, (std::vector<float>{0, 1}));
+  EXPECT_EQ(c.values, (std::vector<float>{0, 0, 0, 1, 1, 1}));
 }
 
 TEST(Gltf, WeldsByPositionWithoutVertexIds) {
