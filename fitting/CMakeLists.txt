@@ -4,4 +4,4 @@ photohead_add_library(photohead_fitting
           inner_parts.cpp nonrigid_fit.cpp observations.cpp rigid_groups.cpp silhouette.cpp
           soft_deformer.cpp
   PUBLIC photohead_core photohead_head
-  PRIVATE photohead_opencv)
+  PRIVATE photohead_render photohead_opencv)

@@ -1,3 +1,3 @@
 photohead_add_test(render_test
-  SOURCES renderer_test.cpp
+  SOURCES rasterize_test.cpp renderer_test.cpp
   LIBS photohead_render)
