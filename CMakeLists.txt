@@ -31,6 +31,7 @@ add_subdirectory(texturing)
 add_subdirectory(rig)
 add_subdirectory(services)
 add_subdirectory(api)
+add_subdirectory(tools)
 
 if(PHOTOHEAD_BUILD_TESTS)
   enable_testing()

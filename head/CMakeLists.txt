@@ -7,7 +7,7 @@ photohead_add_library(photohead_head_format
   PUBLIC photohead_core)
 
 photohead_add_library(photohead_head
-  SOURCES template_head.cpp
+  SOURCES template_head.cpp shape_model.cpp
   PUBLIC photohead_core
   PRIVATE photohead_head_format nlohmann_json::nlohmann_json)
 
@@ -51,6 +51,20 @@ else()
     VERBATIM)
 endif()
 add_dependencies(photohead_head photohead_template_asset)
+
+# The committed shape-model asset (derived from ICT-FaceKit by tools/shape_model) goes into the
+# asset cache beside the template, where loadShapeModel() finds it.
+set(PHOTOHEAD_SHAPE_MODEL ${CMAKE_CURRENT_SOURCE_DIR}/assets/shape_model.bin)
+if(EXISTS ${PHOTOHEAD_SHAPE_MODEL})
+  add_custom_command(OUTPUT ${PHOTOHEAD_ASSET_DIR}/shape_model/shape_model.bin
+    COMMAND ${CMAKE_COMMAND} -E copy_if_different ${PHOTOHEAD_SHAPE_MODEL}
+            ${PHOTOHEAD_ASSET_DIR}/shape_model/shape_model.bin
+    DEPENDS ${PHOTOHEAD_SHAPE_MODEL}
+    VERBATIM)
+  add_custom_target(photohead_shape_model_asset
+    DEPENDS ${PHOTOHEAD_ASSET_DIR}/shape_model/shape_model.bin)
+  add_dependencies(photohead_head photohead_shape_model_asset)
+endif()
 
 # Renders of the template with its feature points (docs/template_front.png, _side.png).
 add_executable(photohead_render_template render_template.cpp)

@@ -1,5 +1,5 @@
 photohead_add_test(head_test
-  SOURCES template_head_test.cpp
+  SOURCES template_head_test.cpp shape_model_test.cpp
   LIBS photohead_head photohead_head_format nlohmann_json::nlohmann_json)
 # The determinism test reruns the derivation tool into a temporary directory.
 target_compile_definitions(head_test PRIVATE
