@@ -1,3 +1,3 @@
 photohead_add_test(fitting_test
-  SOURCES fit_test.cpp inner_parts_test.cpp
-  LIBS photohead_fitting photohead_core photohead_head)
+  SOURCES fit_test.cpp inner_parts_test.cpp model_fit_test.cpp
+  LIBS photohead_fitting photohead_core photohead_head photohead_render)

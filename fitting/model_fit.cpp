@@ -1,0 +1,411 @@
+#include "fitting/model_fit.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string_view>
+
+#include "fitting/inner_parts.h"
+#include "fitting/silhouette.h"
+
+namespace ph {
+namespace {
+
+constexpr int kFront = 0, kProfile = 1;
+using Mat3X = Eigen::Matrix<float, 3, Eigen::Dynamic>;
+using Mat23 = Eigen::Matrix<float, 2, 3>;
+
+// One 2D measurement of a model point p(w) = p0 + B w.
+struct Obs {
+  int view = 0;
+  Vec2f pixel = Vec2f::Zero();
+  float weight = 1;    // confidence x pinning x Huber
+  float sigma = 1;     // metres
+  bool along = false;  // contour: only the component along `dir` counts
+  Vec2f dir = Vec2f::Zero();
+  Vec3f p0 = Vec3f::Zero();
+  Mat3X B;
+};
+
+struct Landmark {
+  int view = 0;
+  Vec2f pixel;
+  float weight = 1;
+  Vec3i vertices;
+  Vec3f bary;
+};
+
+float pixelsPerUnit(const Camera& c, const Vec3f& x) {
+  if (c.projection == Projection::kOrthographic) return 0.5f * (c.fx + c.fy);
+  return 0.5f * (c.fx + c.fy) / std::max(1e-6f, c.toCamera(x).z());
+}
+
+Mat23 projectionJacobian(const Camera& c, const Vec3f& x) {
+  Mat23 J;
+  if (c.projection == Projection::kOrthographic) {
+    J.row(0) = c.fx * c.rotation.row(0);
+    J.row(1) = c.fy * c.rotation.row(1);
+    return J;
+  }
+  const Vec3f q = c.toCamera(x);
+  const float z = std::max(1e-6f, q.z());
+  Mat23 P;
+  P << c.fx / z, 0, -c.fx * q.x() / (z * z), 0, c.fy / z, -c.fy * q.y() / (z * z);
+  return P * c.rotation;
+}
+
+// Camera moved by d = (rotation vector about `pivot`, translation, log scale (orthographic)).
+Camera perturbed(const Camera& c, const Eigen::Matrix<float, 7, 1>& d, const Vec3f& pivot) {
+  Camera o = c;
+  const Vec3f w = d.head<3>();
+  const Mat3f dR =
+      w.norm() > 0 ? Mat3f(Eigen::AngleAxisf(w.norm(), w.normalized())) : Mat3f::Identity();
+  o.rotation = dR * c.rotation;
+  o.translation = c.rotation * pivot + c.translation + d.segment<3>(3) - o.rotation * pivot;
+  if (c.projection == Projection::kOrthographic) {
+    o.fx = c.fx * std::exp(d[6]);
+    o.fy = c.fy * std::exp(d[6]);
+  }
+  return o;
+}
+
+// Residual rows of one observation at p, in units of its sigma (ppu: pixels per metre, held
+// fixed within a step so that a camera step cannot shrink residuals by zooming out).
+int residual(const Obs& o, const Camera& c, const Vec3f& p, float ppu, float* out) {
+  const Vec2f e = (c.project(p).head<2>() - o.pixel) * (std::sqrt(o.weight) / (ppu * o.sigma));
+  if (o.along) {
+    out[0] = o.dir.dot(e);
+    return 1;
+  }
+  out[0] = e.x(), out[1] = e.y();
+  return 2;
+}
+
+float huberWeight(float r, float k) { return r <= k ? 1.0f : k / r; }
+
+int featureIndex(const FitTemplate& t, std::string_view id) {
+  for (size_t i = 0; i < t.features.size(); ++i)
+    if (t.features[i].id == id) return int(i);
+  return -1;
+}
+
+Vec3f pointOf(const Landmark& l, std::span<const Vec3f> pos) {
+  Vec3f p = Vec3f::Zero();
+  for (int k = 0; k < 3; ++k)
+    if (l.vertices[k] >= 0) p += l.bary[k] * pos[size_t(l.vertices[k])];
+  return p;
+}
+
+Mat3X basisOf(const ShapeModel& m, const Vec3i& vertices, const Vec3f& bary, int cols) {
+  Mat3X B = Mat3X::Zero(3, cols);
+  for (int k = 0; k < 3; ++k)
+    if (vertices[k] >= 0) B += bary[k] * m.basis.block(3 * long(vertices[k]), 0, 3, cols);
+  return B;
+}
+
+// Columns of the model used: the first K identity modes, then the expressions (if fitted).
+struct Columns {
+  int k = 0, e = 0;
+  int total() const { return k + e; }
+};
+
+}  // namespace
+
+Status ModelFitOptions::check() const {
+  auto bad = [](const std::string& what) {
+    return makeError(ErrorCode::kInvalidArgument, "ModelFitOptions." + what);
+  };
+  if (identity_modes < 0) return bad("identity_modes must be >= 0");
+  if (rounds < 1 || rounds > 50) return bad("rounds must be in 1..50");
+  if (!(landmark_sigma > 0) || !(contour_sigma > 0)) return bad("sigmas must be > 0");
+  if (!(contour_weight >= 0)) return bad("contour_weight must be >= 0");
+  if (max_contour_points < 0) return bad("max_contour_points must be >= 0");
+  if (!(huber > 0)) return bad("huber must be > 0");
+  if (!(expression_prior >= 0)) return bad("expression_prior must be >= 0");
+  if (!(contour_max_distance > 0)) return bad("contour_max_distance must be > 0");
+  if (max_raster_size < 64 || max_raster_size > 4096)
+    return bad("max_raster_size must be in 64..4096");
+  return Status::success();
+}
+
+FitTemplate withRestShape(const FitTemplate& tmpl, std::span<const Vec3f> rest) {
+  FitTemplate t = tmpl;
+  t.mesh.setPositions(rest);
+  if (!t.inner.empty())
+    t.inner_rest_depth =
+        depthsBehindSurface(t.mesh.triangles(), t.inner, t.outer_faces, t.mesh.positions());
+  return t;
+}
+
+Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel& model,
+                                       const FitInputs& inputs, const ModelFitOptions& options,
+                                       const FitOptions& camera_init) {
+  PH_RETURN_IF_ERROR(options.check());
+  const int nv = tmpl.mesh.numVertices();
+  if (model.numVertices() != nv)
+    return makeError(ErrorCode::kInvalidArgument,
+                     "fitShapeModel: the shape model's vertex count differs from the template's");
+  Columns cols;
+  cols.k = options.identity_modes > 0 ? std::min(options.identity_modes, model.num_identity)
+                                      : model.num_identity;
+  cols.e = options.fit_expressions ? model.numExpressions() : 0;
+  const int M = cols.total();
+
+  // Initial cameras: fitHead's global fit of the model's neutral (pose, scale, and the
+  // profile's side from the nose direction).
+  FitOptions init = camera_init;
+  init.icp_rounds = 0;
+  init.soft_rounds = 0;
+  const FitTemplate neutral_tmpl = withRestShape(tmpl, model.neutral);
+  auto global = fitHead(neutral_tmpl, inputs, init);
+  if (!global) return global.error();
+  Camera cams[2] = {global->front_camera, global->profile_camera};
+  const bool has_profile = global->has_profile;
+
+  // Landmark matches, as fitHead makes them.
+  std::vector<Landmark> lms;
+  const std::vector<std::string> outline(tmpl.outline_features.begin(),
+                                         tmpl.outline_features.end());
+  const FitView* fv[2] = {&inputs.front, &inputs.profile};
+  for (int view = 0; view < (has_profile ? 2 : 1); ++view)
+    for (const Landmark2D& l : fv[view]->landmarks) {
+      const int fi = featureIndex(tmpl, l.id);
+      if (fi < 0 || !(l.confidence > 0) || !l.position.allFinite()) continue;
+      const auto in = [&](const std::vector<std::string>& list) {
+        return std::find(list.begin(), list.end(), l.id) != list.end();
+      };
+      if (in(options.excluded_features)) continue;
+      if (view == kProfile && in(outline)) continue;
+      const float pin = in(fv[view]->pinned) ? camera_init.pinned_landmark_weight : 1.0f;
+      const SurfacePoint& sp = tmpl.features[size_t(fi)].point;
+      lms.push_back(
+          {view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights});
+    }
+  if (std::count_if(lms.begin(), lms.end(), [](const Landmark& l) { return l.view == 0; }) < 4)
+    return makeError(ErrorCode::kInvalidArgument, "fitShapeModel: fewer than 4 front landmarks");
+
+  // Silhouettes.
+  fitting_internal::ContourTarget contour[2];
+  const bool use_contours = options.contour_weight > 0 && options.max_contour_points > 0;
+  if (use_contours)
+    for (int view = 0; view < (has_profile ? 2 : 1); ++view)
+      contour[view] = fitting_internal::buildContourTarget(fv[view]->mask);
+  const auto tris = tmpl.mesh.triangles();
+  const fitting_internal::VertexFaces adjacency = fitting_internal::buildVertexFaces(nv, tris);
+  std::vector<char> contour_ok(size_t(nv), 1);
+  for (int v : tmpl.rigid) contour_ok[size_t(v)] = 0;
+  for (int v : tmpl.no_contour) contour_ok[size_t(v)] = 0;
+  for (int b : tmpl.mesh.boundaryVertices()) contour_ok[size_t(b)] = 0;
+  const int chin = featureIndex(tmpl, "ibug.8");
+  std::vector<int> eyes;
+  for (int i = 36; i <= 47; ++i)
+    if (int f = featureIndex(tmpl, "ibug." + std::to_string(i)); f >= 0) eyes.push_back(f);
+
+  Eigen::VectorXf w = Eigen::VectorXf::Zero(M);
+  Eigen::VectorXf lambda = Eigen::VectorXf::Ones(M);
+  lambda.tail(cols.e).setConstant(options.expression_prior);
+  const auto evaluate = [&](const Eigen::VectorXf& c) {
+    const Eigen::VectorXf off = model.basis.leftCols(cols.k) * c.head(cols.k) +
+                                model.basis.middleCols(model.num_identity, cols.e) * c.tail(cols.e);
+    std::vector<Vec3f> out = model.neutral;
+    for (int v = 0; v < nv; ++v) out[size_t(v)] += off.segment<3>(3 * long(v));
+    return out;
+  };
+  // Model columns used, as one matrix (identity modes then expressions).
+  Eigen::MatrixXf basis(model.basis.rows(), M);
+  basis.leftCols(cols.k) = model.basis.leftCols(cols.k);
+  basis.rightCols(cols.e) = model.basis.middleCols(model.num_identity, cols.e);
+  ShapeModel used;  // view of `basis` for basisOf
+  used.basis = std::move(basis);
+
+  ModelFitResult result;
+  std::vector<Vec3f> pos = evaluate(w);
+  for (int round = 0; round < options.rounds; ++round) {
+    // Observations at the current shape.
+    std::vector<Obs> obs;
+    for (const Landmark& l : lms) {
+      Obs o;
+      o.view = l.view;
+      o.pixel = l.pixel;
+      o.weight = l.weight;
+      o.sigma = options.landmark_sigma;
+      o.B = basisOf(used, l.vertices, l.bary, M);
+      Vec3f p0 = Vec3f::Zero();
+      for (int k = 0; k < 3; ++k)
+        if (l.vertices[k] >= 0) p0 += l.bary[k] * model.neutral[size_t(l.vertices[k])];
+      o.p0 = p0;
+      obs.push_back(std::move(o));
+    }
+    if (use_contours && chin >= 0 && !eyes.empty()) {
+      const SurfacePoint& chin_point = tmpl.features[size_t(chin)].point;
+      const float chin_y = pointOf({0, {}, 1, chin_point.vertices, chin_point.weights}, pos).y();
+      float eye_y = 0;
+      for (int f : eyes) {
+        Landmark l{0,
+                   {},
+                   1,
+                   tmpl.features[size_t(f)].point.vertices,
+                   tmpl.features[size_t(f)].point.weights};
+        eye_y += pointOf(l, pos).y() / float(eyes.size());
+      }
+      const float face_h = std::max(1e-6f, eye_y - chin_y);
+      const std::vector<Vec3f> normals = [&] {
+        Mesh m = tmpl.mesh;
+        m.setPositions(pos);
+        return m.vertexNormals();
+      }();
+      for (int view = 0; view < (has_profile ? 2 : 1); ++view) {
+        if (contour[view].empty()) continue;
+        std::vector<char> eligible = contour_ok;
+        const float min_y = view == kFront ? chin_y : chin_y - 0.05f * face_h;
+        for (int v = 0; v < nv; ++v)
+          if (pos[size_t(v)].y() < min_y) eligible[size_t(v)] = 0;
+        const Camera& cam = cams[view];
+        const std::vector<int> verts = fitting_internal::outerContourVertices(
+            pos, tris, adjacency, cam, eligible, options.max_raster_size);
+        const size_t stride =
+            std::max<size_t>(1, (verts.size() + size_t(options.max_contour_points) - 1) /
+                                    size_t(options.max_contour_points));
+        int matched = 0;
+        for (size_t i = 0; i < verts.size(); i += stride) {
+          const int v = verts[i];
+          const Vec3f& x = pos[size_t(v)];
+          const Vec2f p = cam.project(x).head<2>();
+          const Vec2f* q = contour[view].nearestTo(p);
+          const float ppu = pixelsPerUnit(cam, x);
+          if (q == nullptr || (*q - p).norm() > options.contour_max_distance * face_h * ppu)
+            continue;
+          const Vec3f ray = cam.projection == Projection::kOrthographic
+                                ? cam.viewDirection()
+                                : Vec3f((x - cam.position()).normalized());
+          if (std::abs(normals[size_t(v)].dot(ray)) > 0.4f) continue;
+          Vec2f dir = cam.project(x + 0.01f * face_h * normals[size_t(v)]).head<2>() - p;
+          if (dir.norm() < 1e-6f) continue;
+          dir.normalize();
+          Obs o;
+          o.view = view;
+          o.pixel = *q;
+          o.weight = options.contour_weight;
+          o.sigma = options.contour_sigma;
+          o.along = true;
+          o.dir = dir;
+          o.B = used.basis.block(3 * long(v), 0, 3, M);
+          o.p0 = model.neutral[size_t(v)];
+          obs.push_back(std::move(o));
+          ++matched;
+        }
+        result.contour_matches[view] = matched;
+      }
+    }
+    // Huber weights from the current residuals.
+    for (Obs& o : obs) {
+      const Vec3f p = o.p0 + o.B * w;
+      float r[2];
+      const float ppu = pixelsPerUnit(cams[o.view], p);
+      Obs unit = o;
+      unit.weight = 1;
+      const int n = residual(unit, cams[o.view], p, ppu, r);
+      const float norm = n == 1 ? std::abs(r[0]) : std::hypot(r[0], r[1]);
+      o.weight *= huberWeight(norm, options.huber);
+    }
+    // Camera steps (Gauss-Newton, numeric Jacobian, Levenberg damping).
+    for (int view = 0; view < (has_profile ? 2 : 1); ++view) {
+      Vec3f pivot = Vec3f::Zero();
+      int n = 0;
+      for (const Obs& o : obs)
+        if (o.view == view) pivot += o.p0 + o.B * w, ++n;
+      if (n < 3) continue;
+      pivot /= float(n);
+      const float ppu = pixelsPerUnit(cams[view], pivot);
+      for (int step = 0; step < 2; ++step) {
+        const auto residuals = [&](const Camera& c) {
+          std::vector<float> r;
+          for (const Obs& o : obs) {
+            if (o.view != view) continue;
+            float e[2];
+            const int k = residual(o, c, o.p0 + o.B * w, ppu, e);
+            r.insert(r.end(), e, e + k);
+          }
+          return Eigen::VectorXf(Eigen::Map<Eigen::VectorXf>(r.data(), long(r.size())));
+        };
+        const Eigen::VectorXf r0 = residuals(cams[view]);
+        Eigen::MatrixXf J(r0.size(), 7);
+        const float h = 1e-3f;
+        for (int j = 0; j < 7; ++j) {
+          Eigen::Matrix<float, 7, 1> d = Eigen::Matrix<float, 7, 1>::Zero();
+          d[j] = j >= 3 && j < 6 ? h * 0.1f : h;  // translations in metres
+          J.col(j) = (residuals(perturbed(cams[view], d, pivot)) - r0) / d[j];
+        }
+        Eigen::MatrixXf H = J.transpose() * J;
+        H.diagonal().array() += 1e-3f * (H.diagonal().array() + 1e-3f);
+        const Eigen::Matrix<float, 7, 1> delta = -H.ldlt().solve(J.transpose() * r0);
+        if (!delta.allFinite()) break;
+        cams[view] = perturbed(cams[view], delta, pivot);
+      }
+    }
+    // Coefficient step: exact for orthographic cameras (the model is linear), one
+    // Gauss-Newton step for pinhole ones; expressions are kept in 0..1.
+    Eigen::MatrixXf H = lambda.asDiagonal();
+    Eigen::VectorXf g = lambda.cwiseProduct(w);
+    for (const Obs& o : obs) {
+      const Vec3f p = o.p0 + o.B * w;
+      const Camera& c = cams[o.view];
+      const float ppu = pixelsPerUnit(c, p);
+      const float s = std::sqrt(o.weight) / (ppu * o.sigma);
+      Eigen::MatrixXf Jr = s * (projectionJacobian(c, p) * o.B);  // 2 x M
+      Eigen::VectorXf e = s * (c.project(p).head<2>() - o.pixel);
+      if (o.along) {
+        Jr = o.dir.transpose() * Jr;
+        e = Eigen::VectorXf::Constant(1, o.dir.dot(e.head<2>()));
+      }
+      H += Jr.transpose() * Jr;
+      g += Jr.transpose() * e;
+    }
+    const Eigen::VectorXf delta = -H.ldlt().solve(g);
+    if (!delta.allFinite()) return makeError(ErrorCode::kFitFailed, "fitShapeModel: singular");
+    w += delta;
+    for (int e = 0; e < cols.e; ++e) w[cols.k + e] = std::clamp(w[cols.k + e], 0.0f, 1.0f);
+    pos = evaluate(w);
+  }
+
+  for (int view = 0; view < 2; ++view) {
+    double sum = 0;
+    int n = 0;
+    for (const Landmark& l : lms)
+      if (l.view == view)
+        sum += (cams[view].project(pointOf(l, pos)).head<2>() - l.pixel).squaredNorm(), ++n;
+    result.landmark_rms_px[view] = n > 0 ? float(std::sqrt(sum / n)) : 0.0f;
+  }
+  result.identity.assign(w.data(), w.data() + cols.k);
+  result.expression.assign(size_t(model.numExpressions()), 0.0f);
+  for (int e = 0; e < cols.e; ++e) result.expression[size_t(e)] = w[cols.k + e];
+  result.expressive = pos;
+  result.neutral = model.evaluate(result.identity);
+  result.front_camera = cams[0];
+  result.profile_camera = cams[1];
+  result.has_profile = has_profile;
+  return result;
+}
+
+Expected<FitResult> fitHeadWithPrior(const FitTemplate& tmpl, const ShapeModel& model,
+                                     const FitInputs& inputs, const FitOptions& fit_options,
+                                     const ModelFitOptions& model_options, bool refine,
+                                     ModelFitResult* stage1) {
+  auto s1 = fitShapeModel(tmpl, model, inputs, model_options, fit_options);
+  if (!s1) return s1.error();
+  if (stage1) *stage1 = *s1;
+  if (refine) return fitHead(withRestShape(tmpl, s1->neutral), inputs, fit_options);
+  FitResult r;
+  r.mesh = tmpl.mesh;
+  r.mesh.setPositions(s1->neutral);
+  r.global_mesh = r.mesh;
+  r.front_camera = s1->front_camera;
+  r.profile_camera = s1->profile_camera;
+  r.has_profile = s1->has_profile;
+  r.landmark_rms_px[0] = s1->landmark_rms_px[0];
+  r.landmark_rms_px[1] = s1->landmark_rms_px[1];
+  r.contour_matches[0] = s1->contour_matches[0];
+  r.contour_matches[1] = s1->contour_matches[1];
+  return r;
+}
+
+}  // namespace ph

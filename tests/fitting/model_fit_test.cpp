@@ -1,0 +1,192 @@
+// Stage 1 of the shape-prior fit on heads drawn from the shipped model itself: exact projected
+// landmarks and rendered silhouettes, with known identity and expression coefficients.
+#include "fitting/model_fit.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "core/landmarks.h"
+#include "head/shape_model.h"
+#include "head/template_head.h"
+#include "render/renderer.h"
+
+namespace ph {
+namespace {
+
+struct Fixture {
+  TemplateHead head;
+  FitTemplate tmpl;
+  ShapeModel model;
+};
+
+const Fixture* fixture() {
+  static const Fixture* f = [] {
+    auto head = loadTemplateHead();
+    auto model = loadShapeModel();
+    if (!head || !model) return static_cast<Fixture*>(nullptr);
+    auto* x = new Fixture{std::move(*head), {}, std::move(*model)};
+    x->tmpl = makeFitTemplate(x->head);
+    return x;
+  }();
+  return f;
+}
+
+// Front (yaw 0) and profile (yaw 90, the person's left) orthographic photos of `positions`:
+// every template feature the view shows (the profile: those not on the far side) and the
+// rendered silhouette.
+FitInputs photos(const Fixture& f, const std::vector<Vec3f>& positions) {
+  Mesh m = f.tmpl.mesh;
+  m.setPositions(positions);
+  FitInputs in;
+  const Eigen::AlignedBox3f box = m.bounds();
+  for (int view = 0; view < 2; ++view) {
+    const Camera cam =
+        Camera::orbitOrthographic(view == 0 ? 0.0f : 90.0f, 0, box.center(), 2000.0f, 600, 700);
+    FitView& fv = view == 0 ? in.front : in.profile;
+    fv.camera = cam;
+    for (const FeaturePoint& p : f.tmpl.features) {
+      const Vec3f x = p.point.position(m);
+      if (view == 1 && x.x() < -0.003f) continue;
+      fv.landmarks.push_back({p.id, cam.project(x).head<2>(), 1.0f});
+    }
+    RenderOptions ro;
+    ro.shade = false;
+    auto r = renderMesh(m, cam, ro);
+    if (r) fv.mask = r->mask;
+  }
+  return in;
+}
+
+// RMS distance (m) between two shapes over the skin within 10 cm of the nose tip, after a
+// similarity alignment of `a` onto `b` there: orthographic photos do not show the head's size.
+double faceRms(const Fixture& f, const std::vector<Vec3f>& a, const std::vector<Vec3f>& b) {
+  Mesh m = f.tmpl.mesh;
+  m.setPositions(b);
+  const Vec3f nose = f.head.findFeature("ibug.30")->point.position(m);
+  std::vector<int> verts;
+  for (int v : f.tmpl.mesh.partVertices("skin"))
+    if ((b[size_t(v)] - nose).norm() < 0.1f) verts.push_back(v);
+  Eigen::Matrix3Xf src(3, long(verts.size())), dst(3, long(verts.size()));
+  for (size_t i = 0; i < verts.size(); ++i) {
+    src.col(long(i)) = a[size_t(verts[i])];
+    dst.col(long(i)) = b[size_t(verts[i])];
+  }
+  const Eigen::Matrix4f T = Eigen::umeyama(src, dst, true);
+  const Eigen::Matrix3Xf moved = (T.block<3, 3>(0, 0) * src).colwise() + T.block<3, 1>(0, 3);
+  return std::sqrt((moved - dst).squaredNorm() / double(std::max<size_t>(1, verts.size())));
+}
+
+std::vector<float> randomIdentity(int k, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> n(0, 1);
+  std::vector<float> w(static_cast<size_t>(k));
+  for (float& x : w) x = n(rng);
+  return w;
+}
+
+TEST(ModelFit, OptionsAreChecked) {
+  ModelFitOptions o;
+  EXPECT_TRUE(o.check().ok());
+  o.rounds = 0;
+  EXPECT_FALSE(o.check().ok());
+  o = {};
+  o.huber = 0;
+  EXPECT_FALSE(o.check().ok());
+  o = {};
+  o.landmark_sigma = -1;
+  EXPECT_FALSE(o.check().ok());
+}
+
+TEST(ModelFit, RecoversKnownCoefficientsFromExactLandmarks) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const std::vector<float> truth_w = randomIdentity(8, 11);
+  const std::vector<Vec3f> truth = f->model.evaluate(truth_w);
+  ModelFitOptions o;
+  o.identity_modes = 8;
+  o.fit_expressions = false;
+  o.landmark_sigma = 0.0003f;  // exact data: the prior barely matters
+  o.contour_sigma = 0.0005f;
+  o.rounds = 8;
+  auto r = fitShapeModel(f->tmpl, f->model, photos(*f, truth), o);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  // Mode 0 is mostly the head's size, which orthographic photos leave to the prior.
+  for (int k = 1; k < 8; ++k) EXPECT_NEAR(r->identity[size_t(k)], truth_w[size_t(k)], 0.25) << k;
+  const double before = faceRms(*f, f->model.neutral, truth);
+  const double after = faceRms(*f, r->neutral, truth);
+  EXPECT_LT(after, 0.0005) << "RMS " << after * 1000 << " mm (unfitted " << before * 1000 << ")";
+  EXPECT_LT(after, 0.2 * before);
+  EXPECT_LT(r->landmark_rms_px[0], 1.0f);
+}
+
+TEST(ModelFit, OneGrossOutlierDoesNotBendTheHead) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 5));
+  FitInputs clean = photos(*f, truth);
+  FitInputs bad = clean;
+  float face_px = 0;  // eye corner to eye corner
+  Landmark2D* nose = nullptr;
+  for (Landmark2D& l : bad.front.landmarks) {
+    if (l.id == "ibug.33") nose = &l;
+    if (l.id == "ibug.36") face_px -= l.position.x();
+    if (l.id == "ibug.45") face_px += l.position.x();
+  }
+  ASSERT_NE(nose, nullptr);
+  nose->position += Vec2f(0.2f, 0.3f) * std::abs(face_px);  // ~30% of the face off
+  ModelFitOptions robust;
+  ModelFitOptions plain = robust;
+  plain.huber = 1e6f;  // effectively least squares
+  auto ref = fitShapeModel(f->tmpl, f->model, clean, robust);
+  auto rb = fitShapeModel(f->tmpl, f->model, bad, robust);
+  auto ls = fitShapeModel(f->tmpl, f->model, bad, plain);
+  ASSERT_TRUE(ref.ok() && rb.ok() && ls.ok());
+  const double moved_robust = faceRms(*f, rb->neutral, ref->neutral);
+  const double moved_plain = faceRms(*f, ls->neutral, ref->neutral);
+  EXPECT_LT(moved_robust, 0.4 * moved_plain)
+      << moved_robust * 1000 << " mm against " << moved_plain * 1000 << " mm";
+  EXPECT_LT(moved_robust, 0.0005) << moved_robust * 1000 << " mm";
+}
+
+TEST(ModelFit, SmileAndOpenJawStillGiveAClosedNeutralMouth) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const int jaw = f->model.expressionIndex("jawOpen");
+  const int smile_l = f->model.expressionIndex("mouthSmile_L");
+  const int smile_r = f->model.expressionIndex("mouthSmile_R");
+  ASSERT_GE(jaw, 0);
+  ASSERT_GE(smile_l, 0);
+  std::vector<float> e(size_t(f->model.numExpressions()), 0.0f);
+  e[size_t(jaw)] = 0.4f;
+  e[size_t(smile_l)] = e[size_t(smile_r)] = 0.7f;
+  const std::vector<float> w = randomIdentity(20, 9);
+  const std::vector<Vec3f> neutral_truth = f->model.evaluate(w);
+  const std::vector<Vec3f> photo_truth = f->model.evaluate(w, e);
+  auto r = fitShapeModel(f->tmpl, f->model, photos(*f, photo_truth), ModelFitOptions{});
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  EXPECT_GT(r->expression[size_t(jaw)], 0.2f);
+  EXPECT_GT(r->expression[size_t(smile_l)], 0.35f);
+  // Mouth opening: inner upper lip (ibug.62) to inner lower lip (ibug.66).
+  Mesh m = f->tmpl.mesh;
+  const auto gap = [&](const std::vector<Vec3f>& p) {
+    m.setPositions(p);
+    return (f->head.findFeature("ibug.62")->point.position(m) -
+            f->head.findFeature("ibug.66")->point.position(m))
+        .norm();
+  };
+  EXPECT_GT(gap(photo_truth), gap(neutral_truth) + 0.004f) << "the photo's mouth is open";
+  EXPECT_NEAR(gap(r->neutral), gap(neutral_truth), 0.0015f);
+  const double err = faceRms(*f, r->neutral, neutral_truth);
+  const double ignore_expression = [&] {
+    ModelFitOptions o;
+    o.fit_expressions = false;
+    auto n = fitShapeModel(f->tmpl, f->model, photos(*f, photo_truth), o);
+    return n ? faceRms(*f, n->neutral, neutral_truth) : 1.0;
+  }();
+  EXPECT_LT(err, 0.0015) << err * 1000 << " mm";
+  EXPECT_LT(err, ignore_expression) << "explaining the expression beats ignoring it";
+}
+
+}  // namespace
+}  // namespace ph
