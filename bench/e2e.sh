@@ -7,7 +7,8 @@
 #  - accuracy (when ../shared is present): e2e_bench on ICT-FaceKit renders with detected
 #    landmarks (bench/e2e/e2e_bench.cpp).
 # Last line: JSON with wall_s_median, peak_rss_mb, batch_heads_per_min, stage shares and, when
-# ../shared is present, e2e_median_mm.
+# ../shared is present, e2e_median_mm and prior_only_median_mm (the shape prior's stage 1 alone on
+# the same in-model people, e2e_bench --prior model).
 set -euo pipefail
 runs=5
 batch_heads=40
@@ -83,6 +84,15 @@ shared="${PHOTOHEAD_SHARED_DIR:-$PHOTOHEAD_ROOT/../shared}"
 if [ -f "$shared/datasets/ict-facekit/generic_neutral_mesh.obj" ] && [ -x "$build/bench/e2e/e2e_bench" ]; then
   echo "== accuracy: ICT-FaceKit renders with detected landmarks" >&2
   acc_json="$(PHOTOHEAD_SHARED_DIR="$shared" "$build/bench/e2e/e2e_bench" | tail -n 1)"
+  echo "== accuracy: the same people, shape prior's stage 1 alone (--prior model)" >&2
+  prior_json="$(PHOTOHEAD_SHARED_DIR="$shared" "$build/bench/e2e/e2e_bench" --prior model | tail -n 1)"
+  acc_json="$(python3 - "$acc_json" "$prior_json" <<'PY'
+import json, sys
+a, p = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+a["prior_only_median_mm"] = p.get("e2e_median_mm")
+print(json.dumps(a))
+PY
+)"
 else
   echo "accuracy: skipped (../shared or e2e_bench absent)" >&2
 fi

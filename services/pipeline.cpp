@@ -44,6 +44,7 @@ Status PipelineOptions::check() const {
   PH_RETURN_IF_ERROR(front.check());
   PH_RETURN_IF_ERROR(profile.check());
   PH_RETURN_IF_ERROR(fit.check());
+  PH_RETURN_IF_ERROR(model_fit.check());
   PH_RETURN_IF_ERROR(rig.check());
   return {};
 }
@@ -65,6 +66,7 @@ std::string PipelineOptions::fingerprint() const {
     << fit.landmark_slide_min_cos << " seg=" << segmentation_rows
     << " minconf=" << min_profile_confidence << " inner=" << fit.keep_inner_parts_inside << "/"
     << fit.inner_parts.margin << "/" << fit.inner_parts.falloff_rings << " fit_fdp=";
+  if (shape_prior != ShapePrior::kOff) s << "prior=" << int(shape_prior) << " ";
   for (const std::string& id : front_fit_fdp) s << id << ",";
   return s.str();
 }
@@ -80,6 +82,7 @@ struct Pipeline::Impl {
   PipelineOptions options;
   TemplateHead head;
   FitTemplate fit_template;
+  ShapeModel shape_model;  // loaded when PipelineOptions::shape_prior is on
   std::unique_ptr<FrontLandmarker> landmarker;
   std::unique_ptr<TextureBuilder> texture_builder;
   Json setup_ms;  // one-off cost of create(), per step; a batch pays it once per worker
@@ -106,6 +109,13 @@ Expected<Pipeline> Pipeline::create(const PipelineOptions& options) {
   t = Clock::now();
   m.fit_template = makeFitTemplate(m.head);
   m.setup_ms["fit_template"] = msSince(t);
+  if (options.shape_prior != PipelineOptions::ShapePrior::kOff) {
+    t = Clock::now();
+    auto model = loadShapeModel();
+    if (!model) return model.error();
+    m.shape_model = std::move(*model);
+    m.setup_ms["shape_model"] = msSince(t);
+  }
   t = Clock::now();
   FrontLandmarksOptions front = options.front;
   front.pick_largest_face = options.pick_largest_face;
@@ -449,7 +459,12 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   for (const auto& id : corrected["front"]) inputs.front.pinned.push_back(id.get<std::string>());
   for (const auto& id : corrected["profile"])
     inputs.profile.pinned.push_back(id.get<std::string>());
-  auto fit = fitHead(m.fit_template, inputs, m.options.fit);
+  auto fit = m.options.shape_prior == PipelineOptions::ShapePrior::kOff
+                 ? fitHead(m.fit_template, inputs, m.options.fit)
+                 : fitHeadWithPrior(m.fit_template, m.shape_model, inputs, m.options.fit,
+                                    m.options.model_fit,
+                                    m.options.shape_prior ==
+                                        PipelineOptions::ShapePrior::kModelThenRefine);
   if (!fit) return inStage(fit.error(), "fitting");
   // Back to the photos' pixels.
   fit->front_camera =

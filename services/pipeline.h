@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "fitting/fit.h"
+#include "fitting/model_fit.h"
 #include "landmarks/front_landmarks.h"
 #include "landmarks/profile_landmarks.h"
 #include "rig/face_rig.h"
@@ -59,6 +60,11 @@ struct PipelineOptions {
   FrontLandmarksOptions front;
   ProfileOptions profile;
   FitOptions fit = detectedLandmarkFitOptions();
+  // Shape prior (fitting/model_fit.h, issue 18): kOff fits the template alone; kModelOnly
+  // outputs the statistical model's fit (stage 1); kModelThenRefine refines that by fitHead.
+  enum class ShapePrior { kOff, kModelOnly, kModelThenRefine };
+  ShapePrior shape_prior = ShapePrior::kOff;
+  ModelFitOptions model_fit;
   rig::RigOptions rig;
 
   Status check() const;

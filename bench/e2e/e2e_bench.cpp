@@ -20,12 +20,15 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
+#include <random>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "bench/e2e/ict_shapes.h"
 #include "head/template_head.h"
 #include "render/renderer.h"
 #include "services/pipeline.h"
@@ -83,12 +86,32 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]) == "--no-outline") options.fit.use_outline_features = false;
   bool mismatch = false, qa_table = false;  // --mismatch: each front with another's profile
+  // --out-of-model: people drawn with all 100 of ICT's identity modes (shapes.f32, beyond the K
+  // the shipped shape model carries) and photographed with random expressions (jaw open, smile,
+  // brows raised); the truth is the same person's neutral. --prior off|model|both: the
+  // pipeline's shape prior (PipelineOptions::shape_prior).
+  bool out_of_model = false;
+  std::string prior = "off";
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--out-of-model") out_of_model = true;
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--mismatch") mismatch = true;
     if (std::string(argv[i]) == "--qa") qa_table = true;  // per-head QA figures on stderr
   }
   for (int i = 1; i + 1 < argc; ++i) {
     if (std::string(argv[i]) == "--oracle") oracle = argv[i + 1];
+    if (std::string(argv[i]) == "--prior") prior = argv[i + 1];
+    if (std::string(argv[i]) == "--prior-sigma")
+      options.model_fit.landmark_sigma = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--prior-contour-sigma")
+      options.model_fit.contour_sigma = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--prior-contour-weight")
+      options.model_fit.contour_weight = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--prior-modes")
+      options.model_fit.identity_modes = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--prior-rounds") options.model_fit.rounds = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--prior-expressions")
+      options.model_fit.fit_expressions = std::atoi(argv[i + 1]) != 0;
     if (std::string(argv[i]) == "--min-profile-conf")
       options.min_profile_confidence = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--icp-rounds") options.fit.icp_rounds = std::atoi(argv[i + 1]);
@@ -146,12 +169,20 @@ int main(int argc, char** argv) {
     std::cout << "SKIP: " << ict_dir << " not found\n{\"skipped\": true}\n";
     return 0;
   }
-  auto model = synth::loadIctModel(ict_dir, 30);
+  auto model = synth::loadIctModel(ict_dir, out_of_model ? 0 : 30);
   auto tmpl = loadTemplateHead();
   if (!model || !tmpl) {
     std::cerr << (model ? tmpl.error() : model.error()).toString() << "\n";
     return 1;
   }
+  std::vector<std::pair<std::vector<Vec3f>, float>> expressions;  // delta, max weight
+  if (out_of_model && !e2e::addAllIctShapes(ict_dir, &*model, &expressions)) {
+    std::cerr << "cannot read " << ict_dir / "shapes.f32" << "\n";
+    return 1;
+  }
+  if (prior == "model") options.shape_prior = PipelineOptions::ShapePrior::kModelOnly;
+  if (prior == "both") options.shape_prior = PipelineOptions::ShapePrior::kModelThenRefine;
+  const std::vector<Vec3f> ict_neutral = model->neutral;
   options.texture_size = 1024;
   options.thumbnails = false;
   if (segmentation_rows > 0) options.segmentation_rows = segmentation_rows;
@@ -167,6 +198,7 @@ int main(int argc, char** argv) {
 
   const fs::path work = fs::temp_directory_path() / ("photohead_e2e_" + std::to_string(::getpid()));
   std::vector<double> all100, all60, per_head100, reverse60;
+  std::vector<double> neutral100;  // ICT's own generic neutral, unfitted, against the truth
   std::vector<double> region_mm[6];
   std::vector<double> icp100, icp60;
   std::vector<double> seen100,
@@ -179,6 +211,21 @@ int main(int argc, char** argv) {
     io.seed = 20261000u + unsigned(h);
     auto head = synth::makeIctHead(*model, io);
     if (!head) continue;
+    // Out of model: the photos show the person with a random expression (same seed: same
+    // identity and colours); the truth stays the neutral `head`.
+    std::optional<synth::SynthHead> expressive;
+    if (out_of_model) {
+      synth::IctModel posed = *model;
+      std::mt19937_64 rng(io.seed ^ 0x5eedu);
+      for (const auto& [delta, max_weight] : expressions) {
+        const float e = std::uniform_real_distribution<float>(0.0f, max_weight)(rng);
+        for (size_t v = 0; v < posed.neutral.size(); ++v) posed.neutral[v] += e * delta[v];
+      }
+      auto x = synth::makeIctHead(posed, io);
+      if (!x) continue;
+      expressive = std::move(*x);
+    }
+    const synth::SynthHead& photo_head = expressive ? *expressive : *head;
     const fs::path dir = work / std::to_string(h);
     // One 960 x 1200 JPEG of `person` at `yaw`, with its ground truth, as <dir>/<stem>.jpg.
     const auto shoot = [&](const synth::SynthHead& person, uint64_t seed, float yaw,
@@ -191,8 +238,8 @@ int main(int argc, char** argv) {
       auto photo = synth::renderPhoto(person, po);
       if (photo) (void)synth::writePhoto(*photo, dir, stem, "jpg", "ict");
     };
-    shoot(*head, io.seed, 0.0f, "front");
-    shoot(*head, io.seed, 90.0f, "profile");
+    shoot(photo_head, io.seed, 0.0f, "front");
+    shoot(photo_head, io.seed, 90.0f, "profile");
     LandmarkCorrections oracle_points;
     if (oracle == "front" || oracle == "both" || oracle == "all")
       if (auto t = synth::readGroundTruthLandmarks(dir / "front.json"))
@@ -290,6 +337,7 @@ int main(int argc, char** argv) {
     float brow_y = 0;  // mean height of the true brows, for the forehead region
     for (int i = 17; i <= 26; ++i) brow_y += tpos[size_t(model->ibug_vertices[size_t(i)])].y() / 10;
     std::vector<double> d100;
+    e2e::unfittedNeutralDistances(ict_neutral, *model, head->mesh, &neutral100);
     // Diagnostic: true points the same renders show, without the nostrils' and the closed
     // lips' inner surfaces, which the template's shallower nostrils and parted lips lack.
     const std::vector<char> true_seen = seenFromOutside(head->mesh);
@@ -418,6 +466,9 @@ int main(int argc, char** argv) {
       {"e2e_built", built},
       {"e2e_failed_by_code", failures},
       {"e2e_median_mm", median(all100)},
+      {"e2e_out_of_model", out_of_model},
+      {"e2e_prior", prior},
+      {"e2e_ict_neutral_median_mm", median(neutral100)},
       {"e2e_median_mm_60", median(all60)},
       {"e2e_icp_median_mm", median(icp100)},
       {"e2e_outer_median_mm", median(seen100)},

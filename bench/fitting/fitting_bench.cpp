@@ -26,6 +26,7 @@
 
 #include "core/mesh.h"
 #include "fitting/fit.h"
+#include "fitting/model_fit.h"
 #include "head/template_head.h"
 #include "landmarks/profile_landmarks.h"
 #include "synth/synth.h"
@@ -452,6 +453,19 @@ int main(int argc, char** argv) {
     e2e_people = true;
   }
   Stats stage[3];
+  // Shape prior (issue 18): stage 1 alone on every head (prior_only_*), and with --prior both
+  // the two stages replace the fit (the figures above then are the two-stage fit's).
+  Stats prior_only;
+  std::vector<double> prior_ms;
+  std::optional<ShapeModel> shape_model;
+  bool prior_both = false;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--prior-both") prior_both = true;
+#if PHOTOHEAD_HAVE_HEAD
+  if (template_name == "photohead")
+    if (auto sm = loadShapeModel(); sm && sm->numVertices() == tmpl.mesh.numVertices())
+      shape_model = std::move(*sm);
+#endif
   // The e2e bench's measure, for comparing the two: true points within 100 (60) mm of the nose
   // tip to the fitted skin only (no eyeballs or mouth cavity), full fit.
   std::vector<double> skin100, skin60;
@@ -596,7 +610,9 @@ int main(int argc, char** argv) {
         for (const Landmark2D& l : (view == 0 ? in.front : in.profile).landmarks)
           std::fprintf(stderr, "input %d %s %s %.1f %.1f %.2f\n", h, view ? "profile" : "front",
                        l.id.c_str(), l.position.x(), l.position.y(), l.confidence);
-    auto fit = fitHead(tmpl, in, options);
+    auto fit = prior_both && shape_model
+                   ? fitHeadWithPrior(tmpl, *shape_model, in, options, ModelFitOptions{}, true)
+                   : fitHead(tmpl, in, options);
     const auto t1 = std::chrono::steady_clock::now();
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
     fit_cpu_ms.push_back(1e3 * double(c1.tv_sec - c0.tv_sec) +
@@ -629,6 +645,42 @@ int main(int argc, char** argv) {
     // Ground truth points and the landmark pairs for the similarity alignment (jaw excluded).
     std::vector<Vec3f> truth_lmk;
     for (int i = 17; i < 68; ++i) truth_lmk.push_back(person[size_t(lmk[size_t(i)])]);
+    if (shape_model) {
+      // Stage 1 alone, measured as the stages below are.
+      const auto p0 = std::chrono::steady_clock::now();
+      auto s1 = fitShapeModel(tmpl, *shape_model, in, ModelFitOptions{}, options);
+      prior_ms.push_back(
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - p0).count());
+      if (s1) {
+        Eigen::Matrix3Xf a(3, 51), b(3, 51);
+        Mesh m = tmpl.mesh;
+        m.setPositions(s1->neutral);
+        for (int i = 17; i < 68; ++i) {
+          a.col(i - 17) = evalPoint(tmpl.features[size_t(tmpl_lmk_features[size_t(i)])].point,
+                                    m.positions());
+          b.col(i - 17) = truth_lmk[size_t(i - 17)];
+        }
+        const Eigen::Matrix4f T = Eigen::umeyama(a, b, true);
+        std::vector<K::Point_3> P;
+        for (const Vec3f& p : s1->neutral) {
+          const Vec3f q = T.block<3, 3>(0, 0) * p + T.block<3, 1>(0, 3);
+          P.emplace_back(q.x(), q.y(), q.z());
+        }
+        std::vector<Tri> tris;
+        for (const Vec3i& t : m.triangles())
+          tris.emplace_back(P[size_t(t[0])], P[size_t(t[1])], P[size_t(t[2])]);
+        Tree tree(tris.begin(), tris.end());
+        tree.accelerate_distance_queries();
+        std::vector<double> d;
+        for (int v = 0; v <= kNarrowFaceLast; ++v) {
+          const Vec3f& p = person[size_t(v)];
+          d.push_back(1000.0 * std::sqrt(tree.squared_distance(K::Point_3(p.x(), p.y(), p.z()))));
+        }
+        prior_only.add(d);
+      } else {
+        std::cerr << "head " << h << ": stage 1: " << s1.error().toString() << "\n";
+      }
+    }
     const Mesh* meshes[3] = {&tmpl.mesh, &fit->global_mesh, &fit->mesh};
     double med[3];
     for (int s = 0; s < 3; ++s) {
@@ -781,6 +833,13 @@ int main(int argc, char** argv) {
   out["full_median_mm"] = stage[2].median();
   out["full_mean_mm"] = stage[2].mean();
   out["full_vs_unfitted"] = stage[2].median() / stage[0].median();
+  if (shape_model && !prior_only.all.empty()) {
+    out["prior_only_median_mm"] = prior_only.median();
+    out["prior_only_mean_mm"] = prior_only.mean();
+    std::sort(prior_ms.begin(), prior_ms.end());
+    out["prior_only_ms_median"] = prior_ms.empty() ? -1.0 : prior_ms[prior_ms.size() / 2];
+    out["prior_both_stages"] = prior_both;
+  }
   out["full_skin_median_mm_100"] = percentile(skin100, 0.5);
   out["full_skin_median_mm_60"] = percentile(skin60, 0.5);
   // Diagnostics, not the headline: fitted outer skin within 60 mm of the nose tip -> truth.

@@ -258,7 +258,14 @@ int main(int argc, char** argv) {
     for (int i = 17; i < 68; ++i) {
       if (is_anchor[size_t(anchor_vertex[size_t(i)])]) continue;  // two points, one vertex
       controls.push_back(anchor_vertex[size_t(i)]);
-      targets.push_back(neutral[size_t(ict.ibug[size_t(i)])]);
+      // The handle is the point's dominant vertex; its target is offset so that the template's
+      // barycentric point itself (as the benches evaluate it) lands on ICT's vertex.
+      const SurfacePoint& sp = tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point;
+      Vec3f at = Vec3f::Zero();
+      for (int j = 0; j < 3; ++j)
+        if (sp.vertices[j] >= 0) at += sp.weights[j] * x[size_t(sp.vertices[j])];
+      targets.push_back(neutral[size_t(ict.ibug[size_t(i)])] + x[size_t(anchor_vertex[size_t(i)])] -
+                        at);
       is_anchor[size_t(anchor_vertex[size_t(i)])] = 1;
     }
     for (int v : skin_vertices) {
@@ -285,6 +292,18 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "ICP round %d: %zu handles\n", r, controls.size());
   }
 
+  {
+    double sum = 0;
+    for (int i = 17; i < 68; ++i) {
+      const SurfacePoint& sp = tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point;
+      Vec3f at = Vec3f::Zero();
+      for (int j = 0; j < 3; ++j)
+        if (sp.vertices[j] >= 0) at += sp.weights[j] * x[size_t(sp.vertices[j])];
+      sum += (at - neutral[size_t(ict.ibug[size_t(i)])]).squaredNorm();
+    }
+    std::fprintf(stderr, "iBUG 17..67 after registration: RMS %.3f mm from ICT's\n",
+                 std::sqrt(sum / 51) * to_mm);
+  }
   // 3. Transfer: every vertex's nearest ICT point carries the ICT offsets.
   std::vector<int> columns;  // ICT shape indices: identities, then the expressions
   for (int k = 0; k < num_ict_modes; ++k) columns.push_back(1 + k);
@@ -361,6 +380,29 @@ int main(int argc, char** argv) {
       for (int v = 0; v < nv; ++v)
         ours[size_t(v)] += w[size_t(k)] * full.block<3, 1>(3 * long(v), k);
     }
+    // Unfitted neutrals as the e2e bench scores them: similarity on iBUG 17..67 onto the person.
+    const auto aligned = [&](std::vector<Vec3f> q, const std::vector<Vec3f>& lm) {
+      Eigen::Matrix3Xf a(3, 51), b(3, 51);
+      for (int i = 17; i < 68; ++i) {
+        a.col(i - 17) = lm[size_t(i)];
+        b.col(i - 17) = truth[size_t(ict.ibug[size_t(i)])];
+      }
+      const Eigen::Matrix4f A = Eigen::umeyama(a, b, true);
+      for (Vec3f& y : q) y = A.block<3, 3>(0, 0) * y + A.block<3, 1>(0, 3);
+      return q;
+    };
+    std::vector<Vec3f> lm_ict(68), lm_ours(68);
+    Mesh mn = mesh;
+    mn.setPositions(model_neutral);
+    for (int i = 17; i < 68; ++i) {
+      lm_ict[size_t(i)] = neutral[size_t(ict.ibug[size_t(i)])];
+      lm_ours[size_t(i)] = tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point.position(mn);
+    }
+    std::fprintf(stderr, "  unfitted, aligned: ICT neutral %.3f mm, transferred neutral %.3f mm\n",
+                 medianDistanceMm(truth, ict.ibug[30], aligned(neutral, lm_ict), ict.triangles,
+                                  skin_ict, to_mm),
+                 medianDistanceMm(truth, ict.ibug[30], aligned(model_neutral, lm_ours),
+                                  mesh.triangles(), skin_faces, to_mm));
     std::fprintf(stderr, "random person %d (100 modes): transferred %.3f mm, template %.3f mm\n", p,
                  medianDistanceMm(truth, ict.ibug[30], ours, mesh.triangles(), skin_faces, to_mm),
                  medianDistanceMm(truth, ict.ibug[30], tp, mesh.triangles(), skin_faces, to_mm));

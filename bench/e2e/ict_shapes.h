@@ -1,0 +1,98 @@
+#pragma once
+// bench/e2e helpers for the shape-prior cases (issue 18): ICT-FaceKit's full model from
+// shapes.f32 (all 100 identity modes and the expression shapes), and the error of ICT's own
+// generic neutral, unfitted, against a person.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "core/mesh.h"
+#include "synth/synth.h"
+
+namespace ph::e2e {
+
+// Replaces model->identities by shapes.f32's 100 identity modes (metres) and returns the
+// expressions the out-of-model photos show, each with its largest random weight.
+inline bool addAllIctShapes(const std::filesystem::path& dir, synth::IctModel* model,
+                            std::vector<std::pair<std::vector<Vec3f>, float>>* expressions) {
+  std::ifstream js(dir / "shapes.json");
+  std::ifstream in(dir / "shapes.f32", std::ios::binary);
+  if (!js || !in) return false;
+  const auto meta = nlohmann::json::parse(js, nullptr, false);
+  if (meta.is_discarded()) return false;
+  const auto names = meta["shapes"].get<std::vector<std::string>>();
+  const size_t nv = model->neutral.size();
+  if (meta["vertices"].get<size_t>() != nv) return false;
+  // Largest weights: a visible but ordinary expression (an open jaw of 0.3 parts the lips by
+  // about a centimetre).
+  const std::vector<std::pair<std::string, float>> wanted = {
+      {"jawOpen", 0.3f},       {"mouthSmile_L", 0.6f},  {"mouthSmile_R", 0.6f},
+      {"browInnerUp_L", 0.5f}, {"browInnerUp_R", 0.5f}, {"mouthFunnel", 0.3f}};
+  model->identities.clear();
+  std::vector<float> buf(nv * 3);
+  for (const std::string& name : names) {
+    if (!in.read(reinterpret_cast<char*>(buf.data()), std::streamsize(buf.size() * 4)))
+      return false;
+    if (name == "generic_neutral_mesh") continue;
+    const auto w =
+        std::find_if(wanted.begin(), wanted.end(), [&](const auto& p) { return p.first == name; });
+    if (name.rfind("identity", 0) != 0 && w == wanted.end()) continue;
+    std::vector<Vec3f> delta(nv);
+    for (size_t v = 0; v < nv; ++v)
+      delta[v] = 0.01f * Vec3f(buf[3 * v], buf[3 * v + 1], buf[3 * v + 2]) - model->neutral[v];
+    if (name.rfind("identity", 0) == 0)
+      model->identities.push_back(std::move(delta));
+    else
+      expressions->emplace_back(std::move(delta), w->second);
+  }
+  return model->identities.size() == 100 && expressions->size() == wanted.size();
+}
+
+// Distances (mm) from the person's narrow-face points within 100 mm of the nose tip to ICT's
+// generic neutral (same topology), after a similarity on the iBUG points 17..67, as the bench
+// aligns a fitted head.
+inline void unfittedNeutralDistances(const std::vector<Vec3f>& neutral,
+                                     const synth::IctModel& model, const Mesh& person,
+                                     std::vector<double>* out) {
+  const auto tp = person.positions();
+  Eigen::Matrix3Xf src(3, 51), dst(3, 51);
+  for (int i = 17; i < 68; ++i) {
+    src.col(i - 17) = neutral[size_t(model.ibug_vertices[size_t(i)])];
+    dst.col(i - 17) = tp[size_t(model.ibug_vertices[size_t(i)])];
+  }
+  const Eigen::Matrix4f T = Eigen::umeyama(src, dst, true);
+  std::vector<Vec3f> a(neutral.size());
+  for (size_t v = 0; v < a.size(); ++v)
+    a[v] = T.block<3, 3>(0, 0) * neutral[v] + T.block<3, 1>(0, 3);
+  struct Tri {
+    Vec3f a, b, c, lo, hi;
+  };
+  std::vector<Tri> tris;
+  for (size_t f = 0; f < model.triangles.size(); ++f) {
+    if (model.triangle_part[f] != 0) continue;  // skin only
+    const Vec3i t = model.triangles[f];
+    Tri x{a[size_t(t[0])], a[size_t(t[1])], a[size_t(t[2])], {}, {}};
+    x.lo = x.a.cwiseMin(x.b).cwiseMin(x.c);
+    x.hi = x.a.cwiseMax(x.b).cwiseMax(x.c);
+    tris.push_back(x);
+  }
+  const Vec3f nose = tp[size_t(model.ibug_vertices[30])];
+  for (int v = 0; v <= 6705; ++v) {
+    const Vec3f p = tp[size_t(v)];
+    if ((p - nose).norm() > 0.1f) continue;
+    float best = 1e9f;
+    for (const Tri& t : tris) {
+      const Vec3f q = p.cwiseMax(t.lo).cwiseMin(t.hi);
+      if ((q - p).squaredNorm() >= best) continue;
+      best = std::min(best, (p - closestPointOnTriangle(p, t.a, t.b, t.c)).squaredNorm());
+    }
+    out->push_back(1000.0 * std::sqrt(best));
+  }
+}
+
+}  // namespace ph::e2e
