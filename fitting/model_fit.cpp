@@ -174,7 +174,7 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
         return std::find(list.begin(), list.end(), l.id) != list.end();
       };
       if (in(options.excluded_features)) continue;
-      if (view == kProfile && in(outline)) continue;
+      if (in(outline) && (view == kProfile || !options.use_outline_features)) continue;
       const float pin = in(fv[view]->pinned) ? camera_init.pinned_landmark_weight : 1.0f;
       const SurfacePoint& sp = tmpl.features[size_t(fi)].point;
       lms.push_back(

@@ -25,7 +25,7 @@ struct ModelFitOptions {
   int rounds = 6;               // camera + coefficient rounds, 1..50
   // Landmark noise, model units (metres) at the face: residuals are divided by it, so against
   // the unit-variance prior it sets how far the data may pull the coefficients. > 0
-  float landmark_sigma = 0.003f;
+  float landmark_sigma = 0.006f;
   float contour_sigma = 0.004f;  // silhouette noise, metres, > 0
   float contour_weight = 1.0f;   // silhouette terms' weight relative to landmarks, >= 0 (0: none)
   int max_contour_points = 150;  // per view and round (evenly thinned), >= 0
@@ -34,6 +34,9 @@ struct ModelFitOptions {
   // Prior on the expression coefficients (each 0..1): weight of w_e^2 against the data. >= 0
   float expression_prior = 1.0f;
   float contour_max_distance = 0.08f;  // correspondences farther (x face height) are dropped, > 0
+  // The jaw's outline landmarks (FitTemplate::outline_features) as fixed points in the front
+  // view; false leaves the jaw's outline to the silhouette term.
+  bool use_outline_features = true;
   // Landmarks left out (the back of the skull is the profile's rearmost point, not a vertex).
   std::vector<std::string> excluded_features = {"fdp.11.6"};
   int max_raster_size = 256;  // longer side of the mesh silhouette raster, 64..4096

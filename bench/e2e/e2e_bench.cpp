@@ -110,6 +110,9 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--prior-modes")
       options.model_fit.identity_modes = std::atoi(argv[i + 1]);
     if (std::string(argv[i]) == "--prior-rounds") options.model_fit.rounds = std::atoi(argv[i + 1]);
+    if (std::string(argv[i]) == "--prior-outline")
+      options.model_fit.use_outline_features = std::atoi(argv[i + 1]) != 0;
+    if (std::string(argv[i]) == "--prior-huber") options.model_fit.huber = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--prior-expressions")
       options.model_fit.fit_expressions = std::atoi(argv[i + 1]) != 0;
     if (std::string(argv[i]) == "--min-profile-conf")

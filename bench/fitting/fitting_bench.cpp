@@ -311,6 +311,8 @@ int main(int argc, char** argv) {
       options.nonrigid_front_contour = false;
     else if (a == "--no-fix-profile")
       options.fix_profile_pose = false;
+    else if (a == "--prior-both")
+      ;  // read below, with the shape model
     else {
       std::cerr << "unknown argument " << a << "\n";
       return 2;
