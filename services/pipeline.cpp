@@ -461,10 +461,9 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
     inputs.profile.pinned.push_back(id.get<std::string>());
   auto fit = m.options.shape_prior == PipelineOptions::ShapePrior::kOff
                  ? fitHead(m.fit_template, inputs, m.options.fit)
-                 : fitHeadWithPrior(m.fit_template, m.shape_model, inputs, m.options.fit,
-                                    m.options.model_fit,
-                                    m.options.shape_prior ==
-                                        PipelineOptions::ShapePrior::kModelThenRefine);
+                 : fitHeadWithPrior(
+                       m.fit_template, m.shape_model, inputs, m.options.fit, m.options.model_fit,
+                       m.options.shape_prior == PipelineOptions::ShapePrior::kModelThenRefine);
   if (!fit) return inStage(fit.error(), "fitting");
   // Back to the photos' pixels.
   fit->front_camera =

@@ -20,9 +20,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
-#include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
@@ -180,7 +180,8 @@ int main(int argc, char** argv) {
   }
   std::vector<std::pair<std::vector<Vec3f>, float>> expressions;  // delta, max weight
   if (out_of_model && !e2e::addAllIctShapes(ict_dir, &*model, &expressions)) {
-    std::cerr << "cannot read " << ict_dir / "shapes.f32" << "\n";
+    std::cerr << "cannot read " << ict_dir / "shapes.f32"
+              << "\n";
     return 1;
   }
   if (prior == "model") options.shape_prior = PipelineOptions::ShapePrior::kModelOnly;

@@ -658,8 +658,8 @@ int main(int argc, char** argv) {
         Mesh m = tmpl.mesh;
         m.setPositions(s1->neutral);
         for (int i = 17; i < 68; ++i) {
-          a.col(i - 17) = evalPoint(tmpl.features[size_t(tmpl_lmk_features[size_t(i)])].point,
-                                    m.positions());
+          a.col(i - 17) =
+              evalPoint(tmpl.features[size_t(tmpl_lmk_features[size_t(i)])].point, m.positions());
           b.col(i - 17) = truth_lmk[size_t(i - 17)];
         }
         const Eigen::Matrix4f T = Eigen::umeyama(a, b, true);
