@@ -134,7 +134,8 @@ TEST(ModelFit, OneGrossOutlierDoesNotBendTheHead) {
     if (l.id == "ibug.45") face_px += l.position.x();
   }
   ASSERT_NE(nose, nullptr);
-  nose->position += Vec2f(0.2f, 0.3f) * std::abs(face_px);  // ~30% of the face off
+  // A gross detector failure: the nose tip's point 0.7 eye-corner distances off (~6 cm).
+  nose->position += Vec2f(0.4f, 0.6f) * std::abs(face_px);
   ModelFitOptions robust;
   ModelFitOptions plain = robust;
   plain.huber = 1e6f;  // effectively least squares
@@ -146,7 +147,7 @@ TEST(ModelFit, OneGrossOutlierDoesNotBendTheHead) {
   const double moved_plain = faceRms(*f, ls->neutral, ref->neutral);
   EXPECT_LT(moved_robust, 0.4 * moved_plain)
       << moved_robust * 1000 << " mm against " << moved_plain * 1000 << " mm";
-  EXPECT_LT(moved_robust, 0.0005) << moved_robust * 1000 << " mm";
+  EXPECT_LT(moved_robust, 0.0003) << moved_robust * 1000 << " mm";
 }
 
 TEST(ModelFit, SmileAndOpenJawStillGiveAClosedNeutralMouth) {
