@@ -61,9 +61,12 @@ struct PipelineOptions {
   ProfileOptions profile;
   FitOptions fit = detectedLandmarkFitOptions();
   // Shape prior (fitting/model_fit.h, issue 18): kOff fits the template alone; kModelOnly
-  // outputs the statistical model's fit (stage 1); kModelThenRefine refines that by fitHead.
+  // outputs the statistical model's fit (stage 1; its FitResult carries no per-landmark
+  // residuals, so QA scores it low); kModelThenRefine refines that by fitHead, which keeps the
+  // model's shape between the landmarks where the template's own shape does not know the face
+  // (better on people beyond the model's modes too; costs a model fit more per head).
   enum class ShapePrior { kOff, kModelOnly, kModelThenRefine };
-  ShapePrior shape_prior = ShapePrior::kOff;
+  ShapePrior shape_prior = ShapePrior::kModelThenRefine;
   ModelFitOptions model_fit;
   rig::RigOptions rig;
 

@@ -89,9 +89,9 @@ int main(int argc, char** argv) {
   // --out-of-model: people drawn with all 100 of ICT's identity modes (shapes.f32, beyond the K
   // the shipped shape model carries) and photographed with random expressions (jaw open, smile,
   // brows raised); the truth is the same person's neutral. --prior off|model|both: the
-  // pipeline's shape prior (PipelineOptions::shape_prior).
+  // pipeline's shape prior (PipelineOptions::shape_prior; default: the pipeline's default).
   bool out_of_model = false;
-  std::string prior = "off";
+  std::string prior = "default";  // the pipeline's own setting
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]) == "--out-of-model") out_of_model = true;
   for (int i = 1; i < argc; ++i) {
@@ -184,6 +184,7 @@ int main(int argc, char** argv) {
               << "\n";
     return 1;
   }
+  if (prior == "off") options.shape_prior = PipelineOptions::ShapePrior::kOff;
   if (prior == "model") options.shape_prior = PipelineOptions::ShapePrior::kModelOnly;
   if (prior == "both") options.shape_prior = PipelineOptions::ShapePrior::kModelThenRefine;
   const std::vector<Vec3f> ict_neutral = model->neutral;
