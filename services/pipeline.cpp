@@ -73,6 +73,7 @@ Status PipelineOptions::check() const {
   PH_RETURN_IF_ERROR(front.check());
   PH_RETURN_IF_ERROR(profile.check());
   PH_RETURN_IF_ERROR(fit.check());
+  PH_RETURN_IF_ERROR(model_fit.check());
   PH_RETURN_IF_ERROR(rig.check());
   return {};
 }
@@ -91,6 +92,7 @@ std::string PipelineOptions::fingerprint() const {
     << fit.landmark_slide_min_cos << " seg=" << segmentation_rows
     << " minconf=" << min_profile_confidence << " inner=" << fit.keep_inner_parts_inside << "/"
     << fit.inner_parts.margin << "/" << fit.inner_parts.falloff_rings << " fit_fdp=";
+  if (shape_prior != ShapePrior::kOff) s << "prior=" << int(shape_prior) << " ";
   for (const std::string& id : front_fit_fdp) s << id << ",";
   return s.str();
 }
@@ -106,6 +108,7 @@ struct Pipeline::Impl {
   PipelineOptions options;
   TemplateHead head;
   FitTemplate fit_template;
+  ShapeModel shape_model;  // loaded when PipelineOptions::shape_prior is on
   std::unique_ptr<FrontLandmarker> landmarker;
   std::unique_ptr<TextureBuilder> texture_builder;
   Json setup_ms;  // one-off cost of create(), per step; a batch pays it once per worker
@@ -132,6 +135,13 @@ Expected<Pipeline> Pipeline::create(const PipelineOptions& options) {
   t = Clock::now();
   m.fit_template = makeFitTemplate(m.head);
   m.setup_ms["fit_template"] = msSince(t);
+  if (options.shape_prior != PipelineOptions::ShapePrior::kOff) {
+    t = Clock::now();
+    auto model = loadShapeModel();
+    if (!model) return model.error();
+    m.shape_model = std::move(*model);
+    m.setup_ms["shape_model"] = msSince(t);
+  }
   t = Clock::now();
   FrontLandmarksOptions front = options.front;
   front.pick_largest_face = options.pick_largest_face;
@@ -390,15 +400,20 @@ FitView profileFitView(const DecodedPhotos& photos, const ProfileStage& profile,
 // Fits in the pixels of the segmentation copies (the silhouette terms' distance transforms
 // cost per pixel, and landmarks keep their sub-pixel positions at any scale), then brings
 // cameras and residuals back to the photos' pixels.
-Expected<FitResult> fitToPhotos(const FitTemplate& tmpl, const DecodedPhotos& photos,
-                                FrontStage& front, const ProfileStage& profile,
-                                const FrontMask& mask, const PipelineOptions& options) {
+Expected<FitResult> fitToPhotos(const FitTemplate& tmpl, const ShapeModel& model,
+                                const DecodedPhotos& photos, FrontStage& front,
+                                const ProfileStage& profile, const FrontMask& mask,
+                                const PipelineOptions& options) {
   const float front_scale = mask.small.empty() ? 1.0f : mask.small_scale;
   const float profile_scale = profile.small_scale;
   FitInputs inputs;
   inputs.front = frontFitView(photos, front, mask, front_scale, options);
   inputs.profile = profileFitView(photos, profile, options);
-  auto fit = fitHead(tmpl, inputs, options.fit);
+  using Prior = PipelineOptions::ShapePrior;
+  auto fit = options.shape_prior == Prior::kOff
+                 ? fitHead(tmpl, inputs, options.fit)
+                 : fitHeadWithPrior(tmpl, model, inputs, options.fit, options.model_fit,
+                                    options.shape_prior == Prior::kModelThenRefine);
   if (!fit) return inStage(fit.error(), "fitting");
   fit->front_camera =
       scaledCamera(fit->front_camera, 1.0f / front_scale, photos.front.width, photos.front.height);
@@ -553,7 +568,7 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   clock.lap("profile_landmarks");
   const FrontMask front_mask = segmentFront(photos->front, front->landmarks.face, o);
   clock.lap("front_mask");
-  auto fit = fitToPhotos(m.fit_template, *photos, *front, *profile, front_mask, o);
+  auto fit = fitToPhotos(m.fit_template, m.shape_model, *photos, *front, *profile, front_mask, o);
   if (!fit) return fit.error();
   clock.lap("fit");
   auto tex = textureHead(*m.texture_builder, *photos, *fit, *profile, front_mask);

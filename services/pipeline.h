@@ -10,6 +10,7 @@
 
 #include "core/error.h"
 #include "fitting/fit.h"
+#include "fitting/model_fit.h"
 #include "landmarks/front_landmarks.h"
 #include "landmarks/profile_landmarks.h"
 #include "rig/face_rig.h"
@@ -86,6 +87,14 @@ struct PipelineOptions {
   FrontLandmarksOptions front;
   ProfileOptions profile;
   FitOptions fit = detectedLandmarkFitOptions();
+  // Shape prior (fitting/model_fit.h, issue 18): kOff fits the template alone; kModelOnly
+  // outputs the statistical model's fit (stage 1; its FitResult carries no per-landmark
+  // residuals, so QA scores it low); kModelThenRefine refines that by fitHead, which keeps the
+  // model's shape between the landmarks where the template's own shape does not know the face
+  // (better on people beyond the model's modes too; costs a model fit more per head).
+  enum class ShapePrior { kOff, kModelOnly, kModelThenRefine };
+  ShapePrior shape_prior = ShapePrior::kModelThenRefine;
+  ModelFitOptions model_fit;
   rig::RigOptions rig;
   HeadTopOptions head_top;
   QaOptions qa;
