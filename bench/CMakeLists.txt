@@ -1,5 +1,7 @@
 # Benchmark programs; bench/run NAME (bench/NAME.sh) is the entry point. Each lives in
 # bench/NAME/ and builds into build/bench/NAME/.
+# Benchmarks, like tests, may include any folder's headers (and bench/ helpers).
+include_directories(${PROJECT_SOURCE_DIR})
 add_subdirectory(fitting)
 add_subdirectory(e2e)
 add_subdirectory(profile)
