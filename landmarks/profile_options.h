@@ -7,6 +7,8 @@
 // of the measured top-of-skull to menton distance, "of hv" of its vertical part, and "F" of
 // the face height nasion to menton; "px" are photo pixels, "work px" coarse-image pixels.
 
+#include <array>
+
 #include "core/error.h"
 
 namespace ph {
@@ -97,10 +99,10 @@ struct ProfileSegmentationOptions {
   // saturation and value: hue 0..38 degrees and 0.12..0.65 of the value saturated is
   // orange-red skin that grey, blue and green backgrounds are not; below a value of 40 the
   // pixel noise decides the hue.
-  int skin_ycrcb_min[3] = {30, 136, 77};
-  int skin_ycrcb_max[3] = {255, 180, 130};
-  int skin_hsv_min[3] = {0, 31, 40};
-  int skin_hsv_max[3] = {19, 166, 255};
+  std::array<int, 3> skin_ycrcb_min = {30, 136, 77};
+  std::array<int, 3> skin_ycrcb_max = {255, 180, 130};
+  std::array<int, 3> skin_hsv_min = {0, 31, 40};
+  std::array<int, 3> skin_hsv_max = {19, 166, 255};
   // Opening of the skin mask (kernel diameter, work px): cuts thin bridges to skin-coloured
   // background next to the head.
   int skin_open_px = 5;
@@ -322,7 +324,7 @@ struct ProfileSideOptions {
   // box's energy. Edges within `ear_inset_px` (kernel diameter) of the mask's edge do not count.
   float ear_reach = 0.08f;
   int ear_steps = 10;  // search steps over the reach
-  float ear_scales[4] = {0.8f, 0.9f, 1.0f, 1.1f};
+  std::array<float, 4> ear_scales = {0.8f, 0.9f, 1.0f, 1.1f};
   double ear_prior_pull = 0.3;
   double ear_seen_gain = 1.3;
   int ear_inset_px = 7;

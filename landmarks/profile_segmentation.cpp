@@ -2,6 +2,7 @@
 // colour (and the profile-face cascade when the skin is ambiguous) at the work size, refined
 // at full resolution in a band around the edge. Also segmentHead, the same without view checks.
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
@@ -26,7 +27,7 @@ cv::Mat ellipse(int diameter) {
 
 // Skin by the classic YCrCb box, or by hue and relative saturation; 255 where skin.
 cv::Mat skinMask(const cv::Mat& rgb, const ProfileSegmentationOptions& s) {
-  const auto scalar = [](const int(&v)[3]) { return cv::Scalar(v[0], v[1], v[2]); };
+  const auto scalar = [](const std::array<int, 3>& v) { return cv::Scalar(v[0], v[1], v[2]); };
   cv::Mat ycrcb;
   cv::cvtColor(rgb, ycrcb, cv::COLOR_RGB2YCrCb);
   cv::Mat skin;

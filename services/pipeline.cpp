@@ -18,6 +18,7 @@
 #include "render/renderer.h"
 #include "rig/rig_gltf.h"
 #include "services/internal/pipeline_stages.h"
+#include "services/options_json.h"
 
 namespace ph {
 
@@ -75,26 +76,23 @@ Status PipelineOptions::check() const {
   PH_RETURN_IF_ERROR(fit.check());
   PH_RETURN_IF_ERROR(model_fit.check());
   PH_RETURN_IF_ERROR(rig.check());
+  TextureBuilderOptions tex = texture;
+  tex.atlas.size = texture_size;
+  PH_RETURN_IF_ERROR(tex.check());
   return {};
 }
 
 std::string PipelineOptions::fingerprint() const {
-  // Everything that changes the outputs (GLB, report, thumbnails); threads do not. The version
-  // goes up when stage defaults change, so a resumed batch rebuilds older heads.
-  std::ostringstream s;
-  s << "v7 tex=" << texture_size << " largest=" << pick_largest_face
-    << " decode=" << decodeDimension() << " jpeg=" << jpeg_quality << " thumbs=" << thumbnails
-    << "x" << thumbnail_size << " refine_jaw=" << front.refine_jaw << " recrop=" << front.recrop
-    << " mirror=" << front.mirror_average << " icp=" << fit.icp_rounds
-    << " pinned=" << fit.pinned_landmark_weight << " soft=" << fit.soft_weight << "/"
-    << fit.soft.regularization << " aniso=" << fit.anisotropic << " sym=" << fit.symmetry_weight
-    << " jitter=" << front.jitter_crops << " slide=" << fit.landmark_slide_weight << "/"
-    << fit.landmark_slide_min_cos << " seg=" << segmentation_rows
-    << " minconf=" << min_profile_confidence << " inner=" << fit.keep_inner_parts_inside << "/"
-    << fit.inner_parts.margin << "/" << fit.inner_parts.falloff_rings << " fit_fdp=";
-  if (shape_prior != ShapePrior::kOff) s << "prior=" << int(shape_prior) << " ";
-  for (const std::string& id : front_fit_fdp) s << id << ",";
-  return s.str();
+  PipelineOptions o = *this;
+  o.threads = 1;
+  o.decode_dimension = decodeDimension();
+  o.texture.atlas.size = texture_size;
+  // FNV-1a, 64 bits: a change detector over a few kilobytes of JSON, not a security hash.
+  uint64_t h = 1469598103934665603ull;
+  for (const unsigned char c : pipelineOptionsToJson(o).dump()) h = (h ^ c) * 1099511628211ull;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  return std::string("options-") + hex;
 }
 
 namespace {
@@ -150,7 +148,7 @@ Expected<Pipeline> Pipeline::create(const PipelineOptions& options) {
   m.landmarker = std::make_unique<FrontLandmarker>(std::move(*lm));
   m.setup_ms["landmark_models"] = msSince(t);
   t = Clock::now();
-  TextureBuilderOptions tex;
+  TextureBuilderOptions tex = options.texture;
   tex.atlas.size = options.texture_size;
   auto builder = TextureBuilder::create(m.head, tex);
   if (!builder) return builder.error();

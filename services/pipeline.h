@@ -96,6 +96,8 @@ struct PipelineOptions {
   ShapePrior shape_prior = ShapePrior::kModelThenRefine;
   ModelFitOptions model_fit;
   rig::RigOptions rig;
+  // The texture stage; its atlas size is always `texture_size`.
+  TextureBuilderOptions texture;
   HeadTopOptions head_top;
   QaOptions qa;
 
@@ -103,7 +105,9 @@ struct PipelineOptions {
   int decodeDimension() const {
     return decode_dimension > 0 ? decode_dimension : texture_size * 3 / 4;
   }
-  // Identifies everything that changes the output; the batch rebuilds a head when it changes.
+  // A hash of every field of these options as JSON (services/options_json.h), after the fields
+  // that do not change the output are normalised (`threads`; `decode_dimension` 0 and the
+  // texture's atlas size, which follow other fields). The batch rebuilds a head when it changes.
   std::string fingerprint() const;
 };
 
