@@ -1,5 +1,7 @@
 #include "core/error.h"
 
+#include "core/service_errors.h"
+
 namespace ph {
 
 std::string_view errorCodeName(ErrorCode code) {
@@ -44,6 +46,18 @@ std::string_view errorCodeName(ErrorCode code) {
       return "PARSE_ERROR";
     case ErrorCode::kInternal:
       return "INTERNAL";
+  }
+  switch (static_cast<int>(code)) {
+    case static_cast<int>(kErrorNotFound):
+      return "NOT_FOUND";
+    case static_cast<int>(kErrorConflict):
+      return "CONFLICT";
+    case static_cast<int>(kErrorUploadTooLarge):
+      return "UPLOAD_TOO_LARGE";
+    case static_cast<int>(kErrorJobTimeout):
+      return "JOB_TIMEOUT";
+    case static_cast<int>(kErrorWorkerCrashed):
+      return "WORKER_CRASHED";
   }
   return "INTERNAL";
 }

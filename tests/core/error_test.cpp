@@ -1,5 +1,7 @@
 #include "core/error.h"
 
+#include "core/service_errors.h"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -29,6 +31,11 @@ const ErrorCode kAllCodes[] = {ErrorCode::kOk,
                                ErrorCode::kTextureFailed,
                                ErrorCode::kInvalidMesh,
                                ErrorCode::kParseError,
+                               kErrorNotFound,
+                               kErrorConflict,
+                               kErrorUploadTooLarge,
+                               kErrorJobTimeout,
+                               kErrorWorkerCrashed,
                                ErrorCode::kInternal};
 
 TEST(ErrorCode, NamesAndExitCodesAreDistinct) {

@@ -1,0 +1,15 @@
+# The service's HTTP API against a real server on a loopback port (uses httplib's client).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(PHOTOHEAD_HTTPLIB_CLIENT REQUIRED IMPORTED_TARGET cpp-httplib)
+photohead_add_test(server_api_test
+  SOURCES server_test.cpp
+  LIBS photohead_server photohead_synth photohead_head PkgConfig::PHOTOHEAD_HTTPLIB_CLIENT
+       nlohmann_json::nlohmann_json)
+
+# docs/openapi.json, linted by npm @redocly/cli (deploy/npm; errors fail, warnings are shown).
+set(PHOTOHEAD_NPM_MODULES "${PROJECT_SOURCE_DIR}/.cache/npm/node_modules")
+add_test(NAME openapi_lint
+  COMMAND ${PHOTOHEAD_NPM_MODULES}/.bin/redocly lint --format=stylish
+          ${PROJECT_SOURCE_DIR}/docs/openapi.json)
+set_tests_properties(openapi_lint PROPERTIES ENVIRONMENT "REDOCLY_TELEMETRY=off;REDOCLY_SUPPRESS_UPDATE_NOTICE=true"
+  TIMEOUT 120)
