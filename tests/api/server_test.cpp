@@ -535,7 +535,7 @@ TEST(ServiceWorkers, ACrashOrTimeoutFailsTheHeadAndTheServerStaysUp) {
   fs::remove_all(data);
 }
 
-TEST(ServiceStore, ReopeningKeepsHeadsAndTheSchemaVersion) {
+TEST(ServiceStore, ReopeningKeepsTheHeads) {
   const fs::path data = fs::temp_directory_path() / ("photohead_api_reopen_" + std::to_string(getpid()));
   fs::remove_all(data);
   ServiceOptions o;
