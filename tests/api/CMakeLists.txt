@@ -13,3 +13,13 @@ add_test(NAME openapi_lint
           ${PROJECT_SOURCE_DIR}/docs/openapi.json)
 set_tests_properties(openapi_lint PROPERTIES ENVIRONMENT "REDOCLY_TELEMETRY=off;REDOCLY_SUPPRESS_UPDATE_NOTICE=true"
   TIMEOUT 120)
+
+# The web UI in Debian's chromium (headless, WebGL through SwiftShader) driven by npm
+# playwright-core: upload, the 3D viewer drew the head, drag a landmark, refit, approve.
+if(TARGET photohead)
+  add_test(NAME web_ui_browser_test
+    COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/../web/browser_test.mjs $<TARGET_FILE:photohead>
+            ${PHOTOHEAD_NPM_MODULES})
+  set_tests_properties(web_ui_browser_test PROPERTIES TIMEOUT 600
+    ENVIRONMENT "PHOTOHEAD_ASSET_DIR=${PHOTOHEAD_ASSET_DIR}")
+endif()

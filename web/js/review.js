@@ -148,6 +148,7 @@ $('refit').addEventListener('click', async () => {
     $('refit-status').textContent = h.error ? `refit failed: ${h.error.code}` : `version ${h.version} built`;
     $('refit-status').dataset.version = h.version;
     await openHead(head.id);
+    await loadQueue();
   } catch (e) {
     $('refit-status').textContent = e.message;
   }
