@@ -66,8 +66,8 @@ int runServe(const Args& args) {
   auto service = Service::create(o);
   if (!service) return reportError(service.error());
   std::cout << "photohead serve: http://" << o.host << ":" << (*service)->port() << "/ (data "
-            << o.data_dir.string() << ", " << o.workers << " worker"
-            << (o.workers == 1 ? "" : "s") << ")" << std::endl;
+            << o.data_dir.string() << ", " << o.workers << " worker" << (o.workers == 1 ? "" : "s")
+            << ")" << std::endl;
   Service* s = service->get();
   std::thread([s, stop_signals] {
     int sig = 0;

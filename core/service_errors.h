@@ -12,7 +12,7 @@ inline constexpr ErrorCode kErrorNotFound = ErrorCode(50);  // NOT_FOUND: no suc
 // does not allow the request
 inline constexpr ErrorCode kErrorConflict = ErrorCode(51);
 inline constexpr ErrorCode kErrorUploadTooLarge = ErrorCode(52);  // UPLOAD_TOO_LARGE: body limit
-inline constexpr ErrorCode kErrorJobTimeout = ErrorCode(53);  // JOB_TIMEOUT: past the time limit
+inline constexpr ErrorCode kErrorJobTimeout = ErrorCode(53);     // JOB_TIMEOUT: past the time limit
 inline constexpr ErrorCode kErrorWorkerCrashed = ErrorCode(54);  // WORKER_CRASHED: worker died
 
 }  // namespace ph

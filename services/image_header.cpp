@@ -25,8 +25,8 @@ Expected<ImageHeader> jpegHeader(std::string_view b) {
     const uint32_t len = be16(b, i + 2);
     if (len < 2) return makeError(ErrorCode::kTruncatedImage, "corrupt JPEG segment");
     // SOF0..SOF15 carry the frame size; C4 (DHT), C8 (JPG) and CC (DAC) share the range.
-    const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 &&
-                     marker != 0xCC;
+    const bool sof =
+        marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
     if (sof) {
       if (i + 9 > b.size()) break;
       return ImageHeader{"jpg", int(be16(b, i + 7)), int(be16(b, i + 5))};
@@ -53,13 +53,13 @@ Expected<ImageHeader> readImageHeader(std::string_view b, int64_t max_pixels, in
     return makeError(ErrorCode::kNotAnImage, "the bytes are neither JPEG nor PNG");
   }
   if (int64_t(h.width) * int64_t(h.height) > max_pixels)
-    return makeError(ErrorCode::kImageTooLarge,
-                     std::to_string(h.width) + "x" + std::to_string(h.height) + " is more than " +
-                         std::to_string(max_pixels) + " pixels");
+    return makeError(ErrorCode::kImageTooLarge, std::to_string(h.width) + "x" +
+                                                    std::to_string(h.height) + " is more than " +
+                                                    std::to_string(max_pixels) + " pixels");
   if (h.width < min_dimension || h.height < min_dimension)
-    return makeError(ErrorCode::kImageTooSmall, std::to_string(h.width) + "x" +
-                                                    std::to_string(h.height) +
-                                                    " is too small to find a face");
+    return makeError(
+        ErrorCode::kImageTooSmall,
+        std::to_string(h.width) + "x" + std::to_string(h.height) + " is too small to find a face");
   return h;
 }
 

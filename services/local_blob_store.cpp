@@ -44,7 +44,8 @@ class LocalBlobStore final : public BlobStore {
       if (!f) return makeError(ErrorCode::kIoError, "cannot write " + tmp.string());
     }
     fs::rename(tmp, p, ec);
-    if (ec) return makeError(ErrorCode::kIoError, "cannot write " + p.string() + ": " + ec.message());
+    if (ec)
+      return makeError(ErrorCode::kIoError, "cannot write " + p.string() + ": " + ec.message());
     return {};
   }
 

@@ -11,10 +11,12 @@ namespace fs = std::filesystem;
 
 Status ServiceOptions::check() const {
   if (data_dir.empty()) return makeError(ErrorCode::kInvalidArgument, "serve needs --data DIR");
-  if (port < 0 || port > 65535) return makeError(ErrorCode::kInvalidArgument, "port must be 0..65535");
+  if (port < 0 || port > 65535)
+    return makeError(ErrorCode::kInvalidArgument, "port must be 0..65535");
   if (workers < 1 || workers > 64)
     return makeError(ErrorCode::kInvalidArgument, "--workers must be 1..64");
-  if (!(job_timeout_s > 0)) return makeError(ErrorCode::kInvalidArgument, "job time limit must be > 0");
+  if (!(job_timeout_s > 0))
+    return makeError(ErrorCode::kInvalidArgument, "job time limit must be > 0");
   if (max_upload_bytes < 1024 || max_photo_bytes < 1024 || max_pixels < 1)
     return makeError(ErrorCode::kInvalidArgument, "upload limits must be positive");
   if (http_threads < 2) return makeError(ErrorCode::kInvalidArgument, "http_threads must be >= 2");
@@ -66,11 +68,16 @@ std::string newId(char prefix) {
 }
 
 Json jobJson(const JobRecord& j) {
-  Json out = {{"id", j.id},          {"head", j.head_id},         {"version", j.version},
-              {"kind", j.kind},      {"state", j.state},          {"created_ms", j.created_ms},
-              {"started_ms", j.started_ms}, {"finished_ms", j.finished_ms},
-              {"links", {{"self", "/v1/jobs/" + std::to_string(j.id)},
-                         {"head", "/v1/heads/" + j.head_id}}}};
+  Json out = {{"id", j.id},
+              {"head", j.head_id},
+              {"version", j.version},
+              {"kind", j.kind},
+              {"state", j.state},
+              {"created_ms", j.created_ms},
+              {"started_ms", j.started_ms},
+              {"finished_ms", j.finished_ms},
+              {"links",
+               {{"self", "/v1/jobs/" + std::to_string(j.id)}, {"head", "/v1/heads/" + j.head_id}}}};
   if (!j.error_code.empty()) out["error_code"] = j.error_code;
   return out;
 }
@@ -106,7 +113,8 @@ void Service::Impl::startJob(const JobRecord& job) {
   spec.profile = blobs->localPath(photoKey(job.head_id, "profile"));
   const std::string corrections = versionKey(job.head_id, job.version, "landmarks.json");
   if (blobs->exists(corrections)) spec.landmarks = blobs->localPath(corrections);
-  const fs::path out_dir = blobs->localPath(versionKey(job.head_id, job.version, "x")).parent_path();
+  const fs::path out_dir =
+      blobs->localPath(versionKey(job.head_id, job.version, "x")).parent_path();
   if (Status st = pool->submit(job.id, spec, out_dir); !st) {
     (void)stores.jobs->finish(job.id, "failed", "INTERNAL");
     head->state = head->version > 0 ? kStateAwaitingReview : kStateFailed;
@@ -179,10 +187,10 @@ void Service::Impl::finishJob(const JobRecord& job, const WorkerEvent& e) {
   }
   (void)stores.heads->updateVersion(job.head_id, v);
   (void)stores.heads->updateHead(*head);
-  (void)stores.heads->audit(ok ? "job.done" : "job.failed", job.head_id,
-                            Json{{"job", job.id}, {"version", job.version}, {"code", code},
-                                 {"seconds", e.seconds}}
-                                .dump());
+  (void)stores.heads->audit(
+      ok ? "job.done" : "job.failed", job.head_id,
+      Json{{"job", job.id}, {"version", job.version}, {"code", code}, {"seconds", e.seconds}}
+          .dump());
 }
 
 Service::Service() : impl_(std::make_unique<Impl>()) {}
@@ -240,8 +248,8 @@ Expected<std::unique_ptr<Service>> Service::create(const ServiceOptions& options
     m.port = m.http.bind_to_port(options.host, options.port) ? options.port : -1;
   }
   if (m.port <= 0)
-    return makeError(ErrorCode::kIoError, "cannot listen on " + options.host + ":" +
-                                              std::to_string(options.port));
+    return makeError(ErrorCode::kIoError,
+                     "cannot listen on " + options.host + ":" + std::to_string(options.port));
   m.scheduler = std::thread([&m] { m.scheduleLoop(); });
   return s;
 }

@@ -30,9 +30,9 @@ struct ServiceOptions {
   int http_threads = 64;  // one per open keep-alive connection; more wait
   // Web UI and its npm dependencies (served at /vendor/three/); empty disables them.
   std::filesystem::path web_dir;
-  std::filesystem::path npm_dir;         // node_modules folder
-  std::filesystem::path openapi_file;    // served at /openapi.json
-  PipelineOptions pipeline;              // used when no builder is given to Service::create
+  std::filesystem::path npm_dir;       // node_modules folder
+  std::filesystem::path openapi_file;  // served at /openapi.json
+  PipelineOptions pipeline;            // used when no builder is given to Service::create
 
   Status check() const;
 };

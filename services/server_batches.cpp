@@ -39,10 +39,10 @@ Expected<std::vector<Pair>> multipartPairs(const ServiceOptions& o, const Reques
   const auto pr = req.files.equal_range("profile");
   for (auto it = pr.first; it != pr.second; ++it) profiles.push_back(it->second.content);
   if (fronts.empty() || fronts.size() != profiles.size())
-    return makeError(ErrorCode::kInvalidArgument,
-                     "a multipart batch repeats the fields front and profile, as many of each (got " +
-                         std::to_string(fronts.size()) + " and " +
-                         std::to_string(profiles.size()) + ")");
+    return makeError(
+        ErrorCode::kInvalidArgument,
+        "a multipart batch repeats the fields front and profile, as many of each (got " +
+            std::to_string(fronts.size()) + " and " + std::to_string(profiles.size()) + ")");
   std::vector<Pair> pairs;
   for (size_t i = 0; i < fronts.size(); ++i) {
     const std::string n = std::to_string(i);
@@ -73,8 +73,9 @@ Expected<std::vector<Pair>> manifestPairs(Service::Impl& m, const Request& req) 
   const Json body = Json::parse(req.body, nullptr, false);
   if (body.is_discarded() || !body.is_object() || !body.contains("pairs") ||
       !body["pairs"].is_array() || body["pairs"].empty())
-    return makeError(ErrorCode::kParseError,
-                     "expected JSON {\"pairs\": [{\"front\": UPLOAD_ID, \"profile\": UPLOAD_ID}, ...]}");
+    return makeError(
+        ErrorCode::kParseError,
+        "expected JSON {\"pairs\": [{\"front\": UPLOAD_ID, \"profile\": UPLOAD_ID}, ...]}");
   std::vector<Pair> pairs;
   for (size_t i = 0; i < body["pairs"].size(); ++i) {
     const Json& p = body["pairs"][i];
@@ -117,16 +118,18 @@ Json batchJson(Service::Impl& m, const BatchRecord& b) {
 }
 
 void postBatch(Service::Impl& m, const Request& req, Response& res) {
-  auto pairs = req.is_multipart_form_data() ? multipartPairs(m.options, req) : manifestPairs(m, req);
+  auto pairs =
+      req.is_multipart_form_data() ? multipartPairs(m.options, req) : manifestPairs(m, req);
   if (!pairs) return sendProblem(res, pairs.error(), req.path);
   if (int(pairs->size()) > m.options.max_batch_pairs)
-    return sendProblem(res,
-                       makeError(ErrorCode::kInvalidArgument,
-                                 "at most " + std::to_string(m.options.max_batch_pairs) +
-                                     " pairs per batch"),
-                       req.path);
+    return sendProblem(
+        res,
+        makeError(ErrorCode::kInvalidArgument,
+                  "at most " + std::to_string(m.options.max_batch_pairs) + " pairs per batch"),
+        req.path);
   BatchRecord b{newId('b'), nowMs(), {}};
-  if (Status st = m.stores.heads->createBatch(b); !st) return sendProblem(res, st.error(), req.path);
+  if (Status st = m.stores.heads->createBatch(b); !st)
+    return sendProblem(res, st.error(), req.path);
   for (const Pair& p : *pairs) {
     auto made = m.createHead(p.front.bytes, p.front.format, p.profile.bytes, p.profile.format, b.id,
                              "", "");
@@ -136,7 +139,8 @@ void postBatch(Service::Impl& m, const Request& req, Response& res) {
   for (const Pair& p : *pairs)
     for (const Photo* ph : {&p.front, &p.profile})
       if (!ph->upload_id.empty()) (void)m.blobs->removePrefix("uploads/" + ph->upload_id);
-  (void)m.stores.heads->audit("batch.created", "", Json{{"batch", b.id}, {"heads", b.head_ids}}.dump());
+  (void)m.stores.heads->audit("batch.created", "",
+                              Json{{"batch", b.id}, {"heads", b.head_ids}}.dump());
   res.set_header("Location", "/v1/batches/" + b.id);
   sendJson(res, 202, batchJson(m, b));
 }

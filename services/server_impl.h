@@ -50,13 +50,10 @@ struct Service::Impl {
     return "heads/" + head_id + "/v" + std::to_string(version) + "/" + file;
   }
   // Creates a head from two validated photos and queues its build.
-  Expected<std::pair<HeadRecord, JobRecord>> createHead(const std::string& front,
-                                                        const std::string& front_format,
-                                                        const std::string& profile,
-                                                        const std::string& profile_format,
-                                                        const std::string& batch_id,
-                                                        const std::string& idempotency_key,
-                                                        const std::string& request_hash);
+  Expected<std::pair<HeadRecord, JobRecord>> createHead(
+      const std::string& front, const std::string& front_format, const std::string& profile,
+      const std::string& profile_format, const std::string& batch_id,
+      const std::string& idempotency_key, const std::string& request_hash);
 };
 
 // application/problem+json (RFC 9457) carrying the stable error code.

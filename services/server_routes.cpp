@@ -88,9 +88,10 @@ Json Service::Impl::headJson(const HeadRecord& h) {
   if (h.pending_version > 0) j["pending_version"] = h.pending_version;
   if (!h.error_code.empty()) j["error"] = {{"code", h.error_code}, {"message", h.error_message}};
   if (!h.batch_id.empty()) j["batch"] = h.batch_id;
-  Json links = {{"self", self},
-                {"photos", {{"front", self + "/photos/front"}, {"profile", self + "/photos/profile"}}},
-                {"review_page", "/review.html?id=" + h.id}};
+  Json links = {
+      {"self", self},
+      {"photos", {{"front", self + "/photos/front"}, {"profile", self + "/photos/profile"}}},
+      {"review_page", "/review.html?id=" + h.id}};
   if (h.version > 0) {
     links["glb"] = self + "/head.glb";
     links["report"] = self + "/report.json";
@@ -167,8 +168,8 @@ void postHead(Service::Impl& m, const Request& req, Response& res) {
   if (!ph) return sendProblem(res, ph.error(), req.path);
   const std::string key = req.get_header_value("Idempotency-Key");
   if (key.size() > 200)
-    return sendProblem(res, makeError(ErrorCode::kInvalidArgument, "Idempotency-Key over 200 bytes"),
-                       req.path);
+    return sendProblem(
+        res, makeError(ErrorCode::kInvalidArgument, "Idempotency-Key over 200 bytes"), req.path);
   const std::string hash = fnv(profile, std::stoull(fnv(front), nullptr, 16));
   for (int attempt = 0; attempt < 2; ++attempt) {
     if (!key.empty()) {
@@ -177,11 +178,11 @@ void postHead(Service::Impl& m, const Request& req, Response& res) {
       if (prior->has_value()) {
         const HeadRecord& h = **prior;
         if (h.request_hash != hash)
-          return sendProblem(res,
-                             makeError(kErrorConflict,
-                                       "Idempotency-Key '" + key +
-                                           "' was used with different photos (head " + h.id + ")"),
-                             req.path);
+          return sendProblem(
+              res,
+              makeError(kErrorConflict, "Idempotency-Key '" + key +
+                                            "' was used with different photos (head " + h.id + ")"),
+              req.path);
         res.set_header("Location", "/v1/heads/" + h.id);
         res.set_header("Idempotent-Replayed", "true");
         return sendJson(res, 202, m.headJson(h));
@@ -212,7 +213,8 @@ void deleteHead(Service::Impl& m, const Request& req, Response& res) {
   std::lock_guard lock(m.heads_mu);
   if (auto h = m.stores.heads->head(id); !h) return sendProblem(res, h.error(), req.path);
   (void)m.stores.jobs->cancelForHead(id);
-  if (Status st = m.stores.heads->deleteHead(id); !st) return sendProblem(res, st.error(), req.path);
+  if (Status st = m.stores.heads->deleteHead(id); !st)
+    return sendProblem(res, st.error(), req.path);
   if (Status st = m.blobs->removePrefix("heads/" + id); !st)
     return sendProblem(res, st.error(), req.path);
   (void)m.stores.heads->audit("head.deleted", id, "");
@@ -232,9 +234,8 @@ void getHeadFile(Service::Impl& m, const Request& req, Response& res, const std:
   auto bytes = m.blobs->get(key);
   if (!bytes)
     return sendProblem(res,
-                       makeError(kErrorNotFound, file + " of version " +
-                                                           std::to_string(*version) + " of head " +
-                                                           h->id + " does not exist"),
+                       makeError(kErrorNotFound, file + " of version " + std::to_string(*version) +
+                                                     " of head " + h->id + " does not exist"),
                        req.path);
   res.set_content(*bytes, contentTypeFor(file));
 }
@@ -242,8 +243,8 @@ void getHeadFile(Service::Impl& m, const Request& req, Response& res, const std:
 void getPhoto(Service::Impl& m, const Request& req, Response& res) {
   const std::string id = req.matches[1];
   const std::string key = m.photoKey(id, req.matches[2]);
-  auto bytes = key.empty() ? Expected<std::string>(makeError(kErrorNotFound, ""))
-                           : m.blobs->get(key);
+  auto bytes =
+      key.empty() ? Expected<std::string>(makeError(kErrorNotFound, "")) : m.blobs->get(key);
   if (!bytes)
     return sendProblem(res, makeError(kErrorNotFound, "no photo of head " + id), req.path);
   res.set_content(*bytes, contentTypeFor(key));
@@ -263,23 +264,25 @@ void postReview(Service::Impl& m, const Request& req, Response& res) {
   const std::map<std::string, const char*> next = {
       {"approve", kStateApproved}, {"reject", kStateRejected}, {"flag", kStateFlagged}};
   if (!next.count(decision))
-    return sendProblem(res,
-                       makeError(ErrorCode::kInvalidArgument,
-                                 "decision must be approve, reject or flag, not '" + decision + "'"),
-                       req.path);
+    return sendProblem(
+        res,
+        makeError(ErrorCode::kInvalidArgument,
+                  "decision must be approve, reject or flag, not '" + decision + "'"),
+        req.path);
   std::lock_guard lock(m.heads_mu);
   auto h = m.stores.heads->head(req.matches[1]);
   if (!h) return sendProblem(res, h.error(), req.path);
   if (h->version == 0 || h->pending_version > 0)
     return sendProblem(res,
                        makeError(kErrorConflict, "head " + h->id + " is " + h->state +
-                                                           "; only a finished head is reviewed"),
+                                                     "; only a finished head is reviewed"),
                        req.path);
   ReviewRecord r{0, h->id, h->version, decision, body.value("note", ""), 0};
   if (auto added = m.stores.heads->addReview(r); !added)
     return sendProblem(res, added.error(), req.path);
   h->state = next.at(decision);
-  if (Status st = m.stores.heads->updateHead(*h); !st) return sendProblem(res, st.error(), req.path);
+  if (Status st = m.stores.heads->updateHead(*h); !st)
+    return sendProblem(res, st.error(), req.path);
   (void)m.stores.heads->audit("review." + decision, h->id, r.note);
   sendJson(res, 200, m.headJson(*m.stores.heads->head(h->id)));
 }
@@ -296,9 +299,8 @@ void postLandmarks(Service::Impl& m, const Request& req, Response& res) {
   if (!h) return sendProblem(res, h.error(), req.path);
   if (h->version == 0 || h->pending_version > 0)
     return sendProblem(res,
-                       makeError(kErrorConflict,
-                                 "head " + h->id + " is " + h->state +
-                                     "; corrections apply to a finished head"),
+                       makeError(kErrorConflict, "head " + h->id + " is " + h->state +
+                                                     "; corrections apply to a finished head"),
                        req.path);
   auto versions = m.stores.heads->versions(h->id);
   if (!versions) return sendProblem(res, versions.error(), req.path);
@@ -351,17 +353,19 @@ void getReviewQueue(Service::Impl& m, const Request& req, Response& res) {
   if (!heads) return sendProblem(res, heads.error(), req.path);
   Json list = Json::array();
   for (const auto& h : *heads) {
-    Json j = {{"id", h.id},
-              {"state", h.state},
-              {"version", h.version},
-              {"quality", h.quality >= 0 ? Json(h.quality) : Json(nullptr)},
-              {"reasons", Json::parse(h.reasons_json, nullptr, false)},
-              {"created_ms", h.created_ms},
-              {"links", {{"self", "/v1/heads/" + h.id}, {"review_page", "/review.html?id=" + h.id}}}};
+    Json j = {
+        {"id", h.id},
+        {"state", h.state},
+        {"version", h.version},
+        {"quality", h.quality >= 0 ? Json(h.quality) : Json(nullptr)},
+        {"reasons", Json::parse(h.reasons_json, nullptr, false)},
+        {"created_ms", h.created_ms},
+        {"links", {{"self", "/v1/heads/" + h.id}, {"review_page", "/review.html?id=" + h.id}}}};
     if (h.version > 0) j["links"]["thumbnail"] = "/v1/heads/" + h.id + "/thumbnails/front.png";
     list.push_back(j);
   }
-  sendJson(res, 200, {{"heads", list}, {"states", q.states}, {"limit", q.limit}, {"offset", q.offset}});
+  sendJson(res, 200,
+           {{"heads", list}, {"states", q.states}, {"limit", q.limit}, {"offset", q.offset}});
 }
 
 }  // namespace
@@ -436,10 +440,16 @@ void Service::Impl::routes() {
     sendJson(r, 200, jobJson(*j));
   });
   registerBatchRoutes(m);
-  for (const auto& [ext, type] : std::vector<std::pair<const char*, const char*>>{
-           {"js", "text/javascript"}, {"mjs", "text/javascript"}, {"css", "text/css"},
-           {"html", "text/html"}, {"json", "application/json"}, {"png", "image/png"},
-           {"svg", "image/svg+xml"}, {"glb", "model/gltf-binary"}, {"wasm", "application/wasm"}})
+  for (const auto& [ext, type] :
+       std::vector<std::pair<const char*, const char*>>{{"js", "text/javascript"},
+                                                        {"mjs", "text/javascript"},
+                                                        {"css", "text/css"},
+                                                        {"html", "text/html"},
+                                                        {"json", "application/json"},
+                                                        {"png", "image/png"},
+                                                        {"svg", "image/svg+xml"},
+                                                        {"glb", "model/gltf-binary"},
+                                                        {"wasm", "application/wasm"}})
     http.set_file_extension_and_mimetype_mapping(ext, type);
   if (!options.npm_dir.empty()) http.set_mount_point("/vendor/three", options.npm_dir / "three");
   if (!options.web_dir.empty()) http.set_mount_point("/", options.web_dir);

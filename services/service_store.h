@@ -31,10 +31,10 @@ inline constexpr const char* kStateFailed = "failed";
 struct HeadRecord {
   std::string id;
   std::string state = kStateQueued;
-  std::string stage;          // while processing: the pipeline stage the worker is in
-  std::string error_code;     // when failed: the stable error name (docs/errors.md)
-  std::string error_message;  // when failed
-  double quality = -1.0;      // overall QA score of the current version, -1 before the first
+  std::string stage;                // while processing: the pipeline stage the worker is in
+  std::string error_code;           // when failed: the stable error name (docs/errors.md)
+  std::string error_message;        // when failed
+  double quality = -1.0;            // overall QA score of the current version, -1 before the first
   std::string reasons_json = "[]";  // QA reasons of the current version (JSON array of strings)
   int version = 0;                  // newest version with a finished build, 0 before the first
   int pending_version = 0;          // version a queued or running job is building, else 0
@@ -119,7 +119,7 @@ struct JobRecord {
   int64_t id = 0;
   std::string head_id;
   int version = 0;
-  std::string kind = "build";  // build (first version) or refit (reviewer corrections)
+  std::string kind = "build";    // build (first version) or refit (reviewer corrections)
   std::string state = "queued";  // queued, running, done, failed
   std::string error_code;
   int64_t created_ms = 0;

@@ -119,8 +119,7 @@ struct Db {
   Status run(Stmt& s, const std::string& what) {
     if (!s.ok()) return dbError(db, what);
     const int rc = s.step();
-    if (rc == SQLITE_CONSTRAINT)
-      return makeError(kErrorConflict, what + ": " + sqlite3_errmsg(db));
+    if (rc == SQLITE_CONSTRAINT) return makeError(kErrorConflict, what + ": " + sqlite3_errmsg(db));
     if (rc != SQLITE_DONE) return dbError(db, what);
     return {};
   }
@@ -175,9 +174,9 @@ class SqliteHeadStore final : public HeadStore {
 
   Expected<std::optional<HeadRecord>> headByIdempotencyKey(const std::string& key) override {
     std::lock_guard lock(db_->mu);
-    Stmt s(db_->db, (std::string("SELECT ") + kHeadColumns +
-                     " FROM heads WHERE idempotency_key = ?1")
-                        .c_str());
+    Stmt s(
+        db_->db,
+        (std::string("SELECT ") + kHeadColumns + " FROM heads WHERE idempotency_key = ?1").c_str());
     s.bind(1, key);
     const int rc = s.step();
     if (rc == SQLITE_ROW) return std::optional<HeadRecord>(readHead(s));
@@ -371,8 +370,8 @@ constexpr const char* kJobColumns =
     "id, head_id, version, kind, state, error_code, created_ms, started_ms, finished_ms";
 
 JobRecord readJob(const Stmt& s) {
-  return {s.i64(0), s.text(1), int(s.i64(2)), s.text(3), s.text(4),
-          s.text(5), s.i64(6), s.i64(7),      s.i64(8)};
+  return {s.i64(0),  s.text(1), int(s.i64(2)), s.text(3), s.text(4),
+          s.text(5), s.i64(6),  s.i64(7),      s.i64(8)};
 }
 
 class SqliteJobQueue final : public JobQueue {
@@ -412,8 +411,7 @@ class SqliteJobQueue final : public JobQueue {
 
   Status finish(int64_t id, const std::string& state, const std::string& code) override {
     std::lock_guard lock(db_->mu);
-    Stmt s(db_->db,
-           "UPDATE jobs SET state = ?2, error_code = ?3, finished_ms = ?4 WHERE id = ?1");
+    Stmt s(db_->db, "UPDATE jobs SET state = ?2, error_code = ?3, finished_ms = ?4 WHERE id = ?1");
     s.bind(1, id).bind(2, state).bind(3, code).bind(4, nowMs());
     return db_->run(s, "finish job");
   }
@@ -459,8 +457,7 @@ Status migrate(Db& db, int& version) {
   for (; version < kSchemaVersion; ++version) {
     PH_RETURN_IF_ERROR(db.exec("BEGIN"));
     Status st = db.exec(kMigrations[version]);
-    if (st)
-      st = db.exec(("PRAGMA user_version = " + std::to_string(version + 1)).c_str());
+    if (st) st = db.exec(("PRAGMA user_version = " + std::to_string(version + 1)).c_str());
     if (!st) {
       (void)db.exec("ROLLBACK");
       return st;

@@ -92,8 +92,8 @@ std::string doneLine(int64_t job, ErrorCode code, const std::string& message, do
           msg = Json::parse(doneLine(id, outcome.error().code, outcome.error().message, s));
         }
       } catch (const std::exception& e) {
-        msg = Json::parse(doneLine(id, ErrorCode::kInternal, std::string("exception: ") + e.what(),
-                                   0.0));
+        msg = Json::parse(
+            doneLine(id, ErrorCode::kInternal, std::string("exception: ") + e.what(), 0.0));
       }
       if (!writeAll(out_fd, msg.dump() + "\n")) ::_exit(0);
     }
@@ -257,8 +257,9 @@ class Supervisor {
       w.started = started;
       char limit[32];
       std::snprintf(limit, sizeof limit, "%.1f", options_.job_timeout_s);
-      fail(w, kErrorJobTimeout, std::string("the job ran past its time limit of ") + limit +
-                                          " s; its worker was stopped");
+      fail(w, kErrorJobTimeout,
+           std::string("the job ran past its time limit of ") + limit +
+               " s; its worker was stopped");
     }
   }
 
@@ -273,7 +274,8 @@ class Supervisor {
 }  // namespace
 
 Status WorkerPoolOptions::check() const {
-  if (workers < 1 || workers > 64) return makeError(ErrorCode::kInvalidArgument, "workers must be 1..64");
+  if (workers < 1 || workers > 64)
+    return makeError(ErrorCode::kInvalidArgument, "workers must be 1..64");
   if (!(job_timeout_s > 0))
     return makeError(ErrorCode::kInvalidArgument, "the job time limit must be > 0 s");
   if (jobs_per_worker < 1)

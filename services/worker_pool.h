@@ -29,8 +29,8 @@ struct WorkerPoolOptions {
 // What a worker reports; every event names its job.
 struct WorkerEvent {
   int64_t job_id = 0;
-  bool done = false;   // false: a stage update
-  std::string stage;   // when !done
+  bool done = false;                // false: a stage update
+  std::string stage;                // when !done
   ErrorCode code = ErrorCode::kOk;  // when done
   std::string message;
   double quality = 0.0;

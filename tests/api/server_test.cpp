@@ -2,6 +2,8 @@
 // error answer (problem+json with the stable code), idempotent resubmission, refit with
 // versions, batches, and that a delete leaves no file behind. Heads are built by the real
 // pipeline from the demo's synthetic sample pair (960x1200, 1024^2 texture).
+#include "services/server.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -12,7 +14,6 @@
 
 #include "core/image.h"
 #include "head/template_head.h"
-#include "services/server.h"
 #include "synth/synth.h"
 // After Eigen (through the headers above): httplib's <resolv.h> defines a macro `_res`.
 #include <httplib.h>
@@ -41,7 +42,8 @@ const SamplePair* samplePair() {
     auto tmpl = loadTemplateHead();
     if (!tmpl) return std::unique_ptr<SamplePair>();
     auto out = std::make_unique<SamplePair>();
-    const fs::path dir = fs::temp_directory_path() / ("photohead_api_pair_" + std::to_string(getpid()));
+    const fs::path dir =
+        fs::temp_directory_path() / ("photohead_api_pair_" + std::to_string(getpid()));
     for (uint64_t seed : {7u, 8u}) {
       synth::DeformOptions deform;
       deform.seed = seed;
@@ -54,7 +56,8 @@ const SamplePair* samplePair() {
         po.yaw_deg = yaw;
         po.seed = seed;
         auto photo = synth::renderPhoto(*head, po);
-        if (!photo || !synth::writePhoto(*photo, dir / std::to_string(seed), stem, "jpg", "template"))
+        if (!photo ||
+            !synth::writePhoto(*photo, dir / std::to_string(seed), stem, "jpg", "template"))
           return std::unique_ptr<SamplePair>();
       }
     }
@@ -69,7 +72,8 @@ const SamplePair* samplePair() {
 }
 
 httplib::MultipartFormDataItems pairItems(const std::string& front, const std::string& profile) {
-  return {{"front", front, "front.jpg", "image/jpeg"}, {"profile", profile, "profile.jpg", "image/jpeg"}};
+  return {{"front", front, "front.jpg", "image/jpeg"},
+          {"profile", profile, "profile.jpg", "image/jpeg"}};
 }
 
 // A PNG header alone claiming w x h pixels: the service must judge it without decoding.
@@ -263,13 +267,15 @@ TEST_F(ServiceApiTest, PhotosAreCheckedBeforeDecoding) {
 }
 
 TEST_F(ServiceApiTest, MalformedRequestsGet4xx) {
-  httplib::MultipartFormDataItems only_front = {{"front", samplePair()->front, "f.jpg", "image/jpeg"}};
+  httplib::MultipartFormDataItems only_front = {
+      {"front", samplePair()->front, "f.jpg", "image/jpeg"}};
   EXPECT_EQ(problemCode(client_->Post("/v1/heads", only_front), 400), "INVALID_ARGUMENT");
   EXPECT_EQ(problemCode(client_->Post("/v1/heads", "{}", "application/json"), 400),
             "INVALID_ARGUMENT");
-  EXPECT_EQ(problemCode(client_->Post("/v1/heads", "--x\r\ngarbage", "multipart/form-data; boundary=x"),
-                        400),
-            "INVALID_ARGUMENT");
+  EXPECT_EQ(
+      problemCode(client_->Post("/v1/heads", "--x\r\ngarbage", "multipart/form-data; boundary=x"),
+                  400),
+      "INVALID_ARGUMENT");
   EXPECT_EQ(problemCode(client_->Get("/v1/heads/hnope"), 404), "NOT_FOUND");
   EXPECT_EQ(problemCode(client_->Delete("/v1/heads/hnope"), 404), "NOT_FOUND");
   EXPECT_EQ(problemCode(client_->Get("/v1/heads/hnope/head.glb"), 404), "NOT_FOUND");
@@ -284,22 +290,25 @@ TEST_F(ServiceApiTest, MalformedRequestsGet4xx) {
             "INVALID_ARGUMENT");
   EXPECT_EQ(problemCode(client_->Get((base + "/head.glb?version=99").c_str()), 404), "NOT_FOUND");
   EXPECT_EQ(problemCode(client_->Get((base + "/landmarks.json").c_str()), 404), "NOT_FOUND");
-  EXPECT_EQ(problemCode(client_->Post((base + "/review").c_str(), "{nope", "application/json"), 400),
-            "PARSE_ERROR");
+  EXPECT_EQ(
+      problemCode(client_->Post((base + "/review").c_str(), "{nope", "application/json"), 400),
+      "PARSE_ERROR");
   EXPECT_EQ(problemCode(client_->Post((base + "/review").c_str(), R"({"decision":"maybe"})",
                                       "application/json"),
                         400),
             "INVALID_ARGUMENT");
-  EXPECT_EQ(problemCode(client_->Post((base + "/landmarks").c_str(), R"({"front":[{"id":"ibug.99","x":1,"y":2}]})",
-                                      "application/json"),
-                        400),
-            "PARSE_ERROR");
+  EXPECT_EQ(
+      problemCode(client_->Post((base + "/landmarks").c_str(),
+                                R"({"front":[{"id":"ibug.99","x":1,"y":2}]})", "application/json"),
+                  400),
+      "PARSE_ERROR");
   EXPECT_EQ(problemCode(client_->Post("/v1/batches", R"({"pairs":[]})", "application/json"), 400),
             "PARSE_ERROR");
-  EXPECT_EQ(problemCode(client_->Post("/v1/batches", R"({"pairs":[{"front":"unope","profile":"unope"}]})",
-                                      "application/json"),
-                        404),
-            "NOT_FOUND");
+  EXPECT_EQ(
+      problemCode(client_->Post("/v1/batches", R"({"pairs":[{"front":"unope","profile":"unope"}]})",
+                                "application/json"),
+                  404),
+      "NOT_FOUND");
   EXPECT_EQ(problemCode(client_->Post("/v1/uploads", "x", "text/plain"), 400), "INVALID_ARGUMENT");
   // Still serving.
   EXPECT_EQ(getJson("/healthz").value("ok", false), true);
@@ -322,13 +331,15 @@ TEST_F(ServiceApiTest, ReviewQueueIsSortedAndDecisionsAreRecorded) {
   }
   EXPECT_TRUE(found);
 
-  auto flag = client_->Post(("/v1/heads/" + id + "/review").c_str(),
-                            R"({"decision":"flag","note":"left ear looks low"})", "application/json");
+  auto flag =
+      client_->Post(("/v1/heads/" + id + "/review").c_str(),
+                    R"({"decision":"flag","note":"left ear looks low"})", "application/json");
   ASSERT_TRUE(flag);
   ASSERT_EQ(flag->status, 200) << flag->body;
   EXPECT_EQ(Json::parse(flag->body).value("state", ""), "flagged");
-  auto approve = client_->Post(("/v1/heads/" + id + "/review").c_str(),
-                               R"({"decision":"approve","note":"fine after all"})", "application/json");
+  auto approve =
+      client_->Post(("/v1/heads/" + id + "/review").c_str(),
+                    R"({"decision":"approve","note":"fine after all"})", "application/json");
   ASSERT_TRUE(approve);
   const Json h = Json::parse(approve->body);
   EXPECT_EQ(h.value("state", ""), "approved");
@@ -345,8 +356,9 @@ TEST_F(ServiceApiTest, ReviewQueueIsSortedAndDecisionsAreRecorded) {
   auto early = client_->Post(("/v1/heads/" + fresh.value("id", "") + "/review").c_str(),
                              R"({"decision":"approve"})", "application/json");
   EXPECT_EQ(problemCode(early, 409), "CONFLICT");
-  auto early_fix = client_->Post(("/v1/heads/" + fresh.value("id", "") + "/landmarks").c_str(),
-                                 R"({"front":[{"id":"ibug.8","x":400,"y":900}]})", "application/json");
+  auto early_fix =
+      client_->Post(("/v1/heads/" + fresh.value("id", "") + "/landmarks").c_str(),
+                    R"({"front":[{"id":"ibug.8","x":400,"y":900}]})", "application/json");
   EXPECT_EQ(problemCode(early_fix, 409), "CONFLICT");
   waitForHead(fresh.value("id", ""));
 }
@@ -366,7 +378,8 @@ TEST_F(ServiceApiTest, CorrectedLandmarksRefitIntoANewVersion) {
                      {{{"id", "ibug.8"},
                        {"x", chin["x"].get<double>() / scale},
                        {"y", chin["y"].get<double>() / scale + 15.0}}}}};
-  auto r = client_->Post(("/v1/heads/" + id + "/landmarks").c_str(), fix.dump(), "application/json");
+  auto r =
+      client_->Post(("/v1/heads/" + id + "/landmarks").c_str(), fix.dump(), "application/json");
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 202) << r->body;
   const Json queued = Json::parse(r->body);
@@ -393,7 +406,8 @@ TEST_F(ServiceApiTest, CorrectedLandmarksRefitIntoANewVersion) {
 
 TEST_F(ServiceApiTest, BatchesFromMultipartAndFromUploads) {
   httplib::MultipartFormDataItems items = pairItems(samplePair()->front, samplePair()->profile);
-  for (const auto& it : pairItems(samplePair()->front2, samplePair()->profile2)) items.push_back(it);
+  for (const auto& it : pairItems(samplePair()->front2, samplePair()->profile2))
+    items.push_back(it);
   auto r = client_->Post("/v1/batches", items);
   ASSERT_TRUE(r);
   ASSERT_EQ(r->status, 202) << r->body;
@@ -406,15 +420,20 @@ TEST_F(ServiceApiTest, BatchesFromMultipartAndFromUploads) {
 
   std::vector<std::string> ids;
   for (const std::string* photo : {&samplePair()->front, &samplePair()->profile}) {
-    auto u = client_->Post("/v1/uploads", httplib::MultipartFormDataItems{{"photo", *photo, "p.jpg", "image/jpeg"}});
+    auto u = client_->Post(
+        "/v1/uploads", httplib::MultipartFormDataItems{{"photo", *photo, "p.jpg", "image/jpeg"}});
     ASSERT_TRUE(u);
     ASSERT_EQ(u->status, 201) << u->body;
     const Json up = Json::parse(u->body);
     EXPECT_EQ(up.value("width", 0), 960);
     ids.push_back(up.value("id", ""));
   }
-  EXPECT_EQ(problemCode(client_->Post("/v1/uploads", httplib::MultipartFormDataItems{{"photo", "nope", "p.jpg", "image/jpeg"}}), 415),
-            "NOT_AN_IMAGE");
+  EXPECT_EQ(
+      problemCode(
+          client_->Post("/v1/uploads",
+                        httplib::MultipartFormDataItems{{"photo", "nope", "p.jpg", "image/jpeg"}}),
+          415),
+      "NOT_AN_IMAGE");
   const Json manifest = {{"pairs", {{{"front", ids[0]}, {"profile", ids[1]}}}}};
   auto m = client_->Post("/v1/batches", manifest.dump(), "application/json");
   ASSERT_TRUE(m);
@@ -434,7 +453,8 @@ TEST_F(ServiceApiTest, BatchesFromMultipartAndFromUploads) {
     EXPECT_EQ(progress.value("finished", -1), progress.value("total", -2)) << progress.dump();
     EXPECT_DOUBLE_EQ(progress.value("progress", 0.0), 1.0);
     EXPECT_EQ(progress["counts"].value("awaiting_review", 0), progress.value("total", -1));
-    for (const Json& h : progress["heads"]) EXPECT_EQ(getJson("/v1/heads/" + h.value("id", "")).value("batch", ""), bid);
+    for (const Json& h : progress["heads"])
+      EXPECT_EQ(getJson("/v1/heads/" + h.value("id", "")).value("batch", ""), bid);
   }
 }
 
@@ -462,7 +482,7 @@ TEST_F(ServiceApiTest, DeleteLeavesNoFileBehind) {
   // The key is free again once its head is gone.
   const Json again = upload(samplePair()->front, samplePair()->profile, "to-delete");
   EXPECT_NE(again.value("id", id), id);
-  client_->Delete(("/v1/heads/" + again.value("id", "") ).c_str());
+  client_->Delete(("/v1/heads/" + again.value("id", "")).c_str());
 }
 
 TEST_F(ServiceApiTest, OpenApiDocumentCoversTheRoutes) {
@@ -489,7 +509,8 @@ Expected<BatchHeadOutcome> misbehave(const BatchJob& job, const fs::path&) {
 }
 
 TEST(ServiceWorkers, ACrashOrTimeoutFailsTheHeadAndTheServerStaysUp) {
-  const fs::path data = fs::temp_directory_path() / ("photohead_api_crash_" + std::to_string(getpid()));
+  const fs::path data =
+      fs::temp_directory_path() / ("photohead_api_crash_" + std::to_string(getpid()));
   fs::remove_all(data);
   ServiceOptions o;
   o.port = 0;
@@ -512,7 +533,8 @@ TEST(ServiceWorkers, ACrashOrTimeoutFailsTheHeadAndTheServerStaysUp) {
       auto r = c.Get(("/v1/heads/" + id).c_str());
       if (!r) continue;
       h = Json::parse(r->body);
-      if (h["state"] == "processing") saw_processing = saw_processing || h.value("stage", "") == "building";
+      if (h["state"] == "processing")
+        saw_processing = saw_processing || h.value("stage", "") == "building";
       if (h["state"] == "failed") break;
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
@@ -536,7 +558,8 @@ TEST(ServiceWorkers, ACrashOrTimeoutFailsTheHeadAndTheServerStaysUp) {
 }
 
 TEST(ServiceStore, ReopeningKeepsTheHeads) {
-  const fs::path data = fs::temp_directory_path() / ("photohead_api_reopen_" + std::to_string(getpid()));
+  const fs::path data =
+      fs::temp_directory_path() / ("photohead_api_reopen_" + std::to_string(getpid()));
   fs::remove_all(data);
   ServiceOptions o;
   o.port = 0;

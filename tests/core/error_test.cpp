@@ -1,13 +1,13 @@
 #include "core/error.h"
 
-#include "core/service_errors.h"
-
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <iterator>
 #include <set>
 #include <string>
+
+#include "core/service_errors.h"
 
 namespace ph {
 namespace {
