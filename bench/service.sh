@@ -46,7 +46,8 @@ start_server() {
   echo "photohead serve did not start" >&2; cat "$work/$name.log" >&2; exit 1
 }
 now() { date +%s.%N; }
-state_of() { curl -sS "$base/v1/heads/$1" | python3 -c 'import json,sys; print(json.load(sys.stdin)["state"])'; }
+# Polling stays light (curl and grep, no interpreter start) so it takes little CPU from the workers.
+state_of() { curl -sS "$base/v1/heads/$1" | grep -o '"state":"[a-z_]*"' | head -n 1 | cut -d'"' -f4; }
 
 echo "== upload to head: 12-megapixel pair, one worker" >&2
 "$exe" synth --out "$work/big" --seed 11 --width 3000 --height 4000 --format jpg >/dev/null
@@ -99,8 +100,9 @@ t0=$(now)
 bid="$(curl -sS -X POST "$base/v1/batches" "${form[@]}" | python3 -c 'import json,sys; print(json.load(sys.stdin)["id"])')"
 while :; do
   curl -sS "$base/v1/batches/$bid" >"$work/batch.json"
-  python3 -c 'import json,sys; b=json.load(open(sys.argv[1])); sys.exit(0 if b["finished"] == b["total"] else 1)' "$work/batch.json" && break
-  sleep 0.2
+  finished="$(grep -o '"finished":[0-9]*' "$work/batch.json" | cut -d: -f2)"
+  [ "$finished" = "$pairs" ] && break
+  sleep 0.25
 done
 t1=$(now)
 server_rss="$(awk '/VmRSS/ {print $2}' /proc/"$server"/status)"

@@ -3,7 +3,7 @@
 #include <fstream>
 #include <random>
 
-#include "services/server_impl.h"
+#include "services/internal/server_impl.h"
 
 namespace ph {
 

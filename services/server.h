@@ -55,7 +55,8 @@ class Service {
   // Serves in a background thread (tests); stop() or the destructor ends it.
   void runInBackground();
 
-  struct Impl;  // opaque: defined in server_impl.h, shared by the service's .cpp files
+  // Opaque here; services/internal/server_impl.h defines it for the service's .cpp files.
+  struct Impl;
 
  private:
   Service();

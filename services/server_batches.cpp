@@ -1,7 +1,7 @@
 // Batches: many pairs at once, as one multipart request (repeated front/profile fields, paired
 // in order) or as a JSON manifest of photos uploaded before (POST /v1/uploads).
 #include "services/image_header.h"
-#include "services/server_impl.h"
+#include "services/internal/server_impl.h"
 
 namespace ph {
 

@@ -5,7 +5,7 @@
 
 #include "services/image_header.h"
 #include "services/landmark_corrections.h"
-#include "services/server_impl.h"
+#include "services/internal/server_impl.h"
 
 namespace ph {
 
@@ -377,6 +377,9 @@ void Service::Impl::routes() {
   http.new_task_queue = [n = options.http_threads] { return new httplib::ThreadPool(size_t(n)); };
   http.set_payload_max_length(size_t(options.max_upload_bytes));
   http.set_keep_alive_max_count(10000);
+  // A response goes out as two writes (headers, body); with Nagle's algorithm the body waits
+  // for the client's delayed ACK, ~40 ms per request on a keep-alive connection.
+  http.set_tcp_nodelay(true);
   http.set_error_handler([](const Request& req, Response& res) {
     if (!res.body.empty()) return;
     ErrorCode code = ErrorCode::kInternal;
