@@ -4,8 +4,8 @@
 #include <sstream>
 
 #include "services/image_header.h"
-#include "services/landmark_corrections.h"
 #include "services/internal/server_impl.h"
+#include "services/landmark_corrections.h"
 
 namespace ph {
 
