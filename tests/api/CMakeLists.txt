@@ -1,3 +1,10 @@
+# Tests of the photohead binary itself.
+photohead_add_test(cli_test
+  SOURCES cli_test.cpp
+  LIBS photohead_core nlohmann_json::nlohmann_json)
+target_compile_definitions(cli_test PRIVATE PHOTOHEAD_CLI_PATH="$<TARGET_FILE:photohead>")
+add_dependencies(cli_test photohead)
+
 # The service's HTTP API against a real server on a loopback port (uses httplib's client).
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(PHOTOHEAD_HTTPLIB_CLIENT REQUIRED IMPORTED_TARGET cpp-httplib)
