@@ -7,6 +7,8 @@
 #include <set>
 #include <string>
 
+#include "core/service_errors.h"
+
 namespace ph {
 namespace {
 
@@ -29,6 +31,11 @@ const ErrorCode kAllCodes[] = {ErrorCode::kOk,
                                ErrorCode::kTextureFailed,
                                ErrorCode::kInvalidMesh,
                                ErrorCode::kParseError,
+                               kErrorNotFound,
+                               kErrorConflict,
+                               kErrorUploadTooLarge,
+                               kErrorJobTimeout,
+                               kErrorWorkerCrashed,
                                ErrorCode::kInternal};
 
 TEST(ErrorCode, NamesAndExitCodesAreDistinct) {
