@@ -32,8 +32,7 @@ void printUsage() {
 // itself once with the tunable set. A user's own GLIBC_TUNABLES is left alone.
 // Large blocks also stay on the heap instead of their own mappings (mmap_threshold), and freed
 // memory stays with the process (trim_threshold): each stage's photo-sized buffers reuse the
-// last stage's pages instead of faulting in fresh ones (12-megapixel pair: 6,200 -> 1,800 minor
-// faults, 0.98 -> 0.91 s when the machine is quiet); a batch worker keeps its peak, which is
+// last stage's pages instead of faulting in fresh ones; a batch worker keeps its peak, which is
 // flat from head to head.
 void useHugePages(char** argv) {
   if (std::getenv("GLIBC_TUNABLES") != nullptr || std::getenv("PHOTOHEAD_NO_HUGEPAGES") != nullptr)
