@@ -36,22 +36,7 @@ int runBatchCommand(const Args& args) {
   batch.jobs = *n_jobs;
   batch.progress = !parsed->has("--no-progress");
   batch.options_fingerprint = options->fingerprint();
-  const HeadBuilder builder = [&](const BatchJob& job,
-                                  const std::filesystem::path& dir) -> Expected<BatchHeadOutcome> {
-    PipelineOutputs out;
-    out.glb = dir / "head.glb";
-    out.report = dir / "report.json";
-    out.thumbnail_dir = options->thumbnails ? dir : std::filesystem::path();
-    LandmarkCorrections corrections;
-    if (!job.landmarks.empty()) {
-      auto c = readLandmarkCorrections(job.landmarks);
-      if (!c) return c.error();
-      corrections = std::move(*c);
-    }
-    auto r = pipeline->build(job.front, job.profile, out, nullptr, nullptr, &corrections);
-    if (!r) return r.error();
-    return BatchHeadOutcome{r->quality};
-  };
+  const HeadBuilder builder = pipelineHeadBuilder(&*pipeline);
   auto summary = runBatch(*jobs, batch, builder);
   if (!summary) return reportError(summary.error());
   std::cout << summary->table();

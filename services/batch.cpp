@@ -17,6 +17,9 @@
 #include <set>
 #include <sstream>
 
+#include "core/hash.h"
+#include "services/internal/fd_io.h"
+
 namespace ph {
 
 namespace fs = std::filesystem;
@@ -68,42 +71,23 @@ bool safeId(const std::string& id) {
 }
 
 // FNV-1a over the file's bytes: a content fingerprint that survives copies and touches.
-uint64_t hashFile(const fs::path& path, uint64_t h) {
+void hashFile(const fs::path& path, Fnv1a64* h) {
   std::ifstream f(path, std::ios::binary);
-  if (!f) return h ^ 0x9e3779b97f4a7c15ULL;
-  char buf[1 << 16];
-  while (f.read(buf, sizeof buf) || f.gcount() > 0) {
-    for (std::streamsize i = 0; i < f.gcount(); ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 1099511628211ULL;
-    }
+  if (!f) {
+    h->state ^= 0x9e3779b97f4a7c15ULL;  // a missing file hashes unlike any content
+    return;
   }
-  return h;
+  char buf[1 << 16];
+  while (f.read(buf, sizeof buf) || f.gcount() > 0) h->add(buf, size_t(f.gcount()));
 }
 
 std::string fingerprint(const BatchJob& job, const std::string& options_fingerprint) {
-  uint64_t h = 1469598103934665603ULL;
-  h = hashFile(job.front, h);
-  h = hashFile(job.profile, h);
-  if (!job.landmarks.empty()) h = hashFile(job.landmarks, h);
-  for (char c : options_fingerprint) {
-    h ^= static_cast<unsigned char>(c);
-    h *= 1099511628211ULL;
-  }
-  std::ostringstream s;
-  s << std::hex << std::setw(16) << std::setfill('0') << h;
-  return s.str();
-}
-
-bool writeAll(int fd, const std::string& data) {
-  size_t off = 0;
-  while (off < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    off += size_t(n);
-  }
-  return true;
+  Fnv1a64 h;
+  hashFile(job.front, &h);
+  hashFile(job.profile, &h);
+  if (!job.landmarks.empty()) hashFile(job.landmarks, &h);
+  h.add(options_fingerprint);
+  return h.hex();
 }
 
 struct Worker {

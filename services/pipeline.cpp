@@ -11,6 +11,7 @@
 #include <optional>
 #include <sstream>
 
+#include "core/hash.h"
 #include "core/image.h"
 #include "gltf/gltf_scene.h"
 #include "head/template_head.h"
@@ -87,12 +88,9 @@ std::string PipelineOptions::fingerprint() const {
   o.threads = 1;
   o.decode_dimension = decodeDimension();
   o.texture.atlas.size = texture_size;
-  // FNV-1a, 64 bits: a change detector over a few kilobytes of JSON, not a security hash.
-  uint64_t h = 1469598103934665603ull;
-  for (const unsigned char c : pipelineOptionsToJson(o).dump()) h = (h ^ c) * 1099511628211ull;
-  char hex[17];
-  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-  return std::string("options-") + hex;
+  Fnv1a64 h;
+  h.add(pipelineOptionsToJson(o).dump());
+  return "options-" + h.hex();
 }
 
 namespace {
@@ -601,6 +599,25 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   if (report_out) *report_out = std::move(report);
   if (fitted_mesh) *fitted_mesh = std::move(glb->mesh);
   return summary;
+}
+
+HeadBuilder pipelineHeadBuilder(Pipeline* pipeline) {
+  return [pipeline](const BatchJob& job,
+                    const std::filesystem::path& dir) -> Expected<BatchHeadOutcome> {
+    PipelineOutputs out;
+    out.glb = dir / "head.glb";
+    out.report = dir / "report.json";
+    out.thumbnail_dir = pipeline->options().thumbnails ? dir : std::filesystem::path();
+    LandmarkCorrections corrections;
+    if (!job.landmarks.empty()) {
+      auto c = readLandmarkCorrections(job.landmarks);
+      if (!c) return c.error();
+      corrections = std::move(*c);
+    }
+    auto r = pipeline->build(job.front, job.profile, out, nullptr, nullptr, &corrections);
+    if (!r) return r.error();
+    return BatchHeadOutcome{r->quality};
+  };
 }
 
 }  // namespace ph

@@ -14,6 +14,7 @@
 #include "landmarks/front_landmarks.h"
 #include "landmarks/profile_landmarks.h"
 #include "rig/face_rig.h"
+#include "services/batch.h"
 #include "services/landmark_corrections.h"
 #include "texturing/texture_builder.h"
 
@@ -147,5 +148,10 @@ class Pipeline {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The batch's and the service's worker job: builds `job` with `pipeline` into `dir` (head.glb,
+// report.json, and the thumbnails when the options ask for them), applying the job's landmark
+// corrections file when it names one. `pipeline` must outlive the builder.
+HeadBuilder pipelineHeadBuilder(Pipeline* pipeline);
 
 }  // namespace ph

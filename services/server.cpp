@@ -217,21 +217,7 @@ Expected<std::unique_ptr<Service>> Service::create(const ServiceOptions& options
     auto p = Pipeline::create(options.pipeline);
     if (!p) return p.error();
     m.pipeline.emplace(std::move(*p));
-    Pipeline* pipeline = &*m.pipeline;
-    const bool thumbnails = options.pipeline.thumbnails;
-    builder = [pipeline, thumbnails](const BatchJob& job,
-                                     const fs::path& dir) -> Expected<BatchHeadOutcome> {
-      PipelineOutputs out{dir / "head.glb", dir / "report.json", thumbnails ? dir : fs::path()};
-      LandmarkCorrections corrections;
-      if (!job.landmarks.empty()) {
-        auto c = readLandmarkCorrections(job.landmarks);
-        if (!c) return c.error();
-        corrections = std::move(*c);
-      }
-      auto r = pipeline->build(job.front, job.profile, out, nullptr, nullptr, &corrections);
-      if (!r) return r.error();
-      return BatchHeadOutcome{r->quality};
-    };
+    builder = pipelineHeadBuilder(&*m.pipeline);
   }
   // Jobs a stopped server left running start again.
   if (auto n = m.stores.jobs->requeueRunning(); !n) return n.error();

@@ -13,6 +13,8 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "services/internal/fd_io.h"
+
 namespace ph {
 
 namespace fs = std::filesystem;
@@ -21,17 +23,6 @@ using Json = nlohmann::json;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-bool writeAll(int fd, const std::string& data) {
-  size_t off = 0;
-  while (off < data.size()) {
-    const ssize_t n = ::write(fd, data.data() + off, data.size() - off);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) return false;
-    off += size_t(n);
-  }
-  return true;
-}
 
 // Reads what is there and returns the complete lines; false on end of file or error.
 bool readLines(int fd, std::string& buffer, std::vector<std::string>& lines) {
