@@ -108,6 +108,334 @@ struct Columns {
   int total() const { return k + e; }
 };
 
+// The stages of fitShapeModel, in the order it runs them.
+
+// The model's columns used, as one matrix, and their prior weights.
+struct ModelColumns {
+  Columns cols;
+  ShapeModel used;         // only `basis` is set: identity modes then expressions (basisOf's view)
+  Eigen::VectorXf lambda;  // per column: 1 (unit-variance identity) or expression_prior
+};
+
+ModelColumns selectColumns(const ShapeModel& model, const ModelFitOptions& options) {
+  ModelColumns mc;
+  Columns& cols = mc.cols;
+  cols.k = options.identity_modes > 0 ? std::min(options.identity_modes, model.num_identity)
+                                      : model.num_identity;
+  cols.e = options.fit_expressions ? model.numExpressions() : 0;
+  const int M = cols.total();
+  mc.lambda = Eigen::VectorXf::Ones(M);
+  mc.lambda.tail(cols.e).setConstant(options.expression_prior);
+  Eigen::MatrixXf basis(model.basis.rows(), M);
+  basis.leftCols(cols.k) = model.basis.leftCols(cols.k);
+  basis.rightCols(cols.e) = model.basis.middleCols(model.num_identity, cols.e);
+  mc.used.basis = std::move(basis);
+  return mc;
+}
+
+// The model's vertices at coefficients c (the used columns).
+std::vector<Vec3f> evaluateColumns(const ShapeModel& model, const Columns& cols,
+                                   const Eigen::VectorXf& c) {
+  const Eigen::VectorXf off = model.basis.leftCols(cols.k) * c.head(cols.k) +
+                              model.basis.middleCols(model.num_identity, cols.e) * c.tail(cols.e);
+  std::vector<Vec3f> out = model.neutral;
+  for (int v = 0; v < model.numVertices(); ++v) out[size_t(v)] += off.segment<3>(3 * long(v));
+  return out;
+}
+
+struct Cameras {
+  Camera cams[2];
+  bool has_profile = false;
+  int numViews() const { return has_profile ? 2 : 1; }
+};
+
+// fitHead's global fit of the model's neutral (pose, scale, and the profile's side from the
+// nose direction).
+Expected<Cameras> initialCameras(const FitTemplate& tmpl, const ShapeModel& model,
+                                 const FitInputs& inputs, const FitOptions& camera_init) {
+  FitOptions init = camera_init;
+  init.icp_rounds = 0;
+  init.soft_rounds = 0;
+  const FitTemplate neutral_tmpl = withRestShape(tmpl, model.neutral);
+  auto global = fitHead(neutral_tmpl, inputs, init);
+  if (!global) return global.error();
+  Cameras c;
+  c.cams[0] = global->front_camera;
+  c.cams[1] = global->profile_camera;
+  c.has_profile = global->has_profile;
+  return c;
+}
+
+// Landmark matches, as fitHead makes them.
+Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const FitInputs& inputs,
+                                               const ModelFitOptions& options,
+                                               const FitOptions& camera_init, int num_views) {
+  std::vector<Landmark> lms;
+  const std::vector<std::string> outline(tmpl.outline_features.begin(),
+                                         tmpl.outline_features.end());
+  const FitView* fv[2] = {&inputs.front, &inputs.profile};
+  for (int view = 0; view < num_views; ++view)
+    for (const Landmark2D& l : fv[view]->landmarks) {
+      const int fi = featureIndex(tmpl, l.id);
+      if (fi < 0 || !(l.confidence > 0) || !l.position.allFinite()) continue;
+      const auto in = [&](const std::vector<std::string>& list) {
+        return std::find(list.begin(), list.end(), l.id) != list.end();
+      };
+      if (in(options.excluded_features)) continue;
+      if (in(outline) && (view == kProfile || !options.use_outline_features)) continue;
+      const float pin = in(fv[view]->pinned) ? camera_init.pinned_landmark_weight : 1.0f;
+      const SurfacePoint& sp = tmpl.features[size_t(fi)].point;
+      lms.push_back(
+          {view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights});
+    }
+  if (std::count_if(lms.begin(), lms.end(), [](const Landmark& l) { return l.view == 0; }) < 4)
+    return makeError(ErrorCode::kInvalidArgument, "fitShapeModel: fewer than 4 front landmarks");
+  return lms;
+}
+
+// What the silhouette term needs, fixed over the rounds.
+struct ContourSetup {
+  bool use = false;
+  fitting_internal::ContourTarget target[2];  // per view (empty: no silhouette)
+  fitting_internal::VertexFaces adjacency;
+  std::vector<char> eligible;  // per vertex: may be a silhouette vertex
+  int chin = -1;               // feature index of the chin (ibug.8), -1: none
+  std::vector<int> eyes;       // feature indices of the eye landmarks (ibug.36..47)
+  bool active() const { return use && chin >= 0 && !eyes.empty(); }
+};
+
+ContourSetup prepareContours(const FitTemplate& tmpl, const FitInputs& inputs,
+                             const ModelFitOptions& options, int num_views) {
+  ContourSetup cs;
+  const int nv = tmpl.mesh.numVertices();
+  const FitView* fv[2] = {&inputs.front, &inputs.profile};
+  cs.use = options.contour_weight > 0 && options.max_contour_points > 0;
+  if (cs.use)
+    for (int view = 0; view < num_views; ++view)
+      cs.target[view] = fitting_internal::buildContourTarget(fv[view]->mask);
+  cs.adjacency = fitting_internal::buildVertexFaces(nv, tmpl.mesh.triangles());
+  cs.eligible.assign(size_t(nv), 1);
+  for (int v : tmpl.rigid) cs.eligible[size_t(v)] = 0;
+  for (int v : tmpl.no_contour) cs.eligible[size_t(v)] = 0;
+  for (int b : tmpl.mesh.boundaryVertices()) cs.eligible[size_t(b)] = 0;
+  cs.chin = featureIndex(tmpl, "ibug.8");
+  for (int i = 36; i <= 47; ++i)
+    if (int f = featureIndex(tmpl, "ibug." + std::to_string(i)); f >= 0) cs.eyes.push_back(f);
+  return cs;
+}
+
+// Landmark observations (their model points do not move over the surface).
+std::vector<Obs> landmarkObservations(std::span<const Landmark> lms, const ModelColumns& mc,
+                                      const ShapeModel& model, const ModelFitOptions& options) {
+  std::vector<Obs> obs;
+  for (const Landmark& l : lms) {
+    Obs o;
+    o.view = l.view;
+    o.pixel = l.pixel;
+    o.weight = l.weight;
+    o.sigma = options.landmark_sigma;
+    o.B = basisOf(mc.used, l.vertices, l.bary, mc.cols.total());
+    Vec3f p0 = Vec3f::Zero();
+    for (int k = 0; k < 3; ++k)
+      if (l.vertices[k] >= 0) p0 += l.bary[k] * model.neutral[size_t(l.vertices[k])];
+    o.p0 = p0;
+    obs.push_back(std::move(o));
+  }
+  return obs;
+}
+
+// Face height (eyes' mean height above the chin) and chin height of the shape `pos`.
+struct FaceExtent {
+  float chin_y = 0;
+  float face_h = 1;
+};
+
+FaceExtent faceExtent(const FitTemplate& tmpl, const ContourSetup& cs, std::span<const Vec3f> pos) {
+  const SurfacePoint& chin_point = tmpl.features[size_t(cs.chin)].point;
+  FaceExtent fe;
+  fe.chin_y = pointOf({0, {}, 1, chin_point.vertices, chin_point.weights}, pos).y();
+  float eye_y = 0;
+  for (int f : cs.eyes) {
+    Landmark l{
+        0, {}, 1, tmpl.features[size_t(f)].point.vertices, tmpl.features[size_t(f)].point.weights};
+    eye_y += pointOf(l, pos).y() / float(cs.eyes.size());
+  }
+  fe.face_h = std::max(1e-6f, eye_y - fe.chin_y);
+  return fe;
+}
+
+// Silhouette correspondences of one view at the shape `pos`, appended to `obs`; returns
+// how many were matched.
+int contourObservations(const FitTemplate& tmpl, const ShapeModel& model, const ModelColumns& mc,
+                        const ContourSetup& cs, const ModelFitOptions& options, int view,
+                        const Camera& cam, std::span<const Vec3f> pos,
+                        std::span<const Vec3f> normals, const FaceExtent& fe,
+                        std::vector<Obs>& obs) {
+  const int nv = tmpl.mesh.numVertices();
+  std::vector<char> eligible = cs.eligible;
+  const float min_y =
+      view == kFront ? fe.chin_y : fe.chin_y - options.profile_contour_below_chin * fe.face_h;
+  for (int v = 0; v < nv; ++v)
+    if (pos[size_t(v)].y() < min_y) eligible[size_t(v)] = 0;
+  const std::vector<int> verts = fitting_internal::outerContourVertices(
+      pos, tmpl.mesh.triangles(), cs.adjacency, cam, eligible, options.max_raster_size);
+  const size_t stride =
+      std::max<size_t>(1, (verts.size() + size_t(options.max_contour_points) - 1) /
+                              size_t(options.max_contour_points));
+  int matched = 0;
+  for (size_t i = 0; i < verts.size(); i += stride) {
+    const int v = verts[i];
+    const Vec3f& x = pos[size_t(v)];
+    const Vec2f p = cam.project(x).head<2>();
+    const Vec2f* q = cs.target[view].nearestTo(p);
+    const float ppu = pixelsPerUnit(cam, x);
+    if (q == nullptr || (*q - p).norm() > options.contour_max_distance * fe.face_h * ppu) continue;
+    const Vec3f ray = cam.projection == Projection::kOrthographic
+                          ? cam.viewDirection()
+                          : Vec3f((x - cam.position()).normalized());
+    if (std::abs(normals[size_t(v)].dot(ray)) > options.contour_max_facing) continue;
+    Vec2f dir =
+        cam.project(x + options.contour_normal_offset * fe.face_h * normals[size_t(v)]).head<2>() -
+        p;
+    if (dir.norm() < 1e-6f) continue;
+    dir.normalize();
+    Obs o;
+    o.view = view;
+    o.pixel = *q;
+    o.weight = options.contour_weight;
+    o.sigma = options.contour_sigma;
+    o.along = true;
+    o.dir = dir;
+    o.B = mc.used.basis.block(3 * long(v), 0, 3, mc.cols.total());
+    o.p0 = model.neutral[size_t(v)];
+    obs.push_back(std::move(o));
+    ++matched;
+  }
+  return matched;
+}
+
+// Observations at the current shape: landmarks, then each view's silhouette (matches[view]
+// is set for the views whose silhouette was matched this round).
+std::vector<Obs> roundObservations(const FitTemplate& tmpl, const ShapeModel& model,
+                                   const ModelColumns& mc, std::span<const Landmark> lms,
+                                   const ContourSetup& cs, const Cameras& cameras,
+                                   const ModelFitOptions& options, std::span<const Vec3f> pos,
+                                   int matches[2]) {
+  std::vector<Obs> obs = landmarkObservations(lms, mc, model, options);
+  if (!cs.active()) return obs;
+  const FaceExtent fe = faceExtent(tmpl, cs, pos);
+  const std::vector<Vec3f> normals = [&] {
+    Mesh m = tmpl.mesh;
+    m.setPositions(pos);
+    return m.vertexNormals();
+  }();
+  for (int view = 0; view < cameras.numViews(); ++view) {
+    if (cs.target[view].empty()) continue;
+    matches[view] = contourObservations(tmpl, model, mc, cs, options, view, cameras.cams[view], pos,
+                                        normals, fe, obs);
+  }
+  return obs;
+}
+
+// Huber weights from the current residuals.
+void applyHuber(std::vector<Obs>& obs, const Camera cams[2], const Eigen::VectorXf& w,
+                float huber) {
+  for (Obs& o : obs) {
+    const Vec3f p = o.p0 + o.B * w;
+    float r[2];
+    const float ppu = pixelsPerUnit(cams[o.view], p);
+    Obs unit = o;
+    unit.weight = 1;
+    const int n = residual(unit, cams[o.view], p, ppu, r);
+    const float norm = n == 1 ? std::abs(r[0]) : std::hypot(r[0], r[1]);
+    o.weight *= huberWeight(norm, huber);
+  }
+}
+
+// Camera steps of one view (Gauss-Newton, numeric Jacobian, Levenberg damping).
+void stepCamera(std::span<const Obs> obs, const Eigen::VectorXf& w, int view,
+                const ModelFitOptions& options, Camera& cam) {
+  Vec3f pivot = Vec3f::Zero();
+  int n = 0;
+  for (const Obs& o : obs)
+    if (o.view == view) pivot += o.p0 + o.B * w, ++n;
+  if (n < options.camera_min_observations) return;
+  pivot /= float(n);
+  const float ppu = pixelsPerUnit(cam, pivot);
+  for (int step = 0; step < options.camera_steps; ++step) {
+    const auto residuals = [&](const Camera& c) {
+      std::vector<float> r;
+      for (const Obs& o : obs) {
+        if (o.view != view) continue;
+        float e[2];
+        const int k = residual(o, c, o.p0 + o.B * w, ppu, e);
+        r.insert(r.end(), e, e + k);
+      }
+      return Eigen::VectorXf(Eigen::Map<Eigen::VectorXf>(r.data(), long(r.size())));
+    };
+    const Eigen::VectorXf r0 = residuals(cam);
+    Eigen::MatrixXf J(r0.size(), 7);
+    const float h = options.camera_jacobian_step;
+    for (int j = 0; j < 7; ++j) {
+      Eigen::Matrix<float, 7, 1> d = Eigen::Matrix<float, 7, 1>::Zero();
+      d[j] = j >= 3 && j < 6 ? h * options.camera_translation_step_scale : h;
+      J.col(j) = (residuals(perturbed(cam, d, pivot)) - r0) / d[j];
+    }
+    Eigen::MatrixXf H = J.transpose() * J;
+    const float damping = options.camera_damping;
+    H.diagonal().array() += damping * (H.diagonal().array() + damping);
+    const Eigen::Matrix<float, 7, 1> delta = -H.ldlt().solve(J.transpose() * r0);
+    if (!delta.allFinite()) break;
+    cam = perturbed(cam, delta, pivot);
+  }
+}
+
+// Coefficient step: exact for orthographic cameras (the model is linear), one Gauss-Newton
+// step for pinhole ones. Returns the step (not finite: singular).
+Eigen::VectorXf coefficientStep(std::span<const Obs> obs, const Camera cams[2],
+                                const Eigen::VectorXf& lambda, const Eigen::VectorXf& w) {
+  Eigen::MatrixXf H = lambda.asDiagonal();
+  Eigen::VectorXf g = lambda.cwiseProduct(w);
+  for (const Obs& o : obs) {
+    const Vec3f p = o.p0 + o.B * w;
+    const Camera& c = cams[o.view];
+    const float ppu = pixelsPerUnit(c, p);
+    const float s = std::sqrt(o.weight) / (ppu * o.sigma);
+    Eigen::MatrixXf Jr = s * (projectionJacobian(c, p) * o.B);  // 2 x M
+    Eigen::VectorXf e = s * (c.project(p).head<2>() - o.pixel);
+    if (o.along) {
+      Jr = o.dir.transpose() * Jr;
+      e = Eigen::VectorXf::Constant(1, o.dir.dot(e.head<2>()));
+    }
+    H += Jr.transpose() * Jr;
+    g += Jr.transpose() * e;
+  }
+  return -H.ldlt().solve(g);
+}
+
+// The fitted coefficients, shapes, cameras and landmark errors (result.contour_matches is
+// the caller's).
+void assembleResult(const ShapeModel& model, const Columns& cols, std::span<const Landmark> lms,
+                    const Cameras& cameras, const Eigen::VectorXf& w, std::vector<Vec3f> pos,
+                    ModelFitResult& result) {
+  for (int view = 0; view < 2; ++view) {
+    double sum = 0;
+    int n = 0;
+    for (const Landmark& l : lms)
+      if (l.view == view)
+        sum += (cameras.cams[view].project(pointOf(l, pos)).head<2>() - l.pixel).squaredNorm(), ++n;
+    result.landmark_rms_px[view] = n > 0 ? float(std::sqrt(sum / n)) : 0.0f;
+  }
+  result.identity.assign(w.data(), w.data() + cols.k);
+  result.expression.assign(size_t(model.numExpressions()), 0.0f);
+  for (int e = 0; e < cols.e; ++e) result.expression[size_t(e)] = w[cols.k + e];
+  result.expressive = std::move(pos);
+  result.neutral = model.evaluate(result.identity);
+  result.front_camera = cameras.cams[0];
+  result.profile_camera = cameras.cams[1];
+  result.has_profile = cameras.has_profile;
+}
+
 }  // namespace
 
 Status ModelFitOptions::check() const {
@@ -124,6 +452,15 @@ Status ModelFitOptions::check() const {
   if (!(contour_max_distance > 0)) return bad("contour_max_distance must be > 0");
   if (max_raster_size < 64 || max_raster_size > 4096)
     return bad("max_raster_size must be in 64..4096");
+  if (!(profile_contour_below_chin >= 0)) return bad("profile_contour_below_chin must be >= 0");
+  if (!(contour_max_facing > 0 && contour_max_facing <= 1))
+    return bad("contour_max_facing must be in (0, 1]");
+  if (!(contour_normal_offset > 0)) return bad("contour_normal_offset must be > 0");
+  if (camera_steps < 0 || camera_steps > 20) return bad("camera_steps must be in 0..20");
+  if (camera_min_observations < 1) return bad("camera_min_observations must be >= 1");
+  if (!(camera_jacobian_step > 0)) return bad("camera_jacobian_step must be > 0");
+  if (!(camera_translation_step_scale > 0)) return bad("camera_translation_step_scale must be > 0");
+  if (!(camera_damping > 0)) return bad("camera_damping must be > 0");
   return Status::success();
 }
 
@@ -140,249 +477,33 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
                                        const FitInputs& inputs, const ModelFitOptions& options,
                                        const FitOptions& camera_init) {
   PH_RETURN_IF_ERROR(options.check());
-  const int nv = tmpl.mesh.numVertices();
-  if (model.numVertices() != nv)
+  if (model.numVertices() != tmpl.mesh.numVertices())
     return makeError(ErrorCode::kInvalidArgument,
                      "fitShapeModel: the shape model's vertex count differs from the template's");
-  Columns cols;
-  cols.k = options.identity_modes > 0 ? std::min(options.identity_modes, model.num_identity)
-                                      : model.num_identity;
-  cols.e = options.fit_expressions ? model.numExpressions() : 0;
-  const int M = cols.total();
-
-  // Initial cameras: fitHead's global fit of the model's neutral (pose, scale, and the
-  // profile's side from the nose direction).
-  FitOptions init = camera_init;
-  init.icp_rounds = 0;
-  init.soft_rounds = 0;
-  const FitTemplate neutral_tmpl = withRestShape(tmpl, model.neutral);
-  auto global = fitHead(neutral_tmpl, inputs, init);
-  if (!global) return global.error();
-  Camera cams[2] = {global->front_camera, global->profile_camera};
-  const bool has_profile = global->has_profile;
-
-  // Landmark matches, as fitHead makes them.
-  std::vector<Landmark> lms;
-  const std::vector<std::string> outline(tmpl.outline_features.begin(),
-                                         tmpl.outline_features.end());
-  const FitView* fv[2] = {&inputs.front, &inputs.profile};
-  for (int view = 0; view < (has_profile ? 2 : 1); ++view)
-    for (const Landmark2D& l : fv[view]->landmarks) {
-      const int fi = featureIndex(tmpl, l.id);
-      if (fi < 0 || !(l.confidence > 0) || !l.position.allFinite()) continue;
-      const auto in = [&](const std::vector<std::string>& list) {
-        return std::find(list.begin(), list.end(), l.id) != list.end();
-      };
-      if (in(options.excluded_features)) continue;
-      if (in(outline) && (view == kProfile || !options.use_outline_features)) continue;
-      const float pin = in(fv[view]->pinned) ? camera_init.pinned_landmark_weight : 1.0f;
-      const SurfacePoint& sp = tmpl.features[size_t(fi)].point;
-      lms.push_back(
-          {view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights});
-    }
-  if (std::count_if(lms.begin(), lms.end(), [](const Landmark& l) { return l.view == 0; }) < 4)
-    return makeError(ErrorCode::kInvalidArgument, "fitShapeModel: fewer than 4 front landmarks");
-
-  // Silhouettes.
-  fitting_internal::ContourTarget contour[2];
-  const bool use_contours = options.contour_weight > 0 && options.max_contour_points > 0;
-  if (use_contours)
-    for (int view = 0; view < (has_profile ? 2 : 1); ++view)
-      contour[view] = fitting_internal::buildContourTarget(fv[view]->mask);
-  const auto tris = tmpl.mesh.triangles();
-  const fitting_internal::VertexFaces adjacency = fitting_internal::buildVertexFaces(nv, tris);
-  std::vector<char> contour_ok(size_t(nv), 1);
-  for (int v : tmpl.rigid) contour_ok[size_t(v)] = 0;
-  for (int v : tmpl.no_contour) contour_ok[size_t(v)] = 0;
-  for (int b : tmpl.mesh.boundaryVertices()) contour_ok[size_t(b)] = 0;
-  const int chin = featureIndex(tmpl, "ibug.8");
-  std::vector<int> eyes;
-  for (int i = 36; i <= 47; ++i)
-    if (int f = featureIndex(tmpl, "ibug." + std::to_string(i)); f >= 0) eyes.push_back(f);
-
-  Eigen::VectorXf w = Eigen::VectorXf::Zero(M);
-  Eigen::VectorXf lambda = Eigen::VectorXf::Ones(M);
-  lambda.tail(cols.e).setConstant(options.expression_prior);
-  const auto evaluate = [&](const Eigen::VectorXf& c) {
-    const Eigen::VectorXf off = model.basis.leftCols(cols.k) * c.head(cols.k) +
-                                model.basis.middleCols(model.num_identity, cols.e) * c.tail(cols.e);
-    std::vector<Vec3f> out = model.neutral;
-    for (int v = 0; v < nv; ++v) out[size_t(v)] += off.segment<3>(3 * long(v));
-    return out;
-  };
-  // Model columns used, as one matrix (identity modes then expressions).
-  Eigen::MatrixXf basis(model.basis.rows(), M);
-  basis.leftCols(cols.k) = model.basis.leftCols(cols.k);
-  basis.rightCols(cols.e) = model.basis.middleCols(model.num_identity, cols.e);
-  ShapeModel used;  // view of `basis` for basisOf
-  used.basis = std::move(basis);
+  const ModelColumns mc = selectColumns(model, options);
+  auto cameras = initialCameras(tmpl, model, inputs, camera_init);
+  if (!cameras) return cameras.error();
+  auto lms = matchLandmarks(tmpl, inputs, options, camera_init, cameras->numViews());
+  if (!lms) return lms.error();
+  const ContourSetup contours = prepareContours(tmpl, inputs, options, cameras->numViews());
 
   ModelFitResult result;
-  std::vector<Vec3f> pos = evaluate(w);
+  Eigen::VectorXf w = Eigen::VectorXf::Zero(mc.cols.total());
+  std::vector<Vec3f> pos = evaluateColumns(model, mc.cols, w);
   for (int round = 0; round < options.rounds; ++round) {
-    // Observations at the current shape.
-    std::vector<Obs> obs;
-    for (const Landmark& l : lms) {
-      Obs o;
-      o.view = l.view;
-      o.pixel = l.pixel;
-      o.weight = l.weight;
-      o.sigma = options.landmark_sigma;
-      o.B = basisOf(used, l.vertices, l.bary, M);
-      Vec3f p0 = Vec3f::Zero();
-      for (int k = 0; k < 3; ++k)
-        if (l.vertices[k] >= 0) p0 += l.bary[k] * model.neutral[size_t(l.vertices[k])];
-      o.p0 = p0;
-      obs.push_back(std::move(o));
-    }
-    if (use_contours && chin >= 0 && !eyes.empty()) {
-      const SurfacePoint& chin_point = tmpl.features[size_t(chin)].point;
-      const float chin_y = pointOf({0, {}, 1, chin_point.vertices, chin_point.weights}, pos).y();
-      float eye_y = 0;
-      for (int f : eyes) {
-        Landmark l{0,
-                   {},
-                   1,
-                   tmpl.features[size_t(f)].point.vertices,
-                   tmpl.features[size_t(f)].point.weights};
-        eye_y += pointOf(l, pos).y() / float(eyes.size());
-      }
-      const float face_h = std::max(1e-6f, eye_y - chin_y);
-      const std::vector<Vec3f> normals = [&] {
-        Mesh m = tmpl.mesh;
-        m.setPositions(pos);
-        return m.vertexNormals();
-      }();
-      for (int view = 0; view < (has_profile ? 2 : 1); ++view) {
-        if (contour[view].empty()) continue;
-        std::vector<char> eligible = contour_ok;
-        const float min_y = view == kFront ? chin_y : chin_y - 0.05f * face_h;
-        for (int v = 0; v < nv; ++v)
-          if (pos[size_t(v)].y() < min_y) eligible[size_t(v)] = 0;
-        const Camera& cam = cams[view];
-        const std::vector<int> verts = fitting_internal::outerContourVertices(
-            pos, tris, adjacency, cam, eligible, options.max_raster_size);
-        const size_t stride =
-            std::max<size_t>(1, (verts.size() + size_t(options.max_contour_points) - 1) /
-                                    size_t(options.max_contour_points));
-        int matched = 0;
-        for (size_t i = 0; i < verts.size(); i += stride) {
-          const int v = verts[i];
-          const Vec3f& x = pos[size_t(v)];
-          const Vec2f p = cam.project(x).head<2>();
-          const Vec2f* q = contour[view].nearestTo(p);
-          const float ppu = pixelsPerUnit(cam, x);
-          if (q == nullptr || (*q - p).norm() > options.contour_max_distance * face_h * ppu)
-            continue;
-          const Vec3f ray = cam.projection == Projection::kOrthographic
-                                ? cam.viewDirection()
-                                : Vec3f((x - cam.position()).normalized());
-          if (std::abs(normals[size_t(v)].dot(ray)) > 0.4f) continue;
-          Vec2f dir = cam.project(x + 0.01f * face_h * normals[size_t(v)]).head<2>() - p;
-          if (dir.norm() < 1e-6f) continue;
-          dir.normalize();
-          Obs o;
-          o.view = view;
-          o.pixel = *q;
-          o.weight = options.contour_weight;
-          o.sigma = options.contour_sigma;
-          o.along = true;
-          o.dir = dir;
-          o.B = used.basis.block(3 * long(v), 0, 3, M);
-          o.p0 = model.neutral[size_t(v)];
-          obs.push_back(std::move(o));
-          ++matched;
-        }
-        result.contour_matches[view] = matched;
-      }
-    }
-    // Huber weights from the current residuals.
-    for (Obs& o : obs) {
-      const Vec3f p = o.p0 + o.B * w;
-      float r[2];
-      const float ppu = pixelsPerUnit(cams[o.view], p);
-      Obs unit = o;
-      unit.weight = 1;
-      const int n = residual(unit, cams[o.view], p, ppu, r);
-      const float norm = n == 1 ? std::abs(r[0]) : std::hypot(r[0], r[1]);
-      o.weight *= huberWeight(norm, options.huber);
-    }
-    // Camera steps (Gauss-Newton, numeric Jacobian, Levenberg damping).
-    for (int view = 0; view < (has_profile ? 2 : 1); ++view) {
-      Vec3f pivot = Vec3f::Zero();
-      int n = 0;
-      for (const Obs& o : obs)
-        if (o.view == view) pivot += o.p0 + o.B * w, ++n;
-      if (n < 3) continue;
-      pivot /= float(n);
-      const float ppu = pixelsPerUnit(cams[view], pivot);
-      for (int step = 0; step < 2; ++step) {
-        const auto residuals = [&](const Camera& c) {
-          std::vector<float> r;
-          for (const Obs& o : obs) {
-            if (o.view != view) continue;
-            float e[2];
-            const int k = residual(o, c, o.p0 + o.B * w, ppu, e);
-            r.insert(r.end(), e, e + k);
-          }
-          return Eigen::VectorXf(Eigen::Map<Eigen::VectorXf>(r.data(), long(r.size())));
-        };
-        const Eigen::VectorXf r0 = residuals(cams[view]);
-        Eigen::MatrixXf J(r0.size(), 7);
-        const float h = 1e-3f;
-        for (int j = 0; j < 7; ++j) {
-          Eigen::Matrix<float, 7, 1> d = Eigen::Matrix<float, 7, 1>::Zero();
-          d[j] = j >= 3 && j < 6 ? h * 0.1f : h;  // translations in metres
-          J.col(j) = (residuals(perturbed(cams[view], d, pivot)) - r0) / d[j];
-        }
-        Eigen::MatrixXf H = J.transpose() * J;
-        H.diagonal().array() += 1e-3f * (H.diagonal().array() + 1e-3f);
-        const Eigen::Matrix<float, 7, 1> delta = -H.ldlt().solve(J.transpose() * r0);
-        if (!delta.allFinite()) break;
-        cams[view] = perturbed(cams[view], delta, pivot);
-      }
-    }
-    // Coefficient step: exact for orthographic cameras (the model is linear), one
-    // Gauss-Newton step for pinhole ones; expressions are kept in 0..1.
-    Eigen::MatrixXf H = lambda.asDiagonal();
-    Eigen::VectorXf g = lambda.cwiseProduct(w);
-    for (const Obs& o : obs) {
-      const Vec3f p = o.p0 + o.B * w;
-      const Camera& c = cams[o.view];
-      const float ppu = pixelsPerUnit(c, p);
-      const float s = std::sqrt(o.weight) / (ppu * o.sigma);
-      Eigen::MatrixXf Jr = s * (projectionJacobian(c, p) * o.B);  // 2 x M
-      Eigen::VectorXf e = s * (c.project(p).head<2>() - o.pixel);
-      if (o.along) {
-        Jr = o.dir.transpose() * Jr;
-        e = Eigen::VectorXf::Constant(1, o.dir.dot(e.head<2>()));
-      }
-      H += Jr.transpose() * Jr;
-      g += Jr.transpose() * e;
-    }
-    const Eigen::VectorXf delta = -H.ldlt().solve(g);
+    std::vector<Obs> obs = roundObservations(tmpl, model, mc, *lms, contours, *cameras, options,
+                                             pos, result.contour_matches);
+    applyHuber(obs, cameras->cams, w, options.huber);
+    for (int view = 0; view < cameras->numViews(); ++view)
+      stepCamera(obs, w, view, options, cameras->cams[view]);
+    const Eigen::VectorXf delta = coefficientStep(obs, cameras->cams, mc.lambda, w);
     if (!delta.allFinite()) return makeError(ErrorCode::kFitFailed, "fitShapeModel: singular");
     w += delta;
-    for (int e = 0; e < cols.e; ++e) w[cols.k + e] = std::clamp(w[cols.k + e], 0.0f, 1.0f);
-    pos = evaluate(w);
+    // Expressions are kept in 0..1.
+    for (int e = 0; e < mc.cols.e; ++e) w[mc.cols.k + e] = std::clamp(w[mc.cols.k + e], 0.0f, 1.0f);
+    pos = evaluateColumns(model, mc.cols, w);
   }
-
-  for (int view = 0; view < 2; ++view) {
-    double sum = 0;
-    int n = 0;
-    for (const Landmark& l : lms)
-      if (l.view == view)
-        sum += (cams[view].project(pointOf(l, pos)).head<2>() - l.pixel).squaredNorm(), ++n;
-    result.landmark_rms_px[view] = n > 0 ? float(std::sqrt(sum / n)) : 0.0f;
-  }
-  result.identity.assign(w.data(), w.data() + cols.k);
-  result.expression.assign(size_t(model.numExpressions()), 0.0f);
-  for (int e = 0; e < cols.e; ++e) result.expression[size_t(e)] = w[cols.k + e];
-  result.expressive = pos;
-  result.neutral = model.evaluate(result.identity);
-  result.front_camera = cams[0];
-  result.profile_camera = cams[1];
-  result.has_profile = has_profile;
+  assembleResult(model, mc.cols, *lms, *cameras, w, std::move(pos), result);
   return result;
 }
 

@@ -40,6 +40,27 @@ struct ModelFitOptions {
   // Landmarks left out (the back of the skull is the profile's rearmost point, not a vertex).
   std::vector<std::string> excluded_features = {"fdp.11.6"};
   int max_raster_size = 256;  // longer side of the mesh silhouette raster, 64..4096
+  // Below the chin (x face height) the profile's silhouette may still match: the profile's
+  // jaw line runs down to the neck past the chin's height. >= 0
+  float profile_contour_below_chin = 0.05f;
+  // A vertex whose normal faces the camera more than this (|normal . ray|) is not taken as a
+  // silhouette point: its outline direction is ill-defined. (0, 1]
+  float contour_max_facing = 0.4f;
+  // Offset along the normal (x face height) that gives a silhouette point's outward image
+  // direction; small, so that it stays the local direction. > 0
+  float contour_normal_offset = 0.01f;
+  // Camera Gauss-Newton steps per view and round (0: cameras stay at fitHead's), 0..20.
+  int camera_steps = 2;
+  // A view's camera is stepped only with at least this many observations (its 7 degrees of
+  // freedom need 2D points spread enough). >= 1
+  int camera_min_observations = 3;
+  // Numeric-Jacobian step of the camera's rotation (radians) and log scale. > 0
+  float camera_jacobian_step = 1e-3f;
+  // The translation's step is camera_jacobian_step times this (metres; the head is ~0.2 m). > 0
+  float camera_translation_step_scale = 0.1f;
+  // Levenberg damping of the camera steps: H_ii += d (H_ii + d), so that a flat direction
+  // cannot send a step far. > 0
+  float camera_damping = 1e-3f;
 
   Status check() const;
 };

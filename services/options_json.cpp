@@ -373,8 +373,8 @@ void fromJson(const Json& j, FitOptions& o) {
   get(j, "inner_parts", o.inner_parts);
 }
 
-// ModelFitOptions: 13 fields.
-static_assert(fieldCount<ModelFitOptions>() == 13, "ModelFitOptions: a field is missing below");
+// ModelFitOptions: 21 fields.
+static_assert(fieldCount<ModelFitOptions>() == 21, "ModelFitOptions: a field is missing below");
 void toJson(Json& j, const ModelFitOptions& o) {
   j = Json::object();
   put(j, "identity_modes", o.identity_modes);
@@ -390,6 +390,14 @@ void toJson(Json& j, const ModelFitOptions& o) {
   put(j, "use_outline_features", o.use_outline_features);
   put(j, "excluded_features", o.excluded_features);
   put(j, "max_raster_size", o.max_raster_size);
+  put(j, "profile_contour_below_chin", o.profile_contour_below_chin);
+  put(j, "contour_max_facing", o.contour_max_facing);
+  put(j, "contour_normal_offset", o.contour_normal_offset);
+  put(j, "camera_steps", o.camera_steps);
+  put(j, "camera_min_observations", o.camera_min_observations);
+  put(j, "camera_jacobian_step", o.camera_jacobian_step);
+  put(j, "camera_translation_step_scale", o.camera_translation_step_scale);
+  put(j, "camera_damping", o.camera_damping);
 }
 void fromJson(const Json& j, ModelFitOptions& o) {
   get(j, "identity_modes", o.identity_modes);
@@ -405,6 +413,14 @@ void fromJson(const Json& j, ModelFitOptions& o) {
   get(j, "use_outline_features", o.use_outline_features);
   get(j, "excluded_features", o.excluded_features);
   get(j, "max_raster_size", o.max_raster_size);
+  get(j, "profile_contour_below_chin", o.profile_contour_below_chin);
+  get(j, "contour_max_facing", o.contour_max_facing);
+  get(j, "contour_normal_offset", o.contour_normal_offset);
+  get(j, "camera_steps", o.camera_steps);
+  get(j, "camera_min_observations", o.camera_min_observations);
+  get(j, "camera_jacobian_step", o.camera_jacobian_step);
+  get(j, "camera_translation_step_scale", o.camera_translation_step_scale);
+  get(j, "camera_damping", o.camera_damping);
 }
 
 // FaceDetectorOptions: 4 fields.

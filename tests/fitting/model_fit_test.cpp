@@ -96,6 +96,21 @@ TEST(ModelFit, OptionsAreChecked) {
   o = {};
   o.landmark_sigma = -1;
   EXPECT_FALSE(o.check().ok());
+  // The camera-step and silhouette tuning fields: each out-of-range value alone is rejected.
+  const auto rejects = [](void (*set)(ModelFitOptions&)) {
+    ModelFitOptions bad;
+    set(bad);
+    return !bad.check().ok();
+  };
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.profile_contour_below_chin = -0.1f; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.contour_max_facing = 0; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.contour_max_facing = 1.5f; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.contour_normal_offset = 0; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_steps = -1; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_min_observations = 0; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_jacobian_step = 0; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_translation_step_scale = 0; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_damping = 0; }));
 }
 
 TEST(ModelFit, RecoversKnownCoefficientsFromExactLandmarks) {

@@ -158,74 +158,137 @@ double medianDistanceMm(std::span<const Vec3f> truth, int nose_vertex,
   return d[d.size() / 2];
 }
 
-}  // namespace
+// The expression shapes a photo's face most often shows: an open jaw, a smile, raised brows
+// and closed eyes; the fit explains them and then drops them.
+const std::vector<std::string> kExpressions = {"jawOpen",       "mouthSmile_L",  "mouthSmile_R",
+                                               "browInnerUp_L", "browInnerUp_R", "browOuterUp_L",
+                                               "browOuterUp_R", "eyeBlink_L",    "eyeBlink_R",
+                                               "mouthFunnel",   "mouthPucker"};
+constexpr int kIctModes = 100;  // identity modes of the ICT light model
 
-int main(int argc, char** argv) {
+struct Args {
   fs::path ict_dir = "../shared/datasets/ict-facekit", out_path = "head/assets/shape_model.bin";
   int num_modes = 60, rounds = 6;
+};
+
+Args parseArgs(int argc, char** argv) {
+  Args args;
   for (int i = 1; i + 1 < argc; ++i) {
     const std::string a = argv[i];
-    if (a == "--ict") ict_dir = argv[i + 1];
-    if (a == "--out") out_path = argv[i + 1];
-    if (a == "--modes") num_modes = std::atoi(argv[i + 1]);
-    if (a == "--rounds") rounds = std::atoi(argv[i + 1]);
+    if (a == "--ict") args.ict_dir = argv[i + 1];
+    if (a == "--out") args.out_path = argv[i + 1];
+    if (a == "--modes") args.num_modes = std::atoi(argv[i + 1]);
+    if (a == "--rounds") args.rounds = std::atoi(argv[i + 1]);
   }
-  // The expression shapes a photo's face most often shows: an open jaw, a smile, raised brows
-  // and closed eyes; the fit explains them and then drops them.
-  const std::vector<std::string> expressions = {"jawOpen",       "mouthSmile_L",  "mouthSmile_R",
-                                                "browInnerUp_L", "browInnerUp_R", "browOuterUp_L",
-                                                "browOuterUp_R", "eyeBlink_L",    "eyeBlink_R",
-                                                "mouthFunnel",   "mouthPucker"};
-  auto ict_or = readIct(ict_dir);
-  auto tmpl = loadTemplateHead();
-  if (!ict_or || !tmpl) {
-    std::cerr << (ict_or ? tmpl.error() : ict_or.error()).toString() << "\n";
-    return 1;
-  }
-  Ict& ict = *ict_or;
-  const int num_ict_modes = 100;
-  if (num_modes < 1 || num_modes > num_ict_modes) {
-    std::cerr << "--modes must be 1..100\n";
-    return 2;
-  }
-  const Mesh& mesh = tmpl->mesh;
-  const auto tp = mesh.positions();
-  const int nv = mesh.numVertices();
+  return args;
+}
 
-  // 1. Similarity ICT -> template on the iBUG points 17..67.
-  std::vector<int> tmpl_ibug(68, -1);
-  for (size_t f = 0; f < tmpl->ibug.size(); ++f)
-    if (auto n = ibugIndex(tmpl->ibug[f].id)) tmpl_ibug[size_t(*n)] = int(f);
+// Offset of ICT vertex v in shape `shape` from the neutral.
+Vec3f deltaOf(const Ict& ict, size_t shape, int v) {
+  return Vec3f(ict.shapes[shape][size_t(v)] - ict.shapes[0][size_t(v)]);
+}
+
+// The template's barycentric point of iBUG point i at positions x.
+Vec3f ibugPointAt(const TemplateHead& tmpl, const std::vector<int>& tmpl_ibug, int i,
+                  std::span<const Vec3f> x) {
+  const SurfacePoint& sp = tmpl.ibug[size_t(tmpl_ibug[size_t(i)])].point;
+  Vec3f at = Vec3f::Zero();
+  for (int j = 0; j < 3; ++j)
+    if (sp.vertices[j] >= 0) at += sp.weights[j] * x[size_t(sp.vertices[j])];
+  return at;
+}
+
+// 1. The similarity ICT -> template on the iBUG points 17..67 (applied to all of ICT's shapes).
+struct Alignment {
+  std::vector<int> tmpl_ibug;  // iBUG index -> index into TemplateHead::ibug
+  float scale = 1;             // ICT -> template
+  double to_mm = 1;            // template-frame metres -> ICT millimetres
+};
+
+Alignment alignIct(Ict& ict, const TemplateHead& tmpl) {
+  const Mesh& mesh = tmpl.mesh;
+  Alignment al;
+  al.tmpl_ibug.assign(68, -1);
+  for (size_t f = 0; f < tmpl.ibug.size(); ++f)
+    if (auto n = ibugIndex(tmpl.ibug[f].id)) al.tmpl_ibug[size_t(*n)] = int(f);
   Eigen::Matrix3Xf src(3, 51), dst(3, 51);
   for (int i = 17; i < 68; ++i) {
     src.col(i - 17) = ict.shapes[0][size_t(ict.ibug[size_t(i)])];
-    dst.col(i - 17) = tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point.position(mesh);
+    dst.col(i - 17) = tmpl.ibug[size_t(al.tmpl_ibug[size_t(i)])].point.position(mesh);
   }
   const Eigen::Matrix4f T = Eigen::umeyama(src, dst, true);
   const Mat3f sR = T.block<3, 3>(0, 0);
-  const float scale = std::cbrt(sR.determinant());
-  std::fprintf(stderr, "similarity ICT -> template: scale %.4f\n", scale);
+  al.scale = std::cbrt(sR.determinant());
+  std::fprintf(stderr, "similarity ICT -> template: scale %.4f\n", al.scale);
   for (size_t s = 0; s < ict.shapes.size(); ++s)
     for (Vec3f& p : ict.shapes[s]) p = sR * p + T.block<3, 1>(0, 3);
-  const std::vector<Vec3f>& neutral = ict.shapes[0];
-  const auto deltaOf = [&](size_t shape, int v) {
-    return Vec3f(ict.shapes[shape][size_t(v)] - neutral[size_t(v)]);
-  };
-  const double to_mm = 1000.0 / scale;  // template-frame metres -> ICT millimetres
+  al.to_mm = 1000.0 / al.scale;
+  return al;
+}
 
-  std::vector<int> skin_ict, inner_ict;
+// ICT's triangle subsets: face, head and neck (skin), and those plus the mouth socket (inner).
+struct IctParts {
+  std::vector<int> skin, inner;
+};
+
+IctParts ictParts(const Ict& ict) {
+  IctParts parts;
   for (size_t f = 0; f < ict.triangles.size(); ++f) {
     const int m = ict.triangles[f].maxCoeff();
-    if (m <= kHeadAndNeckLast) skin_ict.push_back(int(f));
-    if (m <= kMouthSocketLast) inner_ict.push_back(int(f));
+    if (m <= kHeadAndNeckLast) parts.skin.push_back(int(f));
+    if (m <= kMouthSocketLast) parts.inner.push_back(int(f));
   }
-  const Surface skin_surface(neutral, ict.triangles, skin_ict);
-  const std::vector<int> skin_faces = mesh.partFaces("skin");
-  const std::vector<int> skin_vertices = mesh.partVertices("skin");
-  std::fprintf(stderr, "unfitted template vs ICT neutral: median %.3f mm within 100 mm\n",
-               medianDistanceMm(neutral, ict.ibug[30], tp, mesh.triangles(), skin_faces, to_mm));
+  return parts;
+}
 
-  // 2. Non-rigid ICP of the template's skin and mouth cavity onto ICT's face, head and neck.
+// One ICP round's handles: the iBUG anchors, then the skin's closest ICT points.
+struct Handles {
+  std::vector<int> controls;
+  std::vector<Vec3f> targets;
+};
+
+Handles icpHandles(const TemplateHead& tmpl, const Ict& ict, const Alignment& al,
+                   const std::vector<int>& anchor_vertex, const Surface& skin_surface,
+                   const std::vector<int>& skin_vertices, const std::vector<Vec3f>& x, int r) {
+  const Mesh& mesh = tmpl.mesh;
+  const std::vector<Vec3f>& neutral = ict.shapes[0];
+  Mesh cur = mesh;
+  cur.setPositions(x);
+  const std::vector<Vec3f> normals = cur.vertexNormals();
+  // Accept closer matches as the fit converges.
+  const float max_dist = (0.03f - 0.004f * float(r)) * al.scale;
+  Handles h;
+  std::vector<char> is_anchor(size_t(mesh.numVertices()), 0);
+  for (int i = 17; i < 68; ++i) {
+    if (is_anchor[size_t(anchor_vertex[size_t(i)])]) continue;  // two points, one vertex
+    h.controls.push_back(anchor_vertex[size_t(i)]);
+    // The handle is the point's dominant vertex; its target is offset so that the template's
+    // barycentric point itself (as the benches evaluate it) lands on ICT's vertex.
+    const Vec3f at = ibugPointAt(tmpl, al.tmpl_ibug, i, x);
+    h.targets.push_back(neutral[size_t(ict.ibug[size_t(i)])] + x[size_t(anchor_vertex[size_t(i)])] -
+                        at);
+    is_anchor[size_t(anchor_vertex[size_t(i)])] = 1;
+  }
+  for (int v : skin_vertices) {
+    if (is_anchor[size_t(v)]) continue;
+    Vec3f at;
+    const int t = skin_surface.closest(x[size_t(v)], &at);
+    if (t < 0 || skin_surface.touches_boundary[size_t(t)]) continue;
+    if ((at - x[size_t(v)]).norm() > max_dist) continue;
+    if (skin_surface.tris[size_t(t)].n.dot(normals[size_t(v)]) < 0.5f) continue;
+    h.controls.push_back(v);
+    h.targets.push_back(at);
+  }
+  return h;
+}
+
+// 2. Non-rigid ICP of the template's skin and mouth cavity onto ICT's face, head and neck;
+// returns the registered template positions.
+Expected<std::vector<Vec3f>> registerNonRigid(const TemplateHead& tmpl, const Ict& ict,
+                                              const Alignment& al, const Surface& skin_surface,
+                                              const std::vector<int>& skin_vertices, int rounds) {
+  const Mesh& mesh = tmpl.mesh;
+  const auto tp = mesh.positions();
   std::vector<int> roi = skin_vertices;
   for (int v : mesh.partVertices("mouth_cavity")) roi.push_back(v);
   std::sort(roi.begin(), roi.end());
@@ -233,111 +296,58 @@ int main(int argc, char** argv) {
   ArapOptions ao;
   ao.iterations = 4;
   auto arap = ArapDeformer::create(mesh, roi, ao);
-  if (!arap) {
-    std::cerr << arap.error().toString() << "\n";
-    return 1;
-  }
+  if (!arap) return arap.error();
   std::vector<Vec3f> x(tp.begin(), tp.end());
   std::vector<int> anchor_vertex(68, -1);
   for (int i = 17; i < 68; ++i) {
-    const SurfacePoint& sp = tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point;
+    const SurfacePoint& sp = tmpl.ibug[size_t(al.tmpl_ibug[size_t(i)])].point;
     int k = 0;
     for (int j = 1; j < 3; ++j)
       if (sp.vertices[j] >= 0 && sp.weights[j] > sp.weights[k]) k = j;
     anchor_vertex[size_t(i)] = sp.vertices[k];
   }
   for (int r = 0; r < rounds; ++r) {
-    Mesh cur = mesh;
-    cur.setPositions(x);
-    const std::vector<Vec3f> normals = cur.vertexNormals();
-    // Accept closer matches as the fit converges.
-    const float max_dist = (0.03f - 0.004f * float(r)) * scale;
-    std::vector<int> controls;
-    std::vector<Vec3f> targets;
-    std::vector<char> is_anchor(size_t(nv), 0);
-    for (int i = 17; i < 68; ++i) {
-      if (is_anchor[size_t(anchor_vertex[size_t(i)])]) continue;  // two points, one vertex
-      controls.push_back(anchor_vertex[size_t(i)]);
-      // The handle is the point's dominant vertex; its target is offset so that the template's
-      // barycentric point itself (as the benches evaluate it) lands on ICT's vertex.
-      const SurfacePoint& sp = tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point;
-      Vec3f at = Vec3f::Zero();
-      for (int j = 0; j < 3; ++j)
-        if (sp.vertices[j] >= 0) at += sp.weights[j] * x[size_t(sp.vertices[j])];
-      targets.push_back(neutral[size_t(ict.ibug[size_t(i)])] + x[size_t(anchor_vertex[size_t(i)])] -
-                        at);
-      is_anchor[size_t(anchor_vertex[size_t(i)])] = 1;
-    }
-    for (int v : skin_vertices) {
-      if (is_anchor[size_t(v)]) continue;
-      Vec3f at;
-      const int t = skin_surface.closest(x[size_t(v)], &at);
-      if (t < 0 || skin_surface.touches_boundary[size_t(t)]) continue;
-      if ((at - x[size_t(v)]).norm() > max_dist) continue;
-      if (skin_surface.tris[size_t(t)].n.dot(normals[size_t(v)]) < 0.5f) continue;
-      controls.push_back(v);
-      targets.push_back(at);
-    }
+    const Handles h = icpHandles(tmpl, ict, al, anchor_vertex, skin_surface, skin_vertices, x, r);
     arap->resetToRest();
-    if (Status s = arap->setControls(controls); !s.ok()) {
-      std::cerr << s.error().toString() << "\n";
-      return 1;
-    }
-    auto solved = arap->solve(targets);
-    if (!solved) {
-      std::cerr << solved.error().toString() << "\n";
-      return 1;
-    }
+    PH_RETURN_IF_ERROR(arap->setControls(h.controls));
+    auto solved = arap->solve(h.targets);
+    if (!solved) return solved.error();
     x = *solved;
-    std::fprintf(stderr, "ICP round %d: %zu handles\n", r, controls.size());
+    std::fprintf(stderr, "ICP round %d: %zu handles\n", r, h.controls.size());
   }
+  double sum = 0;
+  for (int i = 17; i < 68; ++i)
+    sum += (ibugPointAt(tmpl, al.tmpl_ibug, i, x) - ict.shapes[0][size_t(ict.ibug[size_t(i)])])
+               .squaredNorm();
+  std::fprintf(stderr, "iBUG 17..67 after registration: RMS %.3f mm from ICT's\n",
+               std::sqrt(sum / 51) * al.to_mm);
+  return x;
+}
 
-  {
-    double sum = 0;
-    for (int i = 17; i < 68; ++i) {
-      const SurfacePoint& sp = tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point;
-      Vec3f at = Vec3f::Zero();
-      for (int j = 0; j < 3; ++j)
-        if (sp.vertices[j] >= 0) at += sp.weights[j] * x[size_t(sp.vertices[j])];
-      sum += (at - neutral[size_t(ict.ibug[size_t(i)])]).squaredNorm();
-    }
-    std::fprintf(stderr, "iBUG 17..67 after registration: RMS %.3f mm from ICT's\n",
-                 std::sqrt(sum / 51) * to_mm);
-  }
-  // 3. Transfer: every vertex's nearest ICT point carries the ICT offsets.
-  std::vector<int> columns;  // ICT shape indices: identities, then the expressions
-  for (int k = 0; k < num_ict_modes; ++k) columns.push_back(1 + k);
-  for (const std::string& e : expressions) {
+// The transferred model before truncation: neutral and one column per ICT shape used.
+struct Transfer {
+  std::vector<Vec3f> neutral;
+  Eigen::MatrixXf full;  // 3#V x (kIctModes identities, then kExpressions)
+};
+
+// ICT shape indices of the columns: identities, then the expressions.
+Expected<std::vector<int>> ictColumns(const Ict& ict) {
+  std::vector<int> columns;
+  for (int k = 0; k < kIctModes; ++k) columns.push_back(1 + k);
+  for (const std::string& e : kExpressions) {
     const auto it = std::find(ict.names.begin(), ict.names.end(), e);
-    if (it == ict.names.end()) {
-      std::cerr << "expression " << e << " not in shapes.json\n";
-      return 1;
-    }
+    if (it == ict.names.end())
+      return makeError(ErrorCode::kInvalidArgument, "expression " + e + " not in shapes.json");
     columns.push_back(int(it - ict.names.begin()));
   }
-  Eigen::MatrixXf full(3 * long(nv), long(columns.size()));
-  full.setZero();
-  std::vector<Vec3f> model_neutral = x;
-  const Surface inner_surface(neutral, ict.triangles, inner_ict);
-  const std::vector<int> mouth = mesh.partVertices("mouth_cavity");
-  std::vector<char> transferred(size_t(nv), 0);
-  for (int pass = 0; pass < 2; ++pass)
-    for (int v : pass == 0 ? skin_vertices : mouth) {
-      if (transferred[size_t(v)]) continue;
-      transferred[size_t(v)] = 1;
-      const Surface& s = pass == 0 ? skin_surface : inner_surface;
-      Vec3f at;
-      const int t = s.closest(x[size_t(v)], &at);
-      const Vec3i tri = ict.triangles[size_t(s.tris[size_t(t)].id)];
-      const Vec3f b = barycentric(at, neutral[size_t(tri[0])], neutral[size_t(tri[1])],
-                                  neutral[size_t(tri[2])]);
-      for (size_t c = 0; c < columns.size(); ++c) {
-        Vec3f d = Vec3f::Zero();
-        for (int k = 0; k < 3; ++k) d += b[k] * deltaOf(size_t(columns[c]), tri[k]);
-        full.block<3, 1>(3 * long(v), long(c)) = d;
-      }
-    }
-  // Eyeballs: rigid, with ICT's eyeball of the same side (its centroid and mean offset).
+  return columns;
+}
+
+// Eyeballs: rigid, with ICT's eyeball of the same side (its centroid and mean offset).
+void transferEyeballs(const Mesh& mesh, const Ict& ict, const std::vector<int>& columns,
+                      double to_mm, Transfer& tr) {
+  const auto tp = mesh.positions();
+  const std::vector<Vec3f>& neutral = ict.shapes[0];
   for (const char* part : {"eye_l", "eye_r"}) {
     const std::vector<int> ev = mesh.partVertices(part);
     Vec3f tc = Vec3f::Zero();
@@ -353,32 +363,76 @@ int main(int argc, char** argv) {
     }
     best_side = (centres[0] - tc).norm() < (centres[1] - tc).norm() ? 0 : 1;
     const int* range = best_side == 0 ? kEyeLeft : kEyeRight;
-    for (int v : ev) model_neutral[size_t(v)] = tp[size_t(v)] + centres[best_side] - tc;
+    for (int v : ev) tr.neutral[size_t(v)] = tp[size_t(v)] + centres[best_side] - tc;
     for (size_t c = 0; c < columns.size(); ++c) {
       Vec3f d = Vec3f::Zero();
-      for (int v = range[0]; v <= range[1]; ++v) d += deltaOf(size_t(columns[c]), v);
+      for (int v = range[0]; v <= range[1]; ++v) d += deltaOf(ict, size_t(columns[c]), v);
       d /= float(range[1] - range[0] + 1);
-      for (int v : ev) full.block<3, 1>(3 * long(v), long(c)) = d;
+      for (int v : ev) tr.full.block<3, 1>(3 * long(v), long(c)) = d;
     }
     std::fprintf(stderr, "%s: moved %.2f mm to ICT's eyeball centre\n", part,
                  (centres[best_side] - tc).norm() * to_mm);
   }
+}
 
-  // 4. Report: the transfer's loss and the truncation error of K modes.
+// 3. Transfer: every vertex's nearest ICT point carries the ICT offsets.
+Expected<Transfer> transferShapes(const Mesh& mesh, const Ict& ict, const IctParts& parts,
+                                  const Surface& skin_surface,
+                                  const std::vector<int>& skin_vertices,
+                                  const std::vector<Vec3f>& x, double to_mm) {
+  auto columns = ictColumns(ict);
+  if (!columns) return columns.error();
+  const int nv = mesh.numVertices();
+  const std::vector<Vec3f>& neutral = ict.shapes[0];
+  Transfer tr;
+  tr.full.resize(3 * long(nv), long(columns->size()));
+  tr.full.setZero();
+  tr.neutral = x;
+  const Surface inner_surface(neutral, ict.triangles, parts.inner);
+  const std::vector<int> mouth = mesh.partVertices("mouth_cavity");
+  std::vector<char> transferred(size_t(nv), 0);
+  for (int pass = 0; pass < 2; ++pass)
+    for (int v : pass == 0 ? skin_vertices : mouth) {
+      if (transferred[size_t(v)]) continue;
+      transferred[size_t(v)] = 1;
+      const Surface& s = pass == 0 ? skin_surface : inner_surface;
+      Vec3f at;
+      const int t = s.closest(x[size_t(v)], &at);
+      const Vec3i tri = ict.triangles[size_t(s.tris[size_t(t)].id)];
+      const Vec3f b = barycentric(at, neutral[size_t(tri[0])], neutral[size_t(tri[1])],
+                                  neutral[size_t(tri[2])]);
+      for (size_t c = 0; c < columns->size(); ++c) {
+        Vec3f d = Vec3f::Zero();
+        for (int k = 0; k < 3; ++k) d += b[k] * deltaOf(ict, size_t((*columns)[c]), tri[k]);
+        tr.full.block<3, 1>(3 * long(v), long(c)) = d;
+      }
+    }
+  transferEyeballs(mesh, ict, *columns, to_mm, tr);
+  return tr;
+}
+
+// 4a. Report: the transfer's loss on the neutral and on random people (100 modes).
+void reportTransferLoss(const TemplateHead& tmpl, const Ict& ict, const IctParts& parts,
+                        const Alignment& al, const Transfer& tr, std::mt19937_64& rng,
+                        std::normal_distribution<float>& normal) {
+  const Mesh& mesh = tmpl.mesh;
+  const auto tp = mesh.positions();
+  const int nv = mesh.numVertices();
+  const std::vector<Vec3f>& neutral = ict.shapes[0];
+  const std::vector<int> skin_faces = mesh.partFaces("skin");
+  const double to_mm = al.to_mm;
   std::fprintf(
       stderr, "transferred neutral vs ICT neutral: median %.3f mm within 100 mm\n",
-      medianDistanceMm(neutral, ict.ibug[30], model_neutral, mesh.triangles(), skin_faces, to_mm));
-  std::mt19937_64 rng(7);
-  std::normal_distribution<float> normal(0, 1);
+      medianDistanceMm(neutral, ict.ibug[30], tr.neutral, mesh.triangles(), skin_faces, to_mm));
   for (int p = 0; p < 3; ++p) {
-    std::vector<float> w(static_cast<size_t>(num_ict_modes));
+    std::vector<float> w(static_cast<size_t>(kIctModes));
     for (float& z : w) z = normal(rng);
-    std::vector<Vec3f> truth = neutral, ours = model_neutral;
-    for (int k = 0; k < num_ict_modes; ++k) {
+    std::vector<Vec3f> truth = neutral, ours = tr.neutral;
+    for (int k = 0; k < kIctModes; ++k) {
       for (size_t v = 0; v < truth.size(); ++v)
-        truth[v] += w[size_t(k)] * deltaOf(size_t(1 + k), int(v));
+        truth[v] += w[size_t(k)] * deltaOf(ict, size_t(1 + k), int(v));
       for (int v = 0; v < nv; ++v)
-        ours[size_t(v)] += w[size_t(k)] * full.block<3, 1>(3 * long(v), k);
+        ours[size_t(v)] += w[size_t(k)] * tr.full.block<3, 1>(3 * long(v), k);
     }
     // Unfitted neutrals as the e2e bench scores them: similarity on iBUG 17..67 onto the person.
     const auto aligned = [&](std::vector<Vec3f> q, const std::vector<Vec3f>& lm) {
@@ -393,63 +447,111 @@ int main(int argc, char** argv) {
     };
     std::vector<Vec3f> lm_ict(68), lm_ours(68);
     Mesh mn = mesh;
-    mn.setPositions(model_neutral);
+    mn.setPositions(tr.neutral);
     for (int i = 17; i < 68; ++i) {
       lm_ict[size_t(i)] = neutral[size_t(ict.ibug[size_t(i)])];
-      lm_ours[size_t(i)] = tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point.position(mn);
+      lm_ours[size_t(i)] = tmpl.ibug[size_t(al.tmpl_ibug[size_t(i)])].point.position(mn);
     }
     std::fprintf(stderr, "  unfitted, aligned: ICT neutral %.3f mm, transferred neutral %.3f mm\n",
                  medianDistanceMm(truth, ict.ibug[30], aligned(neutral, lm_ict), ict.triangles,
-                                  skin_ict, to_mm),
-                 medianDistanceMm(truth, ict.ibug[30], aligned(model_neutral, lm_ours),
+                                  parts.skin, to_mm),
+                 medianDistanceMm(truth, ict.ibug[30], aligned(tr.neutral, lm_ours),
                                   mesh.triangles(), skin_faces, to_mm));
     std::fprintf(stderr, "random person %d (100 modes): transferred %.3f mm, template %.3f mm\n", p,
                  medianDistanceMm(truth, ict.ibug[30], ours, mesh.triangles(), skin_faces, to_mm),
                  medianDistanceMm(truth, ict.ibug[30], tp, mesh.triangles(), skin_faces, to_mm));
   }
-  // Truncation: people drawn with all 100 modes, least-squares projection onto the first K
-  // transferred modes, RMS residual over the skin vertices within 100 mm of the nose tip.
-  {
-    const Vec3f nose = neutral[size_t(ict.ibug[30])];
-    std::vector<long> rows;
-    for (int v : skin_vertices)
-      if ((model_neutral[size_t(v)] - nose).norm() * to_mm <= 100.0)
-        for (int k = 0; k < 3; ++k) rows.push_back(3 * long(v) + k);
-    Eigen::MatrixXf B(long(rows.size()), num_ict_modes);
-    for (size_t i = 0; i < rows.size(); ++i) B.row(long(i)) = full.row(rows[i]).head(num_ict_modes);
-    for (int k : {10, 20, 30, 40, 50, 60, 70, 80, 100}) {
-      double sum = 0;
-      const int people = 20;
-      const Eigen::MatrixXf Bk = B.leftCols(k);
-      const auto qr = Bk.colPivHouseholderQr();
-      for (int p = 0; p < people; ++p) {
-        Eigen::VectorXf w(num_ict_modes);
-        for (long i = 0; i < w.size(); ++i) w[i] = normal(rng);
-        const Eigen::VectorXf y = B * w;
-        const Eigen::VectorXf r = y - Bk * qr.solve(y);
-        sum += r.squaredNorm() / double(rows.size() / 3);
-      }
-      std::fprintf(stderr, "K = %3d: truncation RMS %.3f mm per vertex (%d people)\n", k,
-                   std::sqrt(sum / people) * to_mm, people);
-    }
-    for (int k : {0, 1, 9, 29, 49, 59, 79, 99})
-      std::fprintf(stderr, "mode %d: RMS %.3f mm\n", k,
-                   std::sqrt(B.col(k).squaredNorm() / double(rows.size() / 3)) * to_mm);
-  }
+}
 
+// 4b. Truncation: people drawn with all 100 modes, least-squares projection onto the first K
+// transferred modes, RMS residual over the skin vertices within 100 mm of the nose tip.
+void reportTruncation(const Ict& ict, const Transfer& tr, const std::vector<int>& skin_vertices,
+                      double to_mm, std::mt19937_64& rng, std::normal_distribution<float>& normal) {
+  const Vec3f nose = ict.shapes[0][size_t(ict.ibug[30])];
+  std::vector<long> rows;
+  for (int v : skin_vertices)
+    if ((tr.neutral[size_t(v)] - nose).norm() * to_mm <= 100.0)
+      for (int k = 0; k < 3; ++k) rows.push_back(3 * long(v) + k);
+  Eigen::MatrixXf B(long(rows.size()), kIctModes);
+  for (size_t i = 0; i < rows.size(); ++i) B.row(long(i)) = tr.full.row(rows[i]).head(kIctModes);
+  for (int k : {10, 20, 30, 40, 50, 60, 70, 80, 100}) {
+    double sum = 0;
+    const int people = 20;
+    const Eigen::MatrixXf Bk = B.leftCols(k);
+    const auto qr = Bk.colPivHouseholderQr();
+    for (int p = 0; p < people; ++p) {
+      Eigen::VectorXf w(kIctModes);
+      for (long i = 0; i < w.size(); ++i) w[i] = normal(rng);
+      const Eigen::VectorXf y = B * w;
+      const Eigen::VectorXf r = y - Bk * qr.solve(y);
+      sum += r.squaredNorm() / double(rows.size() / 3);
+    }
+    std::fprintf(stderr, "K = %3d: truncation RMS %.3f mm per vertex (%d people)\n", k,
+                 std::sqrt(sum / people) * to_mm, people);
+  }
+  for (int k : {0, 1, 9, 29, 49, 59, 79, 99})
+    std::fprintf(stderr, "mode %d: RMS %.3f mm\n", k,
+                 std::sqrt(B.col(k).squaredNorm() / double(rows.size() / 3)) * to_mm);
+}
+
+// 5. The first num_modes identity modes and the expressions, quantised and written.
+Status writeModel(const Transfer& tr, int num_modes, const fs::path& out_path) {
+  const long nv = long(tr.neutral.size());
+  const long ne = long(kExpressions.size());
   ShapeModel model;
-  model.neutral = model_neutral;
+  model.neutral = tr.neutral;
   model.num_identity = num_modes;
-  model.expression_names = expressions;
-  model.basis.resize(3 * long(nv), num_modes + long(expressions.size()));
-  model.basis.leftCols(num_modes) = full.leftCols(num_modes);
-  model.basis.rightCols(long(expressions.size())) = full.rightCols(long(expressions.size()));
-  if (Status s = writeShapeModel(model, out_path); !s.ok()) {
+  model.expression_names = kExpressions;
+  model.basis.resize(3 * nv, num_modes + ne);
+  model.basis.leftCols(num_modes) = tr.full.leftCols(num_modes);
+  model.basis.rightCols(ne) = tr.full.rightCols(ne);
+  PH_RETURN_IF_ERROR(writeShapeModel(model, out_path));
+  std::fprintf(stderr, "wrote %s: %d vertices, %d modes, %zu expressions, %ju bytes\n",
+               out_path.c_str(), int(nv), num_modes, kExpressions.size(),
+               uintmax_t(fs::file_size(out_path)));
+  return Status::success();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const Args args = parseArgs(argc, argv);
+  auto ict_or = readIct(args.ict_dir);
+  auto tmpl = loadTemplateHead();
+  if (!ict_or || !tmpl) {
+    std::cerr << (ict_or ? tmpl.error() : ict_or.error()).toString() << "\n";
+    return 1;
+  }
+  Ict& ict = *ict_or;
+  if (args.num_modes < 1 || args.num_modes > kIctModes) {
+    std::cerr << "--modes must be 1..100\n";
+    return 2;
+  }
+  const Mesh& mesh = tmpl->mesh;
+  const Alignment al = alignIct(ict, *tmpl);
+  const IctParts parts = ictParts(ict);
+  const Surface skin_surface(ict.shapes[0], ict.triangles, parts.skin);
+  const std::vector<int> skin_vertices = mesh.partVertices("skin");
+  std::fprintf(stderr, "unfitted template vs ICT neutral: median %.3f mm within 100 mm\n",
+               medianDistanceMm(ict.shapes[0], ict.ibug[30], mesh.positions(), mesh.triangles(),
+                                mesh.partFaces("skin"), al.to_mm));
+  auto x = registerNonRigid(*tmpl, ict, al, skin_surface, skin_vertices, args.rounds);
+  if (!x) {
+    std::cerr << x.error().toString() << "\n";
+    return 1;
+  }
+  auto tr = transferShapes(mesh, ict, parts, skin_surface, skin_vertices, *x, al.to_mm);
+  if (!tr) {
+    std::cerr << tr.error().toString() << "\n";
+    return 1;
+  }
+  std::mt19937_64 rng(7);
+  std::normal_distribution<float> normal(0, 1);
+  reportTransferLoss(*tmpl, ict, parts, al, *tr, rng, normal);
+  reportTruncation(ict, *tr, skin_vertices, al.to_mm, rng, normal);
+  if (Status s = writeModel(*tr, args.num_modes, args.out_path); !s.ok()) {
     std::cerr << s.error().toString() << "\n";
     return 1;
   }
-  std::fprintf(stderr, "wrote %s: %d vertices, %d modes, %zu expressions, %ju bytes\n",
-               out_path.c_str(), nv, num_modes, expressions.size(),
-               uintmax_t(fs::file_size(out_path)));
   return 0;
 }
