@@ -168,7 +168,7 @@ constexpr int kIctModes = 100;  // identity modes of the ICT light model
 
 struct Args {
   fs::path ict_dir = "../shared/datasets/ict-facekit", out_path = "head/assets/shape_model.bin";
-  int num_modes = 60, rounds = 6;
+  int num_modes = 50, rounds = 6;  // 50: the committed asset (bench/RESULTS.md)
 };
 
 Args parseArgs(int argc, char** argv) {
