@@ -1,7 +1,5 @@
 #include "core/error.h"
 
-#include "core/service_errors.h"
-
 namespace ph {
 
 std::string_view errorCodeName(ErrorCode code) {
@@ -44,20 +42,18 @@ std::string_view errorCodeName(ErrorCode code) {
       return "INVALID_MESH";
     case ErrorCode::kParseError:
       return "PARSE_ERROR";
+    case ErrorCode::kNotFound:
+      return "NOT_FOUND";
+    case ErrorCode::kConflict:
+      return "CONFLICT";
+    case ErrorCode::kUploadTooLarge:
+      return "UPLOAD_TOO_LARGE";
+    case ErrorCode::kJobTimeout:
+      return "JOB_TIMEOUT";
+    case ErrorCode::kWorkerCrashed:
+      return "WORKER_CRASHED";
     case ErrorCode::kInternal:
       return "INTERNAL";
-  }
-  switch (static_cast<int>(code)) {
-    case static_cast<int>(kErrorNotFound):
-      return "NOT_FOUND";
-    case static_cast<int>(kErrorConflict):
-      return "CONFLICT";
-    case static_cast<int>(kErrorUploadTooLarge):
-      return "UPLOAD_TOO_LARGE";
-    case static_cast<int>(kErrorJobTimeout):
-      return "JOB_TIMEOUT";
-    case static_cast<int>(kErrorWorkerCrashed):
-      return "WORKER_CRASHED";
   }
   return "INTERNAL";
 }

@@ -31,6 +31,13 @@ enum class [[nodiscard]] ErrorCode : int{
     kTextureFailed = 31,   // TEXTURE_FAILED: texture projection produced no valid texels
     kInvalidMesh = 32,     // INVALID_MESH: a mesh is empty, degenerate or inconsistent
     kParseError = 40,      // PARSE_ERROR: a text input (FAP stream, manifest, JSON) is malformed
+    kNotFound = 50,        // NOT_FOUND: no such head, job or file (service)
+    // CONFLICT: the id or idempotency key is taken by another request, or the head's state does
+    // not allow the request (service)
+    kConflict = 51,
+    kUploadTooLarge = 52,  // UPLOAD_TOO_LARGE: the request body is over the limit (service)
+    kJobTimeout = 53,      // JOB_TIMEOUT: a build ran past its time limit (service)
+    kWorkerCrashed = 54,   // WORKER_CRASHED: the worker process building it died (service)
     kInternal = 99,        // INTERNAL: a bug; please report it
 };
 

@@ -52,7 +52,7 @@ class LocalBlobStore final : public BlobStore {
   Expected<std::string> get(const std::string& key) override {
     if (!validKey(key)) return makeError(ErrorCode::kInvalidArgument, "bad blob key " + key);
     std::ifstream f(root_ / key, std::ios::binary);
-    if (!f) return makeError(kErrorNotFound, "no blob " + key);
+    if (!f) return makeError(ErrorCode::kNotFound, "no blob " + key);
     std::ostringstream s;
     s << f.rdbuf();
     return s.str();

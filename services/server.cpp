@@ -25,11 +25,11 @@ Status ServiceOptions::check() const {
 
 int httpStatusFor(ErrorCode code) {
   switch (static_cast<int>(code)) {
-    case static_cast<int>(kErrorNotFound):
+    case static_cast<int>(ErrorCode::kNotFound):
       return 404;
-    case static_cast<int>(kErrorConflict):
+    case static_cast<int>(ErrorCode::kConflict):
       return 409;
-    case static_cast<int>(kErrorUploadTooLarge):
+    case static_cast<int>(ErrorCode::kUploadTooLarge):
     case static_cast<int>(ErrorCode::kImageTooLarge):
       return 413;
     case static_cast<int>(ErrorCode::kNotAnImage):

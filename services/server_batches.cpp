@@ -26,7 +26,7 @@ void sendJson(Response& res, int status, const Json& body) {
 
 Expected<Photo> checked(const ServiceOptions& o, const std::string& where, std::string bytes) {
   if (int64_t(bytes.size()) > o.max_photo_bytes)
-    return makeError(kErrorUploadTooLarge, where + " exceeds the photo size limit");
+    return makeError(ErrorCode::kUploadTooLarge, where + " exceeds the photo size limit");
   auto h = readImageHeader(bytes, o.max_pixels, o.min_photo_dimension);
   if (!h) return Error{h.error().code, where + ": " + h.error().message};
   return Photo{std::move(bytes), h->format, ""};
@@ -66,7 +66,7 @@ Expected<Photo> uploadedPhoto(Service::Impl& m, const Json& ref, const std::stri
     p->upload_id = id;
     return p;
   }
-  return makeError(kErrorNotFound, where + ": no upload " + id);
+  return makeError(ErrorCode::kNotFound, where + ": no upload " + id);
 }
 
 Expected<std::vector<Pair>> manifestPairs(Service::Impl& m, const Request& req) {

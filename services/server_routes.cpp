@@ -38,7 +38,7 @@ Error fieldError(const Error& e, const std::string& field) {
 Expected<ImageHeader> checkPhoto(const ServiceOptions& o, const std::string& field,
                                  const std::string& bytes) {
   if (int64_t(bytes.size()) > o.max_photo_bytes)
-    return makeError(kErrorUploadTooLarge,
+    return makeError(ErrorCode::kUploadTooLarge,
                      "field '" + field + "' is " + std::to_string(bytes.size()) +
                          " bytes; the limit is " + std::to_string(o.max_photo_bytes));
   auto h = readImageHeader(bytes, o.max_pixels, o.min_photo_dimension);
@@ -178,11 +178,11 @@ void postHead(Service::Impl& m, const Request& req, Response& res) {
       if (prior->has_value()) {
         const HeadRecord& h = **prior;
         if (h.request_hash != hash)
-          return sendProblem(
-              res,
-              makeError(kErrorConflict, "Idempotency-Key '" + key +
-                                            "' was used with different photos (head " + h.id + ")"),
-              req.path);
+          return sendProblem(res,
+                             makeError(ErrorCode::kConflict,
+                                       "Idempotency-Key '" + key +
+                                           "' was used with different photos (head " + h.id + ")"),
+                             req.path);
         res.set_header("Location", "/v1/heads/" + h.id);
         res.set_header("Idempotent-Replayed", "true");
         return sendJson(res, 202, m.headJson(h));
@@ -196,10 +196,10 @@ void postHead(Service::Impl& m, const Request& req, Response& res) {
       return sendJson(res, 202, body);
     }
     // A concurrent request with the same key won the race: answer as its replay.
-    if (made.error().code != kErrorConflict || key.empty())
+    if (made.error().code != ErrorCode::kConflict || key.empty())
       return sendProblem(res, made.error(), req.path);
   }
-  sendProblem(res, makeError(kErrorConflict, "Idempotency-Key race"), req.path);
+  sendProblem(res, makeError(ErrorCode::kConflict, "Idempotency-Key race"), req.path);
 }
 
 void getHead(Service::Impl& m, const Request& req, Response& res) {
@@ -228,15 +228,16 @@ void getHeadFile(Service::Impl& m, const Request& req, Response& res, const std:
   auto version = intParam(req, "version", h->version, 1, 1 << 20);
   if (!version) return sendProblem(res, version.error(), req.path);
   if (*version == 0)
-    return sendProblem(res, makeError(kErrorNotFound, "head " + h->id + " is not built yet"),
+    return sendProblem(res, makeError(ErrorCode::kNotFound, "head " + h->id + " is not built yet"),
                        req.path);
   const std::string key = m.versionKey(h->id, *version, file);
   auto bytes = m.blobs->get(key);
   if (!bytes)
-    return sendProblem(res,
-                       makeError(kErrorNotFound, file + " of version " + std::to_string(*version) +
-                                                     " of head " + h->id + " does not exist"),
-                       req.path);
+    return sendProblem(
+        res,
+        makeError(ErrorCode::kNotFound, file + " of version " + std::to_string(*version) +
+                                            " of head " + h->id + " does not exist"),
+        req.path);
   res.set_content(*bytes, contentTypeFor(file));
 }
 
@@ -244,9 +245,9 @@ void getPhoto(Service::Impl& m, const Request& req, Response& res) {
   const std::string id = req.matches[1];
   const std::string key = m.photoKey(id, req.matches[2]);
   auto bytes =
-      key.empty() ? Expected<std::string>(makeError(kErrorNotFound, "")) : m.blobs->get(key);
+      key.empty() ? Expected<std::string>(makeError(ErrorCode::kNotFound, "")) : m.blobs->get(key);
   if (!bytes)
-    return sendProblem(res, makeError(kErrorNotFound, "no photo of head " + id), req.path);
+    return sendProblem(res, makeError(ErrorCode::kNotFound, "no photo of head " + id), req.path);
   res.set_content(*bytes, contentTypeFor(key));
 }
 
@@ -274,8 +275,8 @@ void postReview(Service::Impl& m, const Request& req, Response& res) {
   if (!h) return sendProblem(res, h.error(), req.path);
   if (h->version == 0 || h->pending_version > 0)
     return sendProblem(res,
-                       makeError(kErrorConflict, "head " + h->id + " is " + h->state +
-                                                     "; only a finished head is reviewed"),
+                       makeError(ErrorCode::kConflict, "head " + h->id + " is " + h->state +
+                                                           "; only a finished head is reviewed"),
                        req.path);
   ReviewRecord r{0, h->id, h->version, decision, body.value("note", ""), 0};
   if (auto added = m.stores.heads->addReview(r); !added)
@@ -298,10 +299,11 @@ void postLandmarks(Service::Impl& m, const Request& req, Response& res) {
   auto h = m.stores.heads->head(req.matches[1]);
   if (!h) return sendProblem(res, h.error(), req.path);
   if (h->version == 0 || h->pending_version > 0)
-    return sendProblem(res,
-                       makeError(kErrorConflict, "head " + h->id + " is " + h->state +
-                                                     "; corrections apply to a finished head"),
-                       req.path);
+    return sendProblem(
+        res,
+        makeError(ErrorCode::kConflict,
+                  "head " + h->id + " is " + h->state + "; corrections apply to a finished head"),
+        req.path);
   auto versions = m.stores.heads->versions(h->id);
   if (!versions) return sendProblem(res, versions.error(), req.path);
   const int version = versions->empty() ? 1 : versions->back().version + 1;
@@ -384,10 +386,10 @@ void Service::Impl::routes() {
     if (!res.body.empty()) return;
     ErrorCode code = ErrorCode::kInternal;
     std::string what = "internal error";
-    if (res.status == 404) code = kErrorNotFound, what = "no such resource " + req.path;
+    if (res.status == 404) code = ErrorCode::kNotFound, what = "no such resource " + req.path;
     if (res.status == 405) code = ErrorCode::kInvalidArgument, what = "method not allowed";
     if (res.status == 413)
-      code = kErrorUploadTooLarge, what = "the request body exceeds the upload limit";
+      code = ErrorCode::kUploadTooLarge, what = "the request body exceeds the upload limit";
     if (res.status == 400) code = ErrorCode::kInvalidArgument, what = "malformed request";
     if (res.status == 414) code = ErrorCode::kInvalidArgument, what = "URI too long";
     const int status = res.status;
@@ -408,7 +410,7 @@ void Service::Impl::routes() {
   http.Get("/healthz", [](const Request&, Response& res) { sendJson(res, 200, {{"ok", true}}); });
   http.Get("/openapi.json", [&m](const Request& req, Response& res) {
     std::ifstream f(m.options.openapi_file, std::ios::binary);
-    if (!f) return sendProblem(res, makeError(kErrorNotFound, "no OpenAPI file"), req.path);
+    if (!f) return sendProblem(res, makeError(ErrorCode::kNotFound, "no OpenAPI file"), req.path);
     std::ostringstream s;
     s << f.rdbuf();
     res.set_content(s.str(), "application/json");

@@ -15,7 +15,6 @@
 #include <vector>
 
 #include "core/error.h"
-#include "core/service_errors.h"
 
 namespace ph {
 

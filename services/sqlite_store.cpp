@@ -119,7 +119,8 @@ struct Db {
   Status run(Stmt& s, const std::string& what) {
     if (!s.ok()) return dbError(db, what);
     const int rc = s.step();
-    if (rc == SQLITE_CONSTRAINT) return makeError(kErrorConflict, what + ": " + sqlite3_errmsg(db));
+    if (rc == SQLITE_CONSTRAINT)
+      return makeError(ErrorCode::kConflict, what + ": " + sqlite3_errmsg(db));
     if (rc != SQLITE_DONE) return dbError(db, what);
     return {};
   }
@@ -168,7 +169,7 @@ class SqliteHeadStore final : public HeadStore {
     s.bind(1, id);
     const int rc = s.step();
     if (rc == SQLITE_ROW) return readHead(s);
-    if (rc == SQLITE_DONE) return makeError(kErrorNotFound, "no head " + id);
+    if (rc == SQLITE_DONE) return makeError(ErrorCode::kNotFound, "no head " + id);
     return dbError(db_->db, "read head");
   }
 
@@ -195,7 +196,7 @@ class SqliteHeadStore final : public HeadStore {
     copy.updated_ms = nowMs();
     bindHead(s, copy);
     PH_RETURN_IF_ERROR(db_->run(s, "update head " + h.id));
-    if (sqlite3_changes(db_->db) == 0) return makeError(kErrorNotFound, "no head " + h.id);
+    if (sqlite3_changes(db_->db) == 0) return makeError(ErrorCode::kNotFound, "no head " + h.id);
     return {};
   }
 
@@ -215,7 +216,7 @@ class SqliteHeadStore final : public HeadStore {
       if (changed < 0) changed = sqlite3_changes(db_->db);  // the heads row itself
     }
     PH_RETURN_IF_ERROR(db_->exec("COMMIT"));
-    if (changed == 0) return makeError(kErrorNotFound, "no head " + id);
+    if (changed == 0) return makeError(ErrorCode::kNotFound, "no head " + id);
     return {};
   }
 
@@ -317,7 +318,7 @@ class SqliteHeadStore final : public HeadStore {
       Stmt s(db_->db, "SELECT id, created_ms FROM batches WHERE id = ?1");
       s.bind(1, id);
       const int rc = s.step();
-      if (rc == SQLITE_DONE) return makeError(kErrorNotFound, "no batch " + id);
+      if (rc == SQLITE_DONE) return makeError(ErrorCode::kNotFound, "no batch " + id);
       if (rc != SQLITE_ROW) return dbError(db_->db, "read batch");
       b.id = s.text(0);
       b.created_ms = s.i64(1);
@@ -422,7 +423,7 @@ class SqliteJobQueue final : public JobQueue {
     s.bind(1, id);
     const int rc = s.step();
     if (rc == SQLITE_ROW) return readJob(s);
-    if (rc == SQLITE_DONE) return makeError(kErrorNotFound, "no job " + std::to_string(id));
+    if (rc == SQLITE_DONE) return makeError(ErrorCode::kNotFound, "no job " + std::to_string(id));
     return dbError(db_->db, "read job");
   }
 

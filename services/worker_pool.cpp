@@ -155,7 +155,7 @@ class Supervisor {
       w.job = spec.is_discarded() ? -1 : spec.value("job", int64_t(-1));
       w.started = Clock::now();
       if (!writeAll(w.to, line + "\n")) {
-        fail(w, kErrorWorkerCrashed, describeDeathAndReset(w));
+        fail(w, ErrorCode::kWorkerCrashed, describeDeathAndReset(w));
       }
     }
   }
@@ -231,7 +231,7 @@ class Supervisor {
     }
     if (!alive) {
       const std::string why = describeDeathAndReset(w);
-      fail(w, kErrorWorkerCrashed, why);
+      fail(w, ErrorCode::kWorkerCrashed, why);
     }
   }
 
@@ -248,7 +248,7 @@ class Supervisor {
       w.started = started;
       char limit[32];
       std::snprintf(limit, sizeof limit, "%.1f", options_.job_timeout_s);
-      fail(w, kErrorJobTimeout,
+      fail(w, ErrorCode::kJobTimeout,
            std::string("the job ran past its time limit of ") + limit +
                " s; its worker was stopped");
     }

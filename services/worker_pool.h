@@ -13,7 +13,6 @@
 #include <optional>
 #include <string>
 
-#include "core/service_errors.h"
 #include "services/batch.h"
 
 namespace ph {

@@ -7,8 +7,6 @@
 #include <set>
 #include <string>
 
-#include "core/service_errors.h"
-
 namespace ph {
 namespace {
 
@@ -31,11 +29,11 @@ const ErrorCode kAllCodes[] = {ErrorCode::kOk,
                                ErrorCode::kTextureFailed,
                                ErrorCode::kInvalidMesh,
                                ErrorCode::kParseError,
-                               kErrorNotFound,
-                               kErrorConflict,
-                               kErrorUploadTooLarge,
-                               kErrorJobTimeout,
-                               kErrorWorkerCrashed,
+                               ErrorCode::kNotFound,
+                               ErrorCode::kConflict,
+                               ErrorCode::kUploadTooLarge,
+                               ErrorCode::kJobTimeout,
+                               ErrorCode::kWorkerCrashed,
                                ErrorCode::kInternal};
 
 TEST(ErrorCode, NamesAndExitCodesAreDistinct) {
