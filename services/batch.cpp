@@ -173,16 +173,6 @@ void stopWorker(Worker& w) {
   w = Worker{};
 }
 
-std::string describeDeath(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  if (WIFSIGNALED(status))
-    return "worker crashed with signal " + std::to_string(WTERMSIG(status)) + " (" +
-           strsignal(WTERMSIG(status)) + ")";
-  if (WIFEXITED(status)) return "worker exited with status " + std::to_string(WEXITSTATUS(status));
-  return "worker died";
-}
-
 void drawProgress(int finished, int total, int failed, double elapsed) {
   const int width = 30;
   const double frac = total ? double(finished) / total : 1.0;

@@ -103,16 +103,6 @@ struct Worker {
   std::string buffer;
 };
 
-std::string describeDeath(pid_t pid) {
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  if (WIFSIGNALED(status))
-    return "worker crashed with signal " + std::to_string(WTERMSIG(status)) + " (" +
-           strsignal(WTERMSIG(status)) + ")";
-  if (WIFEXITED(status)) return "worker exited with status " + std::to_string(WEXITSTATUS(status));
-  return "worker died";
-}
-
 // The supervisor: owns the workers, queues jobs, enforces the time limit.
 class Supervisor {
  public:
