@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/image.h"
+#include "tests/landmarks/profile_fixtures.h"
 #ifdef PHOTOHEAD_HAVE_SYNTH
 #include "head/template_head.h"
 #include "synth/synth.h"
@@ -19,16 +20,8 @@
 namespace ph {
 namespace {
 
-const std::filesystem::path kData =
-    std::filesystem::path(PHOTOHEAD_SOURCE_DIR) / "tests/landmarks/profile_data";
-
-Image load(const std::string& name, int channels = 3) {
-  ImageReadOptions o;
-  o.channels = channels;
-  auto img = readImage(kData / name, o);
-  EXPECT_TRUE(img.ok()) << name;
-  return img.ok() ? *img : Image();
-}
+using testing_profile::kData;
+using testing_profile::load;
 
 struct Truth {
   Landmarks2D landmarks;

@@ -16,6 +16,7 @@
 #include "landmarks/internal/cv_image.h"
 #include "landmarks/internal/profile_eye.h"
 #include "landmarks/profile_landmarks.h"
+#include "tests/landmarks/profile_fixtures.h"
 #ifdef PHOTOHEAD_HAVE_SYNTH
 #include "head/template_head.h"
 #include "synth/synth.h"
@@ -29,16 +30,8 @@ using internal::ProfileOutline;
 using internal::ProfileSegmentation;
 using internal::ProfileView;
 
-const std::filesystem::path kData =
-    std::filesystem::path(PHOTOHEAD_SOURCE_DIR) / "tests/landmarks/profile_data";
-
-Image load(const std::string& name, int channels = 3) {
-  ImageReadOptions o;
-  o.channels = channels;
-  auto img = readImage(kData / name, o);
-  EXPECT_TRUE(img.ok()) << name;
-  return img.ok() ? *img : Image();
-}
+using testing_profile::kData;
+using testing_profile::load;
 
 // A photo with its true mask, points and head height (photo pixels).
 struct Truth {
