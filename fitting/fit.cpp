@@ -168,16 +168,11 @@ Status FitOptions::check() const {
   return Status::success();
 }
 
-Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
-                            const FitOptions& options) {
-  PH_RETURN_IF_ERROR(options.check());
-  auto setup = setupFit(tmpl, inputs, options);
-  if (!setup) return setup.error();
-  FitContext& ctx = *setup;
+namespace {
 
-  // Stage 1: global fit on landmarks, then with silhouettes; rigid parts placed
-  // on the result.
-  const GlobalFit global_fit = runGlobalFit(ctx);
+// The non-rigid stage from a global fit, and the result's residuals.
+Expected<FitResult> finishFit(FitContext& ctx, const FitTemplate& tmpl, const GlobalFit& global_fit,
+                              const FitOptions& options) {
   const GlobalParams& P = global_fit.params;
   FitResult result;
   result.has_profile = ctx.has_profile;
@@ -209,6 +204,29 @@ Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
   result.mesh.setPositions(x);
   measureResiduals(ctx, global_fit.cameras, x, last_contour, &result);
   return result;
+}
+
+}  // namespace
+
+Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
+                            const FitOptions& options) {
+  PH_RETURN_IF_ERROR(options.check());
+  auto setup = setupFit(tmpl, inputs, options);
+  if (!setup) return setup.error();
+  // Stage 1: global fit on landmarks, then with silhouettes; rigid parts placed on the result.
+  return finishFit(*setup, tmpl, runGlobalFit(*setup), options);
+}
+
+Expected<FitResult> refineHead(const FitTemplate& tmpl, const FitInputs& inputs,
+                               const FitOptions& options, const Camera& front_camera,
+                               const Camera& profile_camera) {
+  PH_RETURN_IF_ERROR(options.check());
+  auto setup = setupFit(tmpl, inputs, options);
+  if (!setup) return setup.error();
+  GlobalFit given;
+  given.cameras = {front_camera, profile_camera};
+  given.positions.assign(setup->tmpl_pos.begin(), setup->tmpl_pos.end());
+  return finishFit(*setup, tmpl, given, options);
 }
 
 }  // namespace ph

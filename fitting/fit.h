@@ -292,4 +292,11 @@ struct FitResult {
 Expected<FitResult> fitHead(const FitTemplate& tmpl, const FitInputs& inputs,
                             const FitOptions& options = {});
 
+// The non-rigid stage alone, from known cameras (the shape prior's stage 1, whose cameras were
+// fitted with its shape): the template's shape is the start and rest shape, and no global fit
+// re-estimates the pose or proportions the prior has set. Errors: as fitHead.
+Expected<FitResult> refineHead(const FitTemplate& tmpl, const FitInputs& inputs,
+                               const FitOptions& options, const Camera& front_camera,
+                               const Camera& profile_camera);
+
 }  // namespace ph

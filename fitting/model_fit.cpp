@@ -515,17 +515,20 @@ Expected<FitResult> fitHeadWithPrior(const FitTemplate& tmpl, const ShapeModel& 
   if (!s1) return s1.error();
   if (stage1) *stage1 = *s1;
   if (refine) return fitHead(withRestShape(tmpl, s1->neutral), inputs, fit_options);
-  FitResult r;
-  r.mesh = tmpl.mesh;
-  r.mesh.setPositions(s1->neutral);
-  r.global_mesh = r.mesh;
-  r.front_camera = s1->front_camera;
-  r.profile_camera = s1->profile_camera;
-  r.has_profile = s1->has_profile;
-  r.landmark_rms_px[0] = s1->landmark_rms_px[0];
-  r.landmark_rms_px[1] = s1->landmark_rms_px[1];
-  r.contour_matches[0] = s1->contour_matches[0];
-  r.contour_matches[1] = s1->contour_matches[1];
+  // The stage-1 shape the photos show, through the non-rigid stage with no rounds: the
+  // residuals, silhouette figures and inner parts of a FitResult, at stage 1's cameras; then
+  // the fitted expression is taken back out.
+  FitOptions measure = fit_options;
+  measure.icp_rounds = 0;
+  measure.soft_rounds = 0;
+  auto r = refineHead(withRestShape(tmpl, s1->expressive), inputs, measure, s1->front_camera,
+                      s1->profile_camera);
+  if (!r) return r.error();
+  std::vector<Vec3f> x(r->mesh.positions().begin(), r->mesh.positions().end());
+  for (size_t v = 0; v < x.size(); ++v) x[v] += s1->neutral[v] - s1->expressive[v];
+  r->mesh.setPositions(x);
+  r->global_mesh = r->mesh;
+  r->has_profile = s1->has_profile;
   return r;
 }
 

@@ -89,12 +89,12 @@ struct PipelineOptions {
   ProfileOptions profile;
   FitOptions fit = detectedLandmarkFitOptions();
   // Shape prior (fitting/model_fit.h, issue 18): kOff fits the template alone; kModelOnly
-  // outputs the statistical model's fit (stage 1; its FitResult carries no per-landmark
-  // residuals, so QA scores it low); kModelThenRefine refines that by fitHead, which keeps the
-  // model's shape between the landmarks where the template's own shape does not know the face
-  // (better on people beyond the model's modes too; costs a model fit more per head).
+  // outputs the statistical model's fit (stage 1, with its residuals measured at its own
+  // cameras); kModelThenRefine refines that by fitHead. On clean renders the refinement gains a
+  // little; on varied photos (perspective, hair, other light) it follows the landmark and
+  // silhouette errors and loses far more (bench/RESULTS.md), so the model alone is the default.
   enum class ShapePrior { kOff, kModelOnly, kModelThenRefine };
-  ShapePrior shape_prior = ShapePrior::kModelThenRefine;
+  ShapePrior shape_prior = ShapePrior::kModelOnly;
   ModelFitOptions model_fit;
   rig::RigOptions rig;
   // The texture stage; its atlas size is always `texture_size`.

@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
@@ -91,9 +92,24 @@ int main(int argc, char** argv) {
   // brows raised); the truth is the same person's neutral. --prior off|model|both: the
   // pipeline's shape prior (PipelineOptions::shape_prior; default: the pipeline's default).
   bool out_of_model = false;
+  // --varied: each pair drawn with a pinhole camera (22-52 mm equivalent), the profile turned
+  // 60-100 degrees, pitch up to +-10 degrees per photo, a light per photo, a cluttered background
+  // for every other head and 0-300 hair strands: a quick check of the realistic cases.
+  // --vary LIST picks some of them: pinhole,yaw,pitch,light,clutter,hair.
+  bool varied = false;
+  std::set<std::string> vary = {"pinhole", "yaw", "pitch", "light", "clutter", "hair"};
   std::string prior = "default";  // the pipeline's own setting
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]) == "--out-of-model") out_of_model = true;
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--varied") varied = true;
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--vary") {
+      varied = true;
+      vary.clear();
+      std::stringstream list(argv[i + 1]);
+      for (std::string f; std::getline(list, f, ',');) vary.insert(f);
+    }
   for (int i = 1; i < argc; ++i) {
     if (std::string(argv[i]) == "--mismatch") mismatch = true;
     if (std::string(argv[i]) == "--qa") qa_table = true;  // per-head QA figures on stderr
@@ -240,11 +256,35 @@ int main(int argc, char** argv) {
       po.height = 1200;
       po.yaw_deg = yaw;
       po.seed = seed;
+      if (varied) {
+        std::mt19937_64 rng(seed * 7919u + uint64_t(yaw));
+        auto U = [&](float a, float b) { return std::uniform_real_distribution<float>(a, b)(rng); };
+        const float focal = U(22.0f, 52.0f), fraction = U(0.35f, 0.6f), pitch = U(-10.0f, 10.0f);
+        const Vec3f light(U(-1.0f, 1.0f), U(-0.2f, 1.0f), U(0.3f, 1.0f));
+        const float ambient = U(0.25f, 0.5f), diffuse = U(0.5f, 0.8f);
+        const int strands = int(U(0.0f, 300.0f));
+        const Vec2f offset(U(-0.1f, 0.1f), U(-0.1f, 0.05f));
+        if (vary.count("pinhole")) {
+          po.projection = Projection::kPinhole;
+          po.focal_35mm = focal;
+          po.head_fraction = fraction;
+        }
+        if (vary.count("offset")) po.head_offset = offset;
+        if (vary.count("pitch")) po.pitch_deg = pitch;
+        if (vary.count("light"))
+          po.light_direction = light, po.ambient = ambient, po.diffuse = diffuse;
+        if (vary.count("clutter") && seed % 2) po.background = synth::Background::kCluttered;
+        if (vary.count("hair")) po.hair_strands = strands;
+      }
       auto photo = synth::renderPhoto(person, po);
       if (photo) (void)synth::writePhoto(*photo, dir, stem, "jpg", "ict");
     };
     shoot(photo_head, io.seed, 0.0f, "front");
-    shoot(photo_head, io.seed, 90.0f, "profile");
+    float profile_yaw = 90.0f;
+    if (varied && vary.count("yaw"))
+      profile_yaw = std::uniform_real_distribution<float>(
+          60.0f, 100.0f)(*std::make_unique<std::mt19937_64>(io.seed + 77u));
+    shoot(photo_head, io.seed, profile_yaw, "profile");
     LandmarkCorrections oracle_points;
     if (oracle == "front" || oracle == "both" || oracle == "all")
       if (auto t = synth::readGroundTruthLandmarks(dir / "front.json"))
@@ -460,7 +500,7 @@ int main(int argc, char** argv) {
                  per_head100.back(), r->quality);
   }
   std::error_code ec;
-  fs::remove_all(work, ec);
+  if (!std::getenv("E2E_KEEP")) fs::remove_all(work, ec);  // E2E_KEEP=1 keeps the photos
   const char* kRegionNames[6] = {"forehead", "brows", "eyes", "nose", "mouth", "cheek_jaw"};
   for (int r = 0; r < 6; ++r)
     std::fprintf(stderr, "region %-9s n %6zu median %.3f mm (within 100 mm of the nose tip)\n",
