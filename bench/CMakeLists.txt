@@ -4,6 +4,7 @@
 include_directories(${PROJECT_SOURCE_DIR})
 add_subdirectory(fitting)
 add_subdirectory(e2e)
+add_subdirectory(realistic)
 add_subdirectory(profile)
 add_subdirectory(landmarks)
 add_subdirectory(render)

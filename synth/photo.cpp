@@ -162,6 +162,8 @@ Status PhotoOptions::check() const {
     return makeError(ErrorCode::kInvalidArgument, "focal_35mm out of range");
   if (supersample < 1 || supersample > 4)
     return makeError(ErrorCode::kInvalidArgument, "supersample must be 1..4");
+  if (!(std::abs(roll_deg) <= 180.0f))
+    return makeError(ErrorCode::kInvalidArgument, "roll_deg must be within +-180");
   if (hair_strands < 0 || hair_strands > 2000)
     return makeError(ErrorCode::kInvalidArgument, "hair_strands 0..2000");
   if (!(noise_sd >= 0 && noise_sd < 64))
@@ -187,6 +189,14 @@ Expected<SynthPhoto> renderPhoto(const SynthHead& head, const PhotoOptions& o) {
   } else {
     const float f = Camera::focalPixelsFrom35mm(o.focal_35mm, o.width, o.height);
     cam = Camera::orbitPinhole(o.yaw_deg, o.pitch_deg, target, f / ppm, f, o.width, o.height);
+  }
+  if (o.roll_deg != 0.0f) {
+    // Turning the camera about its axis keeps the target on it.
+    const Mat3f roll =
+        Eigen::AngleAxisf(o.roll_deg * std::numbers::pi_v<float> / 180.0f, Vec3f::UnitZ())
+            .toRotationMatrix();
+    cam.rotation = roll * cam.rotation;
+    cam.translation = roll * cam.translation;
   }
   cam.cx = o.width * (0.5f + o.head_offset.x());
   cam.cy = o.height * (0.5f + o.head_offset.y());
@@ -281,13 +291,14 @@ Expected<Image> renderBackground(const PhotoOptions& o) {
 }
 
 Status writePhoto(const SynthPhoto& photo, const std::filesystem::path& dir,
-                  const std::string& stem, const std::string& format, const std::string& source) {
+                  const std::string& stem, const std::string& format, const std::string& source,
+                  int jpeg_quality) {
   if (format != "png" && format != "jpg")
     return makeError(ErrorCode::kInvalidArgument, "format must be png or jpg");
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   const std::string image_name = stem + "." + format, mask_name = stem + "_mask.png";
-  PH_RETURN_IF_ERROR(writeImage(photo.image, dir / image_name, 95));
+  PH_RETURN_IF_ERROR(writeImage(photo.image, dir / image_name, jpeg_quality));
   Image mask(photo.mask.width, photo.mask.height, 1);
   mask.pixels = photo.mask.data;
   PH_RETURN_IF_ERROR(writeImage(mask, dir / mask_name));

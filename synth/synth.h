@@ -102,6 +102,7 @@ struct PhotoOptions {
   int height = 600;
   float yaw_deg = 0.0f;    // 0 front, 90 profile (seen from the person's left, face to image left)
   float pitch_deg = 0.0f;  // > 0 looks from above
+  float roll_deg = 0.0f;   // camera roll about its optical axis (the head tilts in the image)
   Projection projection = Projection::kOrthographic;
   float head_fraction = 0.55f;              // head height / image height; sets pixels per metre
   float focal_35mm = 85.0f;                 // pinhole only; the distance follows from head_fraction
@@ -136,10 +137,10 @@ Expected<Image> renderBackground(const PhotoOptions& options);
 Expected<SynthPhoto> renderPhoto(const SynthHead& head, const PhotoOptions& options);
 
 // Writes <dir>/<stem>.<format>, <stem>_mask.png and <stem>.json (camera, landmarks, mask
-// path, head height, source). format is "png" or "jpg". Errors: IO_ERROR.
+// path, head height, source). format is "png" or "jpg" (at `jpeg_quality`). Errors: IO_ERROR.
 Status writePhoto(const SynthPhoto& photo, const std::filesystem::path& dir,
                   const std::string& stem, const std::string& format = "png",
-                  const std::string& source = "");
+                  const std::string& source = "", int jpeg_quality = 95);
 
 // Landmarks from a photo's JSON written by writePhoto (for tools and benchmarks).
 // Errors: IO_ERROR, PARSE_ERROR.

@@ -28,7 +28,8 @@
 #include <string>
 #include <vector>
 
-#include "bench/e2e/ict_shapes.h"
+#include "bench/common/ict_shapes.h"
+#include "bench/common/surface_error.h"
 #include "head/template_head.h"
 #include "render/renderer.h"
 #include "services/pipeline.h"
@@ -39,12 +40,10 @@ namespace {
 using namespace ph;
 namespace fs = std::filesystem;
 
-constexpr int kNarrowFaceLast = 6705;
+using bench::median;
+using bench::percentile;
+using e2e::kNarrowFaceLast;
 constexpr int kHeadAndNeckLast = 11247;  // face 0..9408, head and neck 9409..11247
-
-float pointTriangleDistance2(const Vec3f& p, const Vec3f& a, const Vec3f& b, const Vec3f& c) {
-  return (p - closestPointOnTriangle(p, a, b, c)).squaredNorm();
-}
 
 // #V flags: vertices of triangles that orthographic renders from the front, +-45 and +-90
 // degrees of yaw show.
@@ -64,14 +63,6 @@ std::vector<char> seenFromOutside(const Mesh& mesh) {
   }
   return seen;
 }
-
-double percentile(std::vector<double> v, double q) {
-  if (v.empty()) return -1;
-  const size_t k = std::min(v.size() - 1, size_t(q * double(v.size())));
-  std::nth_element(v.begin(), v.begin() + long(k), v.end());
-  return v[k];
-}
-double median(std::vector<double> v) { return percentile(std::move(v), 0.5); }
 
 }  // namespace
 
@@ -318,25 +309,18 @@ int main(int argc, char** argv) {
     // Similarity alignment of the fitted head onto the truth on the landmarks 17..67.
     const auto fpos = fitted.positions();
     const auto& tpos = head->mesh.positions();
-    Eigen::Matrix3Xf src(3, 51), dst(3, 51);
+    std::vector<Vec3f> src, dst;
     for (int i = 17; i < 68; ++i) {
-      src.col(i - 17) = tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point.position(fitted);
-      dst.col(i - 17) = tpos[size_t(model->ibug_vertices[size_t(i)])];
+      src.push_back(tmpl->ibug[size_t(tmpl_ibug[size_t(i)])].point.position(fitted));
+      dst.push_back(tpos[size_t(model->ibug_vertices[size_t(i)])]);
     }
-    const Eigen::Matrix4f T = Eigen::umeyama(src, dst, true);
+    const Eigen::Matrix4f T = bench::similarity(src, dst);
     std::vector<Vec3f> aligned(fpos.size());
-    for (size_t i = 0; i < fpos.size(); ++i)
-      aligned[i] = T.block<3, 3>(0, 0) * fpos[i] + T.block<3, 1>(0, 3);
-    struct Tri {
-      Vec3f a, b, c, lo, hi;
-    };
-    std::vector<Tri> tris;
+    for (size_t i = 0; i < fpos.size(); ++i) aligned[i] = bench::apply(T, fpos[i]);
+    bench::TriangleSet tris;
     for (int f : skin_faces) {
       const Vec3i t = fitted.triangles()[size_t(f)];
-      Tri tr{aligned[size_t(t[0])], aligned[size_t(t[1])], aligned[size_t(t[2])], {}, {}};
-      tr.lo = tr.a.cwiseMin(tr.b).cwiseMin(tr.c);
-      tr.hi = tr.a.cwiseMax(tr.b).cwiseMax(tr.c);
-      tris.push_back(tr);
+      tris.add(aligned[size_t(t[0])], aligned[size_t(t[1])], aligned[size_t(t[2])]);
     }
     const Vec3f nose = tpos[size_t(model->ibug_vertices[30])];
     float brow_y = 0;  // mean height of the true brows, for the forehead region
@@ -350,13 +334,7 @@ int main(int argc, char** argv) {
       const Vec3f p = tpos[size_t(v)];
       const float r_nose = (p - nose).norm();
       if (r_nose > 0.1f) continue;
-      float best = 1e9f;
-      for (const Tri& t : tris) {
-        const Vec3f q = p.cwiseMax(t.lo).cwiseMin(t.hi);
-        if ((q - p).squaredNorm() >= best) continue;
-        best = std::min(best, pointTriangleDistance2(p, t.a, t.b, t.c));
-      }
-      const double mm = 1000.0 * std::sqrt(best);
+      const double mm = 1000.0 * std::sqrt(tris.distance2(p));
       d100.push_back(mm);
       all100.push_back(mm);
       if (r_nose <= 0.06f) all60.push_back(mm);
@@ -391,17 +369,7 @@ int main(int argc, char** argv) {
           q.push_back(tpos[size_t(v)]);
           r_nose.push_back((tpos[size_t(v)] - nose).norm());
         }
-      const auto closest = [&](const Vec3f& p) {
-        float best = 1e9f;
-        Vec3f at = p;
-        for (const Tri& t : tris) {
-          const Vec3f b = p.cwiseMax(t.lo).cwiseMin(t.hi);
-          if ((b - p).squaredNorm() >= best) continue;
-          const Vec3f c = closestPointOnTriangle(p, t.a, t.b, t.c);
-          if ((c - p).squaredNorm() < best) best = (c - p).squaredNorm(), at = c;
-        }
-        return at;
-      };
+      const auto closest = [&](const Vec3f& p) { return tris.closest(p); };
       std::vector<Vec3f> c(q.size());
       for (int it = 0; it < 5; ++it) {
         Eigen::Matrix3Xf a(3, long(q.size())), b(3, long(q.size()));
@@ -427,26 +395,14 @@ int main(int argc, char** argv) {
     std::vector<char> is_skin(fpos.size(), 0);
     for (int f : skin_faces)
       for (int k = 0; k < 3; ++k) is_skin[size_t(fitted.triangles()[size_t(f)][k])] = 1;
-    struct TrueTri {
-      Vec3f a, b, c, lo, hi;
-    };
-    std::vector<TrueTri> true_tris;
+    bench::TriangleSet true_tris;
     for (const Vec3i& t : head->mesh.triangles()) {
       if (t.maxCoeff() > kHeadAndNeckLast) continue;
-      TrueTri tr{tpos[size_t(t[0])], tpos[size_t(t[1])], tpos[size_t(t[2])], {}, {}};
-      tr.lo = tr.a.cwiseMin(tr.b).cwiseMin(tr.c);
-      tr.hi = tr.a.cwiseMax(tr.b).cwiseMax(tr.c);
-      true_tris.push_back(tr);
+      true_tris.add(tpos[size_t(t[0])], tpos[size_t(t[1])], tpos[size_t(t[2])]);
     }
     for (size_t v = 0; v < aligned.size(); ++v) {
       if (!is_skin[v] || !seen[v] || (aligned[v] - nose).norm() > 0.06f) continue;
-      float best = 1e9f;
-      for (const TrueTri& t : true_tris) {
-        const Vec3f q = aligned[v].cwiseMax(t.lo).cwiseMin(t.hi);
-        if ((q - aligned[v]).squaredNorm() >= best) continue;
-        best = std::min(best, pointTriangleDistance2(aligned[v], t.a, t.b, t.c));
-      }
-      reverse60.push_back(1000.0 * std::sqrt(best));
+      reverse60.push_back(1000.0 * std::sqrt(true_tris.distance2(aligned[v])));
       if (std::getenv("E2E_LIST_FAR") && reverse60.back() > 5.0) {
         const Vec3f d = aligned[v] - nose;
         std::fprintf(stderr,

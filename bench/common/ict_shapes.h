@@ -1,20 +1,24 @@
 #pragma once
-// bench/e2e helpers for the shape-prior cases (issue 18): ICT-FaceKit's full model from
-// shapes.f32 (all 100 identity modes and the expression shapes), and the error of ICT's own
-// generic neutral, unfitted, against a person.
+// ICT-FaceKit helpers for the accuracy benches (e2e, realistic): ICT-FaceKit's full model from
+// shapes.f32 (all 100 identity modes and the expression shapes), the error against a person's
+// true face, and the error of ICT's own generic neutral, unfitted, against a person.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "bench/common/surface_error.h"
 #include "core/mesh.h"
 #include "synth/synth.h"
 
 namespace ph::e2e {
+
+constexpr int kNarrowFaceLast = 6705;  // ICT vertices 0..6705: the narrow face area
 
 // Replaces model->identities by shapes.f32's 100 identity modes (metres) and returns the
 // expressions the out-of-model photos show, each with its largest random weight.
@@ -53,6 +57,22 @@ inline bool addAllIctShapes(const std::filesystem::path& dir, synth::IctModel* m
   return model->identities.size() == 100 && expressions->size() == wanted.size();
 }
 
+// Distances (mm) from the person's narrow-face points within 100 mm of the true nose tip to
+// `surface` (already aligned onto the person); `within60` (optional) gets those within 60 mm.
+inline void faceDistances(const synth::IctModel& model, std::span<const Vec3f> person,
+                          const bench::TriangleSet& surface, std::vector<double>* out,
+                          std::vector<double>* within60 = nullptr) {
+  const Vec3f nose = person[size_t(model.ibug_vertices[30])];
+  for (int v = 0; v <= kNarrowFaceLast; ++v) {
+    const Vec3f p = person[size_t(v)];
+    const float r = (p - nose).norm();
+    if (r > 0.1f) continue;
+    const double mm = 1000.0 * std::sqrt(surface.distance2(p));
+    out->push_back(mm);
+    if (within60 && r <= 0.06f) within60->push_back(mm);
+  }
+}
+
 // Distances (mm) from the person's narrow-face points within 100 mm of the nose tip to ICT's
 // generic neutral (same topology), after a similarity on the iBUG points 17..67, as the bench
 // aligns a fitted head.
@@ -60,39 +80,20 @@ inline void unfittedNeutralDistances(const std::vector<Vec3f>& neutral,
                                      const synth::IctModel& model, const Mesh& person,
                                      std::vector<double>* out) {
   const auto tp = person.positions();
-  Eigen::Matrix3Xf src(3, 51), dst(3, 51);
+  std::vector<Vec3f> src, dst;
   for (int i = 17; i < 68; ++i) {
-    src.col(i - 17) = neutral[size_t(model.ibug_vertices[size_t(i)])];
-    dst.col(i - 17) = tp[size_t(model.ibug_vertices[size_t(i)])];
+    src.push_back(neutral[size_t(model.ibug_vertices[size_t(i)])]);
+    dst.push_back(tp[size_t(model.ibug_vertices[size_t(i)])]);
   }
-  const Eigen::Matrix4f T = Eigen::umeyama(src, dst, true);
-  std::vector<Vec3f> a(neutral.size());
-  for (size_t v = 0; v < a.size(); ++v)
-    a[v] = T.block<3, 3>(0, 0) * neutral[v] + T.block<3, 1>(0, 3);
-  struct Tri {
-    Vec3f a, b, c, lo, hi;
-  };
-  std::vector<Tri> tris;
+  const Eigen::Matrix4f T = bench::similarity(src, dst);
+  bench::TriangleSet tris;
   for (size_t f = 0; f < model.triangles.size(); ++f) {
     if (model.triangle_part[f] != 0) continue;  // skin only
     const Vec3i t = model.triangles[f];
-    Tri x{a[size_t(t[0])], a[size_t(t[1])], a[size_t(t[2])], {}, {}};
-    x.lo = x.a.cwiseMin(x.b).cwiseMin(x.c);
-    x.hi = x.a.cwiseMax(x.b).cwiseMax(x.c);
-    tris.push_back(x);
+    tris.add(bench::apply(T, neutral[size_t(t[0])]), bench::apply(T, neutral[size_t(t[1])]),
+             bench::apply(T, neutral[size_t(t[2])]));
   }
-  const Vec3f nose = tp[size_t(model.ibug_vertices[30])];
-  for (int v = 0; v <= 6705; ++v) {
-    const Vec3f p = tp[size_t(v)];
-    if ((p - nose).norm() > 0.1f) continue;
-    float best = 1e9f;
-    for (const Tri& t : tris) {
-      const Vec3f q = p.cwiseMax(t.lo).cwiseMin(t.hi);
-      if ((q - p).squaredNorm() >= best) continue;
-      best = std::min(best, (p - closestPointOnTriangle(p, t.a, t.b, t.c)).squaredNorm());
-    }
-    out->push_back(1000.0 * std::sqrt(best));
-  }
+  faceDistances(model, tp, tris, out);
 }
 
 }  // namespace ph::e2e

@@ -1,0 +1,81 @@
+#!/usr/bin/env bash
+# bench/run realistic [--pairs N] [--seed S] [--keep DIR] [--jobs J]: the whole pipeline on
+# realistic photo pairs of out-of-model people (issue 19), against the truth.
+#
+# Each pair (bench/realistic/realistic_bench.cpp, synth/realistic.h; all drawn from the seed):
+#  - the person: an ICT-FaceKit head with all 100 identity modes (beyond the 50 the product
+#    ships), a random expression in both photos (jaw open, smiles, brows up, funnel), skin tones
+#    from very light to very dark, brows in the hair colour; procedural hair (an offset shell over
+#    the scalp above a random hairline: fringes, hidden ears, long hair on the neck; ~8% bald), a
+#    beard (stubble or full, with or without moustache; ~40%), shoulders and clothes (plain or
+#    striped, ~20% with a thick collar);
+#  - the photos: pinhole phone cameras, 22-52 mm equivalent lenses 0.35-1.5 m away (half the
+#    photos also cropped by 1-2.5x; heads at least 120 px and at most 75% of the height), front
+#    yaw within +-8 degrees, profile 60-100 degrees, pitch and roll within +-12, the head off
+#    centre; per photo light direction, ambient, colour, exposure and white balance; backgrounds
+#    from Plasma's photographic wallpapers (plasma-workspace-wallpapers, ~50%), procedural clutter
+#    (~30%) or a plain wall; 0.3-12 MP in portrait, square or landscape aspects, JPEG quality
+#    60-95, ~10% greyscale (one-channel JPEGs).
+#  - the build: Pipeline::build from the two JPEG files with the product's default options (one
+#    thread, no thumbnails), as `photohead build` does.
+#  - the score (as bench/e2e): after a similarity on the iBUG points 17..67, the median distance
+#    from the true neutral face's points within 100 mm of the nose tip to the head's skin. The
+#    same for the product's unfitted template (similarity-aligned on the true landmarks) and for
+#    ICT's unfitted generic neutral, on the same person.
+#  - implausible head (ground truth, explicit): the fitted head's 95th-percentile error within
+#    60 mm of the nose tip over 8 mm; or its width, height or depth above the menton (skin, after
+#    the alignment) off the truth's by more than 15%; or an eyeball centre more than 6 mm from the
+#    truth's. A gross failure is a built head with a median over 3 mm or an implausible head.
+# Last line: JSON with pairs, built, build_rate, gross_failures (and gross_rate), median_mm (the
+# median over built pairs of the per-pair median), template_median_mm and ict_neutral_median_mm
+# (the same over the same built pairs), template_median_mm_all (over all pairs),
+# quality_error_spearman (Spearman of the QA quality against minus the per-pair median error,
+# built pairs), failures_by_code and implausible_by_reason. Per-factor build rates and medians go
+# to stderr. --keep DIR keeps every pair's photos (JPEG, truth JSON, mask, label raster), GLB and
+# report, and pairs.jsonl (one line per pair: seed, scenario factors, status, error code,
+# quality, fitted/template scores, implausible reasons).
+set -euo pipefail
+pairs=200
+seed=1
+keep=""
+jobs=2
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --pairs) pairs="$2"; shift 2 ;;
+    --seed) seed="$2"; shift 2 ;;
+    --keep) keep="$2"; shift 2 ;;
+    --jobs) jobs="$2"; shift 2 ;;
+    *) echo "unknown option $1" >&2; exit 2 ;;
+  esac
+done
+build="$PHOTOHEAD_BUILD_DIR"
+shared="${PHOTOHEAD_SHARED_DIR:-$PHOTOHEAD_ROOT/../shared}"
+if [ ! -f "$shared/datasets/ict-facekit/generic_neutral_mesh.obj" ]; then
+  echo "realistic: needs ICT-FaceKit at $shared/datasets/ict-facekit (set PHOTOHEAD_SHARED_DIR)" >&2
+  echo '{"skipped": true, "reason": "ICT-FaceKit not found"}'
+  exit 3
+fi
+if [ ! -d /usr/share/wallpapers ]; then
+  echo "realistic: /usr/share/wallpapers missing (deploy/apt-packages.txt's plasma-workspace-wallpapers);" \
+    "photo backgrounds fall back to procedural clutter" >&2
+fi
+exe="$build/bench/realistic/realistic_bench"
+cmake --build "$build" --target realistic_bench >&2
+work="$(mktemp -d /tmp/photohead-realistic.XXXXXX)"
+trap 'rm -rf "$work"' EXIT
+start=$(date +%s)
+pids=()
+for k in $(seq 0 $((jobs - 1))); do
+  extra=()
+  [ -n "$keep" ] && extra=(--keep "$keep")
+  PHOTOHEAD_SHARED_DIR="$shared" "$exe" --pairs "$pairs" --seed "$seed" --shard "$k" --shards "$jobs" \
+    --jsonl "$work/shard_$k.jsonl" "${extra[@]}" 2>"$work/shard_$k.log" &
+  pids+=($!)
+done
+status=0
+for p in "${pids[@]}"; do wait "$p" || status=$?; done
+cat "$work"/shard_*.log >&2
+[ "$status" -eq 0 ] || { echo "realistic_bench failed ($status)" >&2; exit "$status"; }
+cat "$work"/shard_*.jsonl >"$work/pairs.jsonl"
+[ -n "$keep" ] && cp "$work/pairs.jsonl" "$keep/pairs.jsonl"
+python3 "$PHOTOHEAD_ROOT/bench/realistic/summarise.py" "$work/pairs.jsonl" "$(($(date +%s) - start))"

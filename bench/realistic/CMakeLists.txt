@@ -1,0 +1,2 @@
+add_executable(realistic_bench realistic_bench.cpp)
+target_link_libraries(realistic_bench PRIVATE photohead_flags photohead_services photohead_synth photohead_head photohead_render)

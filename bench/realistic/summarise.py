@@ -1,0 +1,115 @@
+"""Summary of bench/realistic's per-pair JSONL: the headline JSON (last stdout line) and, on
+stderr, build rates and medians per factor. Usage: summarise.py PAIRS.jsonl WALL_SECONDS."""
+import json
+import statistics
+import sys
+
+
+def ranks(values):
+    order = sorted(range(len(values)), key=lambda i: values[i])
+    r = [0.0] * len(values)
+    i = 0
+    while i < len(order):
+        j = i
+        while j + 1 < len(order) and values[order[j + 1]] == values[order[i]]:
+            j += 1
+        for k in range(i, j + 1):
+            r[order[k]] = (i + j) / 2.0 + 1.0  # ties share the mean rank
+        i = j + 1
+    return r
+
+
+def spearman(x, y):
+    if len(x) < 3:
+        return None
+    rx, ry = ranks(x), ranks(y)
+    mx, my = statistics.fmean(rx), statistics.fmean(ry)
+    sxy = sum((a - mx) * (b - my) for a, b in zip(rx, ry))
+    sxx = sum((a - mx) ** 2 for a in rx)
+    syy = sum((b - my) ** 2 for b in ry)
+    return sxy / (sxx * syy) ** 0.5 if sxx > 0 and syy > 0 else None
+
+
+def med(v):
+    return round(statistics.median(v), 3) if v else None
+
+
+def gross(row):
+    return row["status"] == "built" and (row["fitted"]["median_mm"] > 3.0 or bool(row["implausible"]))
+
+
+def factors(row):
+    """Named bins of the scenario, for the per-factor table."""
+    s = row["scenario"]
+    f, p = s["front"], s["profile"]
+    mp = min(f["megapixels"], p["megapixels"])
+    hair = s["hair"]
+    out = {
+        "min_mp": "<1" if mp < 1 else "1-4" if mp < 4 else ">=4",
+        "profile_yaw": "60-75" if p["yaw_deg"] < 75 else "75-90" if p["yaw_deg"] < 90 else "90-100",
+        "greyscale": str(f["greyscale"] or p["greyscale"]),
+        "front_background": f["background"],
+        "profile_background": p["background"],
+        "hair": "none" if not hair["enabled"] else
+                ("ears_hidden" if hair["side"] < -0.02 else "ears_free"),
+        "fringe": str(hair["enabled"] and hair["front_above_brows"] < 0.03),
+        "beard": s["beard"]["kind"],
+        "min_jpeg_quality": "<75" if min(f["jpeg_quality"], p["jpeg_quality"]) < 75 else ">=75",
+        "max_abs_pitch_roll": "<6" if max(abs(f["pitch_deg"]), abs(p["pitch_deg"]), abs(f["roll_deg"]),
+                                          abs(p["roll_deg"])) < 6 else ">=6",
+        "min_distance_m": "<0.6" if min(f["distance_m"], p["distance_m"]) < 0.6 else ">=0.6",
+    }
+    return out
+
+
+def main():
+    rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
+    wall = float(sys.argv[2]) if len(sys.argv) > 2 else None
+    built = [r for r in rows if r["status"] == "built"]
+    failures, reasons = {}, {}
+    for r in rows:
+        if r["status"] != "built":
+            code = r.get("error_code", r["status"])
+            failures[code] = failures.get(code, 0) + 1
+        for why in r.get("implausible", []):
+            reasons[why] = reasons.get(why, 0) + 1
+    table = {}
+    for r in rows:
+        for name, value in factors(r).items():
+            t = table.setdefault(name, {}).setdefault(value, {"n": 0, "built": 0, "gross": 0, "mm": []})
+            t["n"] += 1
+            if r["status"] == "built":
+                t["built"] += 1
+                t["gross"] += int(gross(r))
+                t["mm"].append(r["fitted"]["median_mm"])
+    for name, values in table.items():
+        for value, t in sorted(values.items()):
+            print(f"factor {name:20s} {value:12s} n {t['n']:4d} built {t['built'] / t['n']:.2f} "
+                  f"gross {t['gross']:3d} median {med(t['mm'])}", file=sys.stderr)
+    quality = [r["quality"] for r in built]
+    minus_error = [-r["fitted"]["median_mm"] for r in built]
+    out = {
+        "pairs": len(rows),
+        "built": len(built),
+        "build_rate": round(len(built) / len(rows), 3) if rows else None,
+        "gross_failures": sum(1 for r in rows if gross(r)),
+        "gross_rate": round(sum(1 for r in rows if gross(r)) / len(built), 3) if built else None,
+        "median_mm": med([r["fitted"]["median_mm"] for r in built]),
+        "template_median_mm": med([r["template"]["median_mm"] for r in built]),
+        "ict_neutral_median_mm": med([r["ict_neutral_median_mm"] for r in built]),
+        "template_median_mm_all": med([r["template"]["median_mm"] for r in rows if "template" in r]),
+        "quality_error_spearman": (round(spearman(quality, minus_error), 3)
+                                   if spearman(quality, minus_error) is not None else None),
+        "failures_by_code": failures,
+        "implausible_by_reason": reasons,
+        "generation_failures": sum(1 for r in rows if r["status"] == "generation_failed"),
+    }
+    if out["median_mm"] is not None and out["template_median_mm"]:
+        out["median_over_template"] = round(out["median_mm"] / out["template_median_mm"], 3)
+    if wall is not None:
+        out["wall_s"] = wall
+    print(json.dumps(out))
+
+
+if __name__ == "__main__":
+    main()
