@@ -23,9 +23,12 @@
 #    same for the product's unfitted template (similarity-aligned on the true landmarks) and for
 #    ICT's unfitted generic neutral, on the same person.
 #  - implausible head (ground truth, explicit): the fitted head's 95th-percentile error within
-#    60 mm of the nose tip over 8 mm; or its width, height or depth above the menton (skin, after
-#    the alignment) off the truth's by more than 15%; or an eyeball centre more than 6 mm from the
-#    truth's. A gross failure is a built head with a median over 3 mm or an implausible head.
+#    60 mm of the nose tip over 20 mm; or its width, height or depth above the true menton (skin
+#    vertices, after the alignment) off the truth's by more than 25%; or an eyeball centre (sphere
+#    fit of the eye part) more than 12 mm from the truth's. Each bound is well past the unfitted
+#    template's own figures on these people (p95 9-13 mm, sizes within ~20%, eyes within ~7 mm;
+#    the per-pair JSONL has them under "template"). A gross failure is a built head with a median
+#    over 3 mm or an implausible head.
 # Last line: JSON with pairs, built, build_rate, gross_failures (and gross_rate), median_mm (the
 # median over built pairs of the per-pair median), template_median_mm and ict_neutral_median_mm
 # (the same over the same built pairs), template_median_mm_all (over all pairs),
@@ -78,4 +81,5 @@ cat "$work"/shard_*.log >&2
 [ "$status" -eq 0 ] || { echo "realistic_bench failed ($status)" >&2; exit "$status"; }
 cat "$work"/shard_*.jsonl >"$work/pairs.jsonl"
 [ -n "$keep" ] && cp "$work/pairs.jsonl" "$keep/pairs.jsonl"
+mkdir -p "$build/bench/realistic" && cp "$work/pairs.jsonl" "$build/bench/realistic/last_pairs.jsonl"
 python3 "$PHOTOHEAD_ROOT/bench/realistic/summarise.py" "$work/pairs.jsonl" "$(($(date +%s) - start))"

@@ -196,7 +196,7 @@ void addTorso(std::span<const Vec3f> pos, const std::vector<int>& skin_vertices,
   const int base = int(out->positions.size());
   for (int k = 0; k < rings; ++k) {
     const float d = length * std::pow(float(k) / float(rings - 1), 1.6f);
-    const float s = std::pow(std::sin(std::min(1.0f, d / 0.10f) * kPi / 2), 0.7f);
+    const float s = std::pow(std::sin(std::min(1.0f, d / 0.07f) * kPi / 2), 0.5f);
     const float a = r0 + (c.shoulder_half - r0) * s, b = r0 + (c.chest_half - r0) * s;
     for (int j = 0; j < around; ++j) {
       const float t = 2 * kPi * float(j) / float(around);

@@ -40,10 +40,9 @@ struct Args {
 // Plasma's wallpapers that are photographs (the others are illustrations), each at the size
 // nearest 1920 pixels wide; or, for any other folder, its JPEG and PNG files.
 std::vector<fs::path> backgroundPhotos(const fs::path& dir) {
-  static const char* kPhotos[] = {"Altai",        "Autumn",     "BytheWater",   "Canopee",
-                                  "Cascade",      "ColdRipple", "ColorfulCups", "DarkestHour",
-                                  "EveningGlow",  "FallenLeaf", "IceCold",      "MilkyWay",
-                                  "OneStandsOut", "Path",       "summer_1am"};
+  static const char* kPhotos[] = {"BytheWater",  "ColdRipple", "ColorfulCups", "DarkestHour",
+                                  "EveningGlow", "FallenLeaf", "Kite",         "OneStandsOut",
+                                  "Path",        "summer_1am"};
   std::vector<fs::path> out;
   for (const char* name : kPhotos) {
     fs::path best;
@@ -64,6 +63,18 @@ struct Score {
   Vec3f dims_ratio = Vec3f::Ones();  // width, height, depth above the menton, head / truth
   float eye_offset_mm = -1;          // larger of the two eyeball centres' displacements
 };
+
+// Least-squares sphere centre of points (|p|^2 = 2 c.p + k): the eyeball's centre.
+Vec3f sphereCentre(const std::vector<Vec3f>& pts) {
+  Eigen::MatrixXf A(long(pts.size()), 4);
+  Eigen::VectorXf b(long(pts.size()));
+  for (size_t i = 0; i < pts.size(); ++i) {
+    A.row(long(i)) << 2 * pts[i].x(), 2 * pts[i].y(), 2 * pts[i].z(), 1.0f;
+    b[long(i)] = pts[i].squaredNorm();
+  }
+  const Eigen::Vector4f x = A.colPivHouseholderQr().solve(b);
+  return x.head<3>();
+}
 
 Vec3f extentAboveMenton(const std::vector<Vec3f>& pts, float menton_y) {
   Eigen::AlignedBox3f box;
@@ -107,11 +118,12 @@ Score scoreTemplateTopology(const Mesh& head, const TemplateHead& tmpl,
                      .cwiseQuotient(extentAboveMenton(true_skin, menton_y).cwiseMax(1e-6f));
   s.eye_offset_mm = 0;
   for (const char* eye : {"eye_l", "eye_r"}) {
-    Vec3f fitted = Vec3f::Zero(), real = Vec3f::Zero();
     const auto fv = tmpl.mesh.partVertices(eye), tv = truth.partVertices(eye);
-    if (fv.empty() || tv.empty()) continue;
-    for (int v : fv) fitted += bench::apply(T, hp[size_t(v)]) / float(fv.size());
-    for (int v : tv) real += tp[size_t(v)] / float(tv.size());
+    if (fv.size() < 4 || tv.size() < 4) continue;
+    std::vector<Vec3f> fitted_eye, true_eye;
+    for (int v : fv) fitted_eye.push_back(bench::apply(T, hp[size_t(v)]));
+    for (int v : tv) true_eye.push_back(tp[size_t(v)]);
+    const Vec3f fitted = sphereCentre(fitted_eye), real = sphereCentre(true_eye);
     s.eye_offset_mm = std::max(s.eye_offset_mm, 1000.0f * (fitted - real).norm());
   }
   return s;
@@ -124,14 +136,16 @@ nlohmann::json scoreJson(const Score& s) {
           {"eye_offset_mm", s.eye_offset_mm}};
 }
 
-// The implausible-head rule (documented in bench/realistic.sh).
+// The implausible-head rule (documented in bench/realistic.sh): each bound is well past what
+// the unfitted template itself shows on these people (p95 up to ~13 mm, sizes within ~20%,
+// eyeball centres within ~7 mm), so it flags only heads that are broken.
 std::vector<std::string> implausible(const Score& s) {
   std::vector<std::string> why;
-  if (s.p95_60_mm > 8.0) why.push_back("p95_60_over_8mm");
+  if (s.p95_60_mm > 20.0) why.push_back("p95_60_over_20mm");
   for (int k = 0; k < 3; ++k)
-    if (std::abs(s.dims_ratio[k] - 1.0f) > 0.15f)
-      why.push_back(std::string("size_") + "whd"[k] + "_off_15pct");
-  if (s.eye_offset_mm > 6.0f) why.push_back("eyes_off_6mm");
+    if (std::abs(s.dims_ratio[k] - 1.0f) > 0.25f)
+      why.push_back(std::string("size_") + "whd"[k] + "_off_25pct");
+  if (s.eye_offset_mm > 12.0f) why.push_back("eyes_off_12mm");
   return why;
 }
 
