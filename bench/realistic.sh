@@ -10,7 +10,8 @@
 #    beard (stubble or full, with or without moustache; ~40%), shoulders and clothes (plain or
 #    striped, ~20% with a thick collar);
 #  - the photos: pinhole phone cameras, 22-52 mm equivalent lenses 0.35-1.5 m away (half the
-#    photos also cropped by 1-2.5x; heads at least 120 px and at most 75% of the height), front
+#    photos also cropped by 1-2.5x; the head's near side at least 120 px tall and within 70% of
+#    the height and 80% of the width, the whole head inside the frame), front
 #    yaw within +-8 degrees, profile 60-100 degrees, pitch and roll within +-12, the head off
 #    centre; per photo light direction, ambient, colour, exposure and white balance; backgrounds
 #    from Plasma's photographic wallpapers (plasma-workspace-wallpapers, ~50%), procedural clutter

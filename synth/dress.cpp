@@ -189,7 +189,7 @@ void addTorso(std::span<const Vec3f> pos, const std::vector<int>& skin_vertices,
     if (pos[size_t(v)].y() < y_min + 0.012f)
       radius = std::max(radius,
                         Vec2f(pos[size_t(v)].x() - neck.x(), pos[size_t(v)].z() - neck.z()).norm());
-  const float top = y_min + 0.02f, length = 0.7f, r0 = radius * 1.1f;
+  const float top = y_min + 0.035f, length = 0.7f, r0 = radius * 1.1f;
   const int rings = 30, around = 56;
   const int body = out->addPart("clothing", c.color);
   const int stripe = out->addPart("clothing_stripe", c.stripe_color);

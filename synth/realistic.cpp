@@ -57,7 +57,8 @@ HairStyle sampleHair(Rng& rng) {
   return h;
 }
 
-// Lens, distance, crop and frame size: heads >= 120 px tall and <= 75% of the frame height.
+// Lens, distance, crop and frame size: the head's near side 120 px or more, within 70% of the
+// frame's height and 80% of its width, and inside the frame.
 void sampleFraming(Rng& rng, PhotoScenario* p) {
   static const float aspects[] = {3.f / 4, 9.f / 16, 2.f / 3, 4.f / 5, 1.f};  // width / height
   static const float weights[] = {0.5f, 0.15f, 0.15f, 0.1f, 0.1f};
@@ -69,19 +70,22 @@ void sampleFraming(Rng& rng, PhotoScenario* p) {
   p->height = std::max(64, int(std::lround(float(p->width) / aspect)));
   p->focal_35mm = uni(rng, 22, 52);
   const float diag_px = std::hypot(float(p->width), float(p->height));
-  for (int attempt = 0; attempt < 100; ++attempt) {
+  // Head size in pixels on the near side (about 9 cm nearer than the head's centre), which is
+  // what must fit: the whole head with its hair, as a photographer would frame it.
+  const auto headPx = [&]() {
+    const float f_px = p->focal_35mm * p->crop_factor / 43.27f * diag_px;
+    return f_px * 0.235f / std::max(0.2f, p->distance_m - 0.09f);
+  };
+  for (int attempt = 0; attempt < 200; ++attempt) {
     p->distance_m = uni(rng, 0.35f, 1.5f);
     p->crop_factor = chance(rng, 0.5f) ? 1.0f : uni(rng, 1.0f, 2.5f);
-    const float f_px = p->focal_35mm * p->crop_factor / 43.27f * diag_px;
-    const float head_px = f_px * 0.235f / p->distance_m;  // a typical head height
-    if (head_px >= 120.0f && head_px <= 0.75f * float(p->height)) break;
+    const float px = headPx();
+    if (px >= 120.0f && px <= 0.7f * float(p->height) && px <= 0.8f * float(p->width)) break;
   }
-  const float f_px = p->focal_35mm * p->crop_factor / 43.27f * diag_px;
-  const float frac_h = std::min(0.75f, f_px * 0.235f / p->distance_m / float(p->height));
-  const float frac_w = frac_h * float(p->height) / float(p->width) * 0.8f;
-  const float room_x = std::max(0.0f, 0.5f - 0.5f * frac_w - 0.05f);
-  const float room_y = std::max(0.0f, 0.5f - 0.55f * frac_h - 0.03f);
-  p->head_offset = Vec2f(uni(rng, -0.7f, 0.7f) * room_x, uni(rng, -1.0f, 0.3f) * room_y);
+  const float frac_h = headPx() / float(p->height), frac_w = headPx() / float(p->width);
+  const float room_x = std::max(0.0f, 0.5f - 0.5f * frac_w - 0.04f);
+  const float room_y = std::max(0.0f, 0.5f - 0.6f * frac_h - 0.03f);  // hair above
+  p->head_offset = Vec2f(uni(rng, -1.0f, 1.0f) * room_x, uni(rng, -1.0f, 0.3f) * room_y);
 }
 
 // Light, exposure, white balance and the background, independently per photo.

@@ -93,7 +93,7 @@ struct Scenario {
 };
 
 // Draws every factor from `seed`: profile yaw 60..100 degrees, pitch and roll within +-12,
-// 22..52 mm lenses at 0.35..1.5 m (heads at least 120 px tall and at most 75% of the height),
+// 22..52 mm lenses at 0.35..1.5 m (heads at least 120 px tall, the whole head in the frame),
 // 0.3..12 MP, JPEG quality 60..95, ~10% greyscale, per-photo light, exposure and white balance.
 // `num_expressions` weights in 0..1; `num_background_photos` 0 disables photo backgrounds.
 Scenario sampleScenario(uint64_t seed, int num_expressions, int num_background_photos);

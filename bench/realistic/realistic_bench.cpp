@@ -236,7 +236,10 @@ nlohmann::json runPair(Context& ctx, uint64_t seed, const fs::path& dir) {
   nlohmann::json report;
   auto r = ctx.pipeline->build(dir / "front.jpg", dir / "profile.jpg", {dir / "head.glb", {}, {}},
                                &report, &fitted);
-  if (!ctx.keep_reports.empty()) std::ofstream(dir / "report.json") << report.dump(1);
+  if (!ctx.keep_reports.empty()) {  // the report and the true neutral head, for later scoring
+    std::ofstream(dir / "report.json") << report.dump(1);
+    (void)writeMesh(truth->mesh, dir / "truth_neutral.obj");
+  }
   if (!r) {
     row["status"] = "failed";
     row["error_code"] = std::string(errorCodeName(r.error().code));
