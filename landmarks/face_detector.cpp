@@ -6,7 +6,6 @@
 #include <opencv2/dnn.hpp>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/objdetect.hpp>
-#include <optional>
 
 #include "core/assets.h"
 #include "landmarks/internal/cv_image.h"
@@ -25,6 +24,12 @@ Status FaceDetectorOptions::check() const {
     return makeError(ErrorCode::kInvalidArgument, "face detector nms_overlap must be in (0, 1)");
   if (cascade_max_side < 64)
     return makeError(ErrorCode::kInvalidArgument, "cascade_max_side must be >= 64");
+  if (!(tile_fraction >= 0.2f && tile_fraction <= 1.0f))
+    return makeError(ErrorCode::kInvalidArgument,
+                     "face detector tile_fraction must be in [0.2, 1]");
+  if (!(fallback_score_threshold > 0 && fallback_score_threshold < 1))
+    return makeError(ErrorCode::kInvalidArgument,
+                     "face detector fallback_score_threshold must be in (0, 1)");
   return {};
 }
 
@@ -265,17 +270,15 @@ Expected<FaceDetector> FaceDetector::load(const FaceDetectorOptions& options) {
 }
 
 std::vector<FaceDetection> FaceDetector::detect(const Image& image) {
+  if (impl_->blaze.empty()) return detectCascade(image);
   const cv::Mat rgb = internal::toRgbMat(image);
   std::vector<FaceDetection> all;
   const float side = float(std::max(image.width, image.height));
-  std::optional<Letterbox> lb256, lb128;
-  if (!impl_->blaze.empty()) {
-    lb256 = letterbox(rgb, 256);
-    lb128 = halve(*lb256);
-  }
+  const Letterbox lb256 = letterbox(rgb, 256);
+  const Letterbox lb128 = halve(lb256);
   for (BlazeModel& m : impl_->blaze) {
     for (const FaceDetection& d :
-         runBlaze(m, m.size == 128 ? *lb128 : *lb256, options_.score_threshold)) {
+         runBlaze(m, m.size == 128 ? lb128 : lb256, options_.score_threshold)) {
       // Each model is reliable only for its range of face sizes: the 128 "front" model for
       // close-ups (it reports distant faces with inflated boxes), the 256 "back" model for
       // faces up to about half the frame.
@@ -284,15 +287,82 @@ std::vector<FaceDetection> FaceDetector::detect(const Image& image) {
       all.push_back(d);
     }
   }
-  std::vector<FaceDetection> faces = weightedNms(std::move(all), options_.nms_overlap);
-  if (!faces.empty() || !impl_->frontal.configured()) return faces;
-  cv::CascadeClassifier* frontal = impl_->frontal.get();
-  if (!frontal) return faces;
+  return weightedNms(std::move(all), options_.nms_overlap);
+}
 
+namespace {
+
+// Tile origins along one axis: n tiles of `tile` pixels spread evenly over `length`, adjacent
+// ones overlapping by at least half a tile.
+std::vector<int> tileOrigins(int length, int tile) {
+  if (tile >= length) return {0};
+  const int n = int(std::ceil(double(length - tile) / (0.5 * tile))) + 1;
+  std::vector<int> out(static_cast<size_t>(n));
+  for (int i = 0; i < n; ++i)
+    out[size_t(i)] = int(std::lround(double(length - tile) * i / (n - 1)));
+  return out;
+}
+
+// Greyscale or washed-out photos: BlazeFace was trained on colour photos and scores grey faces
+// low; equalising the luma's histogram restores the contrast it expects.
+bool lowColour(const cv::Mat& rgb) {
+  cv::Mat small;
+  cv::resize(rgb, small, cv::Size(64, 64), 0, 0, cv::INTER_AREA);
+  double chroma = 0;
+  for (int y = 0; y < small.rows; ++y)
+    for (int x = 0; x < small.cols; ++x) {
+      const cv::Vec3b p = small.at<cv::Vec3b>(y, x);
+      chroma += std::max({p[0], p[1], p[2]}) - std::min({p[0], p[1], p[2]});
+    }
+  return chroma / double(small.total()) < 8.0;  // mean max-min channel spread, 0..255
+}
+
+}  // namespace
+
+std::vector<FaceDetection> FaceDetector::detectSmallFaces(const Image& image) {
+  BlazeModel* back = nullptr;
+  for (BlazeModel& m : impl_->blaze)
+    if (m.size == 256) back = &m;
+  if (!back || !options_.tiles) return {};
+  const cv::Mat rgb = internal::toRgbMat(image);
+  std::vector<cv::Mat> inputs{rgb};
+  if (lowColour(rgb)) {
+    cv::Mat gray, eq;
+    cv::cvtColor(rgb, gray, cv::COLOR_RGB2GRAY);
+    cv::equalizeHist(gray, eq);
+    cv::cvtColor(eq, inputs.emplace_back(), cv::COLOR_GRAY2RGB);
+  }
+  const int tile =
+      std::max(64, int(std::lround(options_.tile_fraction * std::min(image.width, image.height))));
+  std::vector<FaceDetection> all;
+  for (const cv::Mat& in : inputs)
+    for (int y0 : tileOrigins(image.height, std::min(tile, image.height)))
+      for (int x0 : tileOrigins(image.width, std::min(tile, image.width))) {
+        const cv::Rect r(x0, y0, std::min(tile, image.width), std::min(tile, image.height));
+        for (FaceDetection d :
+             runBlaze(*back, letterbox(in(r), 256), options_.fallback_score_threshold)) {
+          // A face cut by the tile's edge gives a clipped box; the tile next to it holds the
+          // whole face (half a tile of overlap).
+          const float rel = std::max(d.size().x(), d.size().y()) / float(tile);
+          if (rel > kBackModelMaxFace) continue;
+          const Vec2f o(static_cast<float>(x0), static_cast<float>(y0));
+          d.min += o;
+          d.max += o;
+          for (Vec2f& k : d.keypoints) k += o;
+          d.detector = "blazeface_tiles";
+          all.push_back(d);
+        }
+      }
+  return weightedNms(std::move(all), options_.nms_overlap);
+}
+
+std::vector<FaceDetection> FaceDetector::detectCascade(const Image& image) {
+  cv::CascadeClassifier* frontal = impl_->frontal.get();
+  if (!frontal) return {};
   float to_image = 1.0f;
   cv::Mat gray = internal::toGrayMat(image, options_.cascade_max_side, &to_image);
   cv::equalizeHist(gray, gray);
-  faces = runCascade(*frontal, gray, to_image, "haar_frontal");
+  std::vector<FaceDetection> faces = runCascade(*frontal, gray, to_image, "haar_frontal");
   std::sort(faces.begin(), faces.end(),
             [](const auto& a, const auto& b) { return a.score > b.score; });
   return faces;

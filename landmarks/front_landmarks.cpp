@@ -10,6 +10,7 @@
 
 #include "landmarks/internal/cv_image.h"
 #include "landmarks/internal/facemark_face_api.h"
+#include "landmarks/internal/front_confirm.h"
 #include "landmarks/internal/front_geometry.h"
 #include "landmarks/internal/front_resize.h"
 
@@ -17,9 +18,14 @@ namespace ph {
 
 Status FrontLandmarksOptions::check() const {
   PH_RETURN_IF_ERROR(detector.check());
+  PH_RETURN_IF_ERROR(confirm.check());
   auto bad = [](const std::string& what) { return makeError(ErrorCode::kInvalidArgument, what); };
   if (!(comparable_face_area > 0 && comparable_face_area <= 1))
     return bad("comparable_face_area must be in (0, 1]");
+  if (!(centrality_weight >= 0 && centrality_weight < 1))
+    return bad("centrality_weight must be in [0, 1)");
+  if (!(min_face_fraction >= 0 && min_face_fraction < 1))
+    return bad("min_face_fraction must be in [0, 1)");
   if (min_face_px < 16) return bad("min_face_px must be >= 16");
   if (!(max_yaw_deg > 0 && max_yaw_deg <= 90)) return bad("max_yaw_deg must be in (0, 90]");
   if (!(crop_scale >= 0.5f && crop_scale <= 3.0f)) return bad("crop_scale must be in [0.5, 3]");
@@ -58,44 +64,12 @@ int ibugMirror(int i) {
 namespace {
 
 using Pts = std::vector<cv::Point2f>;  // 68, iBUG order
+using internal::WorkImage;
 
 struct Prediction {
   Pts mean;
   std::vector<float> spread;  // 68: RMS distance of the ensemble members to the mean
 };
-
-// The face region the landmark model works on: a copy of the photo around the face, scaled so
-// the detector box is about kWorkFacePx wide. Mirroring and jitter then cost little even on a
-// 12-megapixel photo.
-constexpr float kWorkFacePx = 160.0f;
-
-struct WorkImage {
-  cv::Mat rgb, rgb_mirrored;
-  cv::Point2f origin;  // image position of work pixel (0, 0)'s corner
-  float scale = 1.0f;  // work pixels per image pixel
-  cv::Point2f toImage(cv::Point2f p) const { return origin + p * (1.0f / scale); }
-  cv::Point2f toWork(cv::Point2f p) const { return (p - origin) * scale; }
-};
-
-WorkImage makeWorkImage(const cv::Mat& rgb, const FaceDetection& face) {
-  WorkImage w;
-  const float side = std::max(face.size().x(), face.size().y());
-  w.scale = std::min(2.0f, kWorkFacePx / std::max(side, 1.0f));
-  // Enough for the re-crop (~1.05 landmark boxes), jitter and the jaw search around the face;
-  // the work copy's resize is the largest cost on a 12-megapixel photo.
-  const float margin = 0.6f * side;
-  cv::Rect roi(
-      cv::Point(int(std::floor(face.min.x() - margin)), int(std::floor(face.min.y() - margin))),
-      cv::Point(int(std::ceil(face.max.x() + margin)), int(std::ceil(face.max.y() + margin))));
-  roi &= cv::Rect(0, 0, rgb.cols, rgb.rows);
-  w.origin = cv::Point2f(float(roi.x), float(roi.y));
-  const cv::Size size(std::max(1, int(std::lround(roi.width * w.scale))),
-                      std::max(1, int(std::lround(roi.height * w.scale))));
-  internal::resizeDown(rgb(roi), w.rgb, size);
-  w.scale = float(size.width) / float(roi.width);
-  cv::flip(w.rgb, w.rgb_mirrored, 1);
-  return w;
-}
 
 }  // namespace
 
@@ -192,41 +166,27 @@ const FrontLandmarksOptions& FrontLandmarker::options() const { return impl_->op
 Expected<FrontLandmarks> FrontLandmarker::run(const Image& image) {
   const FrontLandmarksOptions& opt = impl_->options;
   if (image.empty()) return makeError(ErrorCode::kInvalidArgument, "empty image");
-  FrontLandmarks out;
   using Clock = std::chrono::steady_clock;
-  const auto t0 = Clock::now();
-  out.all_faces = impl_->detector->detect(image);
+  auto search = findFaces(image);
+  if (!search) return search.error();
+  if (!search->status.ok()) return search->status.error();
   const auto t1 = Clock::now();
-  out.detect_ms = std::chrono::duration<double, std::milli>(t1 - t0).count();
+  FrontLandmarks out;
+  out.detect_ms = search->ms;
+  // The confirmed faces, the subject first, then by prominence.
+  std::vector<const FaceCandidate*> confirmed;
+  for (const FaceCandidate& c : search->candidates)
+    if (c.confirmed) confirmed.push_back(&c);
+  std::stable_sort(confirmed.begin(), confirmed.end(),
+                   [](auto* a, auto* b) { return a->prominence > b->prominence; });
+  for (const FaceCandidate* c : confirmed) out.all_faces.push_back(c->detection);
   out.faces_found = int(out.all_faces.size());
-  if (out.all_faces.empty()) {
-    if (!impl_->detector->detectProfileFaces(image).empty())
-      return makeError(
-          ErrorCode::kWrongView,
-          "no frontal face, but a face in profile: give a front photo for the front view");
-    return makeError(ErrorCode::kNoFace, "no face found in the front photo");
-  }
-  // The largest face is the subject; a second face of comparable size makes that ambiguous.
-  std::vector<int> order(out.all_faces.size());
-  for (size_t i = 0; i < order.size(); ++i) order[i] = int(i);
-  std::sort(order.begin(), order.end(),
-            [&](int a, int b) { return out.all_faces[a].area() > out.all_faces[b].area(); });
-  out.face_index = order[0];
-  if (order.size() > 1 && !opt.pick_largest_face &&
-      out.all_faces[order[1]].area() >= opt.comparable_face_area * out.all_faces[order[0]].area())
-    return makeError(
-        ErrorCode::kMultipleFaces,
-        std::to_string(out.faces_found) +
-            " faces of comparable size; crop the photo to one person or pick the largest face");
-  out.face = out.all_faces[out.face_index];
-  const float box_w = out.face.size().x();
-  if (box_w < float(opt.min_face_px))
-    return makeError(ErrorCode::kFaceTooSmall, "face is " + std::to_string(int(box_w)) +
-                                                   " px wide, below the " +
-                                                   std::to_string(opt.min_face_px) + " px minimum");
+  out.face = search->candidates[size_t(search->main)].detection;
+  for (size_t i = 0; i < confirmed.size(); ++i)
+    if (confirmed[i] == &search->candidates[size_t(search->main)]) out.face_index = int(i);
 
   const cv::Mat rgb = internal::toRgbMat(image);
-  const WorkImage w = makeWorkImage(rgb, out.face);
+  const WorkImage w = internal::makeWorkImage(rgb, out.face);
   const cv::Point2f c0 = w.toWork(cv::Point2f(out.face.center().x(), out.face.center().y()));
   const float s0 = opt.crop_scale * std::max(out.face.size().x(), out.face.size().y()) * w.scale;
   Prediction pred = impl_->predict(w, c0, s0, !opt.recrop);
@@ -292,6 +252,61 @@ Expected<FrontLandmarks> FrontLandmarker::run(const Image& image) {
   out.quality = internal::faceQuality(rgb, pts, out.pose, opt.min_face_px);
   out.landmarks_ms = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
   return out;
+}
+
+Expected<FaceSearch> FrontLandmarker::findFaces(const Image& image) {
+  if (image.empty()) return makeError(ErrorCode::kInvalidArgument, "empty image");
+  const FrontLandmarksOptions& opt = impl_->options;
+  const auto t0 = std::chrono::steady_clock::now();
+  FaceSearch s;
+  const cv::Mat rgb = internal::toRgbMat(image);
+  const internal::FitSquare fit = [&](const cv::Mat& m, cv::Point2f c, float side) {
+    return impl_->fitSquare(m, c, side);
+  };
+  FaceDetector& det = *impl_->detector;
+  // Each pass runs only when the ones before it confirmed nothing: the first costs ~10 ms on
+  // any photo, the tiles and the cascade several times that.
+  const bool cascade_first = opt.detector.method == "cascade";
+  for (int pass = 0; pass < 3; ++pass) {
+    std::vector<FaceDetection> found;
+    if (pass == 0) found = det.detect(image);
+    if (pass == 1) found = det.detectSmallFaces(image);
+    if (pass == 2 && !cascade_first) found = det.detectCascade(image);
+    if (found.size() > size_t(opt.confirm.max_candidates))
+      found.resize(size_t(opt.confirm.max_candidates));
+    bool any = false;
+    for (const FaceDetection& d : found) {
+      FaceCandidate& c = s.candidates.emplace_back();
+      c.detection = d;
+      if (opt.confirm.enabled)
+        internal::confirmFace(fit, rgb, opt.confirm, c);
+      else
+        c.confirmed = true;
+      any = any || c.confirmed;
+    }
+    if (any) {
+      static const char* const kPass[] = {"blazeface", "blazeface_tiles", "haar"};
+      s.pass = cascade_first && pass == 0 ? "haar" : kPass[pass];
+      break;
+    }
+  }
+  internal::chooseFace(opt, image.width, image.height, s);
+  if (s.status.code() == ErrorCode::kNoFace) {
+    for (const FaceCandidate& c : s.candidates)
+      if (c.detection.detector.rfind("blazeface_", 0) == 0 &&
+          c.detection.detector != "blazeface_tiles" &&
+          std::abs(internal::noseOffset(c.detection)) > opt.confirm.turned_nose_offset) {
+        s.status = makeError(ErrorCode::kWrongView,
+                             "the face is turned away: give a front photo for the front view");
+        break;
+      }
+  }
+  if (s.status.code() == ErrorCode::kNoFace && !det.detectProfileFaces(image).empty())
+    s.status =
+        makeError(ErrorCode::kWrongView,
+                  "no frontal face, but a face in profile: give a front photo for the front view");
+  s.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  return s;
 }
 
 Expected<FrontLandmarks> detectFrontLandmarks(const Image& image,

@@ -36,12 +36,51 @@ struct FaceQuality {
   float overall = 0.0f;
 };
 
+// Whether a detector candidate is a face, asked of the 68-point landmark net
+// (landmarks/front_confirm.cpp). On a face, the net's points stay on the features when its crop
+// moves; on anything else (a jacket, a texture) it draws its mean face into whatever crop it
+// gets, so the points move with the crop. A candidate is confirmed when its points, re-run on
+// crops shifted by `shift`, move less than `max_drift` times the shift, and their layout is a
+// face's (eyes above nose above mouth above chin, eye distance in range).
+struct FaceConfirmOptions {
+  bool enabled = true;
+  float shift = 0.1f;  // crop shift, fraction of the crop side; in (0, 0.3]
+  // Mean point motion / crop motion. On bench/run detection's photos, faces measure 0.10-0.41
+  // and most other boxes 0.6-1.8 (bench/RESULTS.md "Detection"). In (0, 1).
+  float max_drift = 0.45f;
+  // Outer-eye-corner distance as a fraction of the crop side (1.05 landmark boxes): faces on
+  // that bench measure 0.51-0.62; the boxes that pass the drift test without being a front
+  // face (a cat, a cameraman behind his camera) 0.36-0.38, the net's squeezed guess.
+  float min_eye_distance = 0.40f;
+  float max_eye_distance = 0.75f;
+  // The net cannot read a turned head (its points then drift as on a non-face), but BlazeFace's
+  // key points can: when no face is confirmed and a first-pass box has its nose tip off the
+  // midpoint of its two ear (tragion) points by more than this times their distance, the
+  // photo is WRONG_VIEW rather than NO_FACE. Front faces measure ~0, the committed turned and
+  // profile renders 2.4 and 6.2, the cameraman behind his camera 1.1, a coffee cup 0.8.
+  float turned_nose_offset = 1.0f;
+  // Candidates checked per pass, most confident first: each costs four runs of the net.
+  int max_candidates = 12;
+
+  Status check() const;
+};
+
 struct FrontLandmarksOptions {
   FaceDetectorOptions detector;  // see face_detector.h
-  // Two faces count as "comparable" when the smaller box has at least this fraction of the
-  // larger box's area; then MULTIPLE_FACES, unless pick_largest_face. In (0, 1].
+  FaceConfirmOptions confirm;
+  // The subject is the confirmed face of highest prominence: box area times
+  // (1 - centrality_weight * d)^2, d = distance of the box centre from the photo's centre over
+  // half the photo's diagonal (0 centre, 1 corner). 0.5: a face in a corner counts as one of a
+  // quarter of its area in the centre, so a central person beats a bystander of similar size at
+  // the edge. In [0, 1).
+  float centrality_weight = 0.5f;
+  // A second confirmed face "comparable" to the subject (prominence at least this fraction of
+  // the subject's) gives MULTIPLE_FACES, unless pick_largest_face. In (0, 1].
   float comparable_face_area = 0.4f;
   bool pick_largest_face = false;
+  // A subject narrower than this fraction of the photo's shorter side is accepted only when it
+  // is the only confirmed face: in a crowd of small faces the subject is not known. In [0, 1).
+  float min_face_fraction = 0.08f;
   // Faces narrower than this (detector box width, image pixels) give FACE_TOO_SMALL. The
   // landmark net sees 112 px crops; below ~64 px the jaw and eye points get unreliable.
   int min_face_px = 64;
@@ -79,16 +118,38 @@ struct FrontLandmarksOptions {
   Status check() const;
 };
 
+// A detector candidate and what the landmark net made of it.
+struct FaceCandidate {
+  FaceDetection detection;
+  bool confirmed = false;
+  float drift = 1.0f;         // mean landmark motion / crop motion (FaceConfirmOptions)
+  float eye_distance = 0.0f;  // outer eye corners / crop side
+  float prominence = 0.0f;    // FrontLandmarksOptions::centrality_weight; 0 unless confirmed
+  std::string rejected;       // why it is no face; empty when confirmed
+};
+
+// The face search of FrontLandmarker::findFaces: every candidate of every pass that ran, and
+// the subject's index (-1 when `status` failed).
+struct FaceSearch {
+  std::vector<FaceCandidate> candidates;
+  int main = -1;
+  // "blazeface", "blazeface_tiles", "haar": the pass whose candidates were confirmed
+  std::string pass;
+  // NO_FACE, MULTIPLE_FACES, FACE_TOO_SMALL, WRONG_VIEW (a face in profile, none frontal)
+  Status status;
+  double ms = 0.0;  // wall time, detection and confirmation
+};
+
 struct FrontLandmarks {
   FaceDetection face;                    // the face used
-  int faces_found = 0;                   // all faces the detector reported
+  int faces_found = 0;                   // confirmed faces
   int face_index = 0;                    // index of `face` in all_faces
-  std::vector<FaceDetection> all_faces;  // most confident first
+  std::vector<FaceDetection> all_faces;  // the confirmed faces, most prominent first
   Landmarks2D ibug;                      // 68 entries "ibug.0".."ibug.67", in order, image pixels
   Landmarks2D fdp;                       // "fdp.G.I" points derived from the 68 and the image
   HeadPose pose;
   FaceQuality quality;
-  double detect_ms = 0.0;     // wall time of face detection
+  double detect_ms = 0.0;     // wall time of face detection and confirmation
   double landmarks_ms = 0.0;  // wall time of everything after detection
 };
 
@@ -98,6 +159,10 @@ class FrontLandmarker {
  public:
   static Expected<FrontLandmarker> load(const FrontLandmarksOptions& options = {});
   Expected<FrontLandmarks> run(const Image& image);
+  // Detection, confirmation by the landmark net and the choice of the subject, without the
+  // landmark stage: the first pass; when it confirms no face, the tiles; then the cascade.
+  // INVALID_ARGUMENT (empty image) is returned; the face outcomes are in FaceSearch::status.
+  Expected<FaceSearch> findFaces(const Image& image);
   const FrontLandmarksOptions& options() const;
 
  private:

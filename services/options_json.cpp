@@ -46,6 +46,8 @@ void toJson(Json& j, const ModelFitOptions& o);
 void fromJson(const Json& j, ModelFitOptions& o);
 void toJson(Json& j, const FaceDetectorOptions& o);
 void fromJson(const Json& j, FaceDetectorOptions& o);
+void toJson(Json& j, const FaceConfirmOptions& o);
+void fromJson(const Json& j, FaceConfirmOptions& o);
 void toJson(Json& j, const FrontLandmarksOptions& o);
 void fromJson(const Json& j, FrontLandmarksOptions& o);
 void toJson(Json& j, const AnthropometricPriors& o);
@@ -423,8 +425,8 @@ void fromJson(const Json& j, ModelFitOptions& o) {
   get(j, "camera_damping", o.camera_damping);
 }
 
-// FaceDetectorOptions: 4 fields.
-static_assert(fieldCount<FaceDetectorOptions>() == 4,
+// FaceDetectorOptions: 7 fields.
+static_assert(fieldCount<FaceDetectorOptions>() == 7,
               "FaceDetectorOptions: a field is missing below");
 void toJson(Json& j, const FaceDetectorOptions& o) {
   j = Json::object();
@@ -432,22 +434,54 @@ void toJson(Json& j, const FaceDetectorOptions& o) {
   put(j, "score_threshold", o.score_threshold);
   put(j, "nms_overlap", o.nms_overlap);
   put(j, "cascade_max_side", o.cascade_max_side);
+  put(j, "tiles", o.tiles);
+  put(j, "tile_fraction", o.tile_fraction);
+  put(j, "fallback_score_threshold", o.fallback_score_threshold);
 }
 void fromJson(const Json& j, FaceDetectorOptions& o) {
   get(j, "method", o.method);
   get(j, "score_threshold", o.score_threshold);
   get(j, "nms_overlap", o.nms_overlap);
   get(j, "cascade_max_side", o.cascade_max_side);
+  get(j, "tiles", o.tiles);
+  get(j, "tile_fraction", o.tile_fraction);
+  get(j, "fallback_score_threshold", o.fallback_score_threshold);
 }
 
-// FrontLandmarksOptions: 20 fields.
-static_assert(fieldCount<FrontLandmarksOptions>() == 20,
+// FaceConfirmOptions: 7 fields.
+static_assert(fieldCount<FaceConfirmOptions>() == 7,
+              "FaceConfirmOptions: a field is missing below");
+void toJson(Json& j, const FaceConfirmOptions& o) {
+  j = Json::object();
+  put(j, "enabled", o.enabled);
+  put(j, "shift", o.shift);
+  put(j, "max_drift", o.max_drift);
+  put(j, "min_eye_distance", o.min_eye_distance);
+  put(j, "max_eye_distance", o.max_eye_distance);
+  put(j, "turned_nose_offset", o.turned_nose_offset);
+  put(j, "max_candidates", o.max_candidates);
+}
+void fromJson(const Json& j, FaceConfirmOptions& o) {
+  get(j, "enabled", o.enabled);
+  get(j, "shift", o.shift);
+  get(j, "max_drift", o.max_drift);
+  get(j, "min_eye_distance", o.min_eye_distance);
+  get(j, "max_eye_distance", o.max_eye_distance);
+  get(j, "turned_nose_offset", o.turned_nose_offset);
+  get(j, "max_candidates", o.max_candidates);
+}
+
+// FrontLandmarksOptions: 23 fields.
+static_assert(fieldCount<FrontLandmarksOptions>() == 23,
               "FrontLandmarksOptions: a field is missing below");
 void toJson(Json& j, const FrontLandmarksOptions& o) {
   j = Json::object();
   put(j, "detector", o.detector);
+  put(j, "confirm", o.confirm);
+  put(j, "centrality_weight", o.centrality_weight);
   put(j, "comparable_face_area", o.comparable_face_area);
   put(j, "pick_largest_face", o.pick_largest_face);
+  put(j, "min_face_fraction", o.min_face_fraction);
   put(j, "min_face_px", o.min_face_px);
   put(j, "max_yaw_deg", o.max_yaw_deg);
   put(j, "facemark_lbf_model", o.facemark_lbf_model);
@@ -468,8 +502,11 @@ void toJson(Json& j, const FrontLandmarksOptions& o) {
 }
 void fromJson(const Json& j, FrontLandmarksOptions& o) {
   get(j, "detector", o.detector);
+  get(j, "confirm", o.confirm);
+  get(j, "centrality_weight", o.centrality_weight);
   get(j, "comparable_face_area", o.comparable_face_area);
   get(j, "pick_largest_face", o.pick_largest_face);
+  get(j, "min_face_fraction", o.min_face_fraction);
   get(j, "min_face_px", o.min_face_px);
   get(j, "max_yaw_deg", o.max_yaw_deg);
   get(j, "facemark_lbf_model", o.facemark_lbf_model);
