@@ -19,7 +19,7 @@ constexpr const char* kUsage =
     "  --view V            front (default) or profile\n"
     "  --json              print one JSON object instead of a summary\n"
     "front options:\n"
-    "  --pick-largest      use the largest face instead of failing with MULTIPLE_FACES\n"
+    "  --pick-largest      use the most prominent face instead of failing with MULTIPLE_FACES\n"
     "  --detector D        auto (default), blazeface or cascade\n"
     "  --min-face-px N     smaller faces fail with FACE_TOO_SMALL (default 64)\n"
     "  --max-yaw-deg A     more turned heads fail with WRONG_VIEW (default 30)\n"
