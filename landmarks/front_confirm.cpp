@@ -73,27 +73,28 @@ const char* layoutProblem(const Pts& p) {
 }  // namespace
 
 void confirmFace(const FitSquare& fit, const cv::Mat& rgb, const FaceConfirmOptions& o,
-                 FaceCandidate& cand) {
+                 float crop_scale, FaceCandidate& cand) {
   const FaceDetection& d = cand.detection;
   const WorkImage w = makeWorkImage(rgb, d, false);
   const cv::Point2f c0 = w.toWork(cv::Point2f(d.center().x(), d.center().y()));
-  const float s0 = std::max(d.size().x(), d.size().y()) * w.scale;
+  const float s0 = crop_scale * std::max(d.size().x(), d.size().y()) * w.scale;
   const Pts p0 = fit(w.rgb, c0, s0);
+  cand.first_crop_points.clear();
+  for (const cv::Point2f& p : p0) {
+    const cv::Point2f q = w.toImage(p);
+    cand.first_crop_points.emplace_back(q.x, q.y);
+  }
   // The net's crop placed from its own first answer, as the landmark stage places it.
   const cv::Rect2f bb = cv::boundingRect(p0);
   const cv::Point2f c1(bb.x + 0.5f * bb.width, bb.y + 0.5f * bb.height);
   const float s1 = std::max(8.0f, 1.05f * std::max(bb.width, bb.height));
   const Pts p1 = fit(w.rgb, c1, s1);
+  // One diagonal shift tests both axes for the price of one run of the net.
   const float step = o.shift * s1;
-  float drift = 0;
-  const cv::Point2f shifts[2] = {{step, 0.0f}, {0.0f, step}};
-  for (const cv::Point2f& sh : shifts) {
-    const Pts pk = fit(w.rgb, c1 + sh, s1);
-    float moved = 0;
-    for (size_t i = 0; i < pk.size(); ++i) moved += float(cv::norm(pk[i] - p1[i]));
-    drift += moved / float(pk.size()) / step;
-  }
-  cand.drift = drift / 2.0f;
+  const Pts pk = fit(w.rgb, c1 + cv::Point2f(step, step) * float(M_SQRT1_2), s1);
+  float moved = 0;
+  for (size_t i = 0; i < pk.size(); ++i) moved += float(cv::norm(pk[i] - p1[i]));
+  cand.drift = moved / float(pk.size()) / step;
   cand.eye_distance = float(cv::norm(p1[36] - p1[45])) / s1;
   cand.confirmed = false;
   if (const char* why = layoutProblem(p1))

@@ -181,7 +181,8 @@ Expected<FrontLandmarks> FrontLandmarker::run(const Image& image) {
                    [](auto* a, auto* b) { return a->prominence > b->prominence; });
   for (const FaceCandidate* c : confirmed) out.all_faces.push_back(c->detection);
   out.faces_found = int(out.all_faces.size());
-  out.face = search->candidates[size_t(search->main)].detection;
+  const FaceCandidate& subject = search->candidates[size_t(search->main)];
+  out.face = subject.detection;
   for (size_t i = 0; i < confirmed.size(); ++i)
     if (confirmed[i] == &search->candidates[size_t(search->main)]) out.face_index = int(i);
 
@@ -189,7 +190,15 @@ Expected<FrontLandmarks> FrontLandmarker::run(const Image& image) {
   const WorkImage w = internal::makeWorkImage(rgb, out.face);
   const cv::Point2f c0 = w.toWork(cv::Point2f(out.face.center().x(), out.face.center().y()));
   const float s0 = opt.crop_scale * std::max(out.face.size().x(), out.face.size().y()) * w.scale;
-  Prediction pred = impl_->predict(w, c0, s0, !opt.recrop);
+  Prediction pred;
+  if (opt.recrop && opt.placement_single_crop && subject.first_crop_points.size() == 68) {
+    // The confirmation ran the net on this very crop; its points only place the re-crop.
+    for (const Vec2f& p : subject.first_crop_points)
+      pred.mean.push_back(w.toWork(cv::Point2f(p.x(), p.y())));
+    pred.spread.assign(68, 0.0f);
+  } else {
+    pred = impl_->predict(w, c0, s0, !opt.recrop);
+  }
   for (int pass = 0; opt.recrop && pass < opt.recrop_passes; ++pass) {
     const cv::Rect2f bb = cv::boundingRect(pred.mean);
     const cv::Point2f c1(bb.x + 0.5f * bb.width, bb.y + 0.5f * bb.height);
@@ -279,7 +288,7 @@ Expected<FaceSearch> FrontLandmarker::findFaces(const Image& image) {
       FaceCandidate& c = s.candidates.emplace_back();
       c.detection = d;
       if (opt.confirm.enabled)
-        internal::confirmFace(fit, rgb, opt.confirm, c);
+        internal::confirmFace(fit, rgb, opt.confirm, opt.crop_scale, c);
       else
         c.confirmed = true;
       any = any || c.confirmed;

@@ -40,12 +40,12 @@ struct FaceQuality {
 // (landmarks/front_confirm.cpp). On a face, the net's points stay on the features when its crop
 // moves; on anything else (a jacket, a texture) it draws its mean face into whatever crop it
 // gets, so the points move with the crop. A candidate is confirmed when its points, re-run on
-// crops shifted by `shift`, move less than `max_drift` times the shift, and their layout is a
-// face's (eyes above nose above mouth above chin, eye distance in range).
+// a crop shifted diagonally by `shift`, move less than `max_drift` times the shift, and their
+// layout is a face's (eyes above nose above mouth above chin, eye distance in range).
 struct FaceConfirmOptions {
   bool enabled = true;
   float shift = 0.1f;  // crop shift, fraction of the crop side; in (0, 0.3]
-  // Mean point motion / crop motion. On bench/run detection's photos, faces measure 0.10-0.41
+  // Mean point motion / crop motion. On bench/run detection's photos, faces measure 0.10-0.44
   // and most other boxes 0.6-1.8 (bench/RESULTS.md "Detection"). In (0, 1).
   float max_drift = 0.45f;
   // Outer-eye-corner distance as a fraction of the crop side (1.05 landmark boxes): faces on
@@ -59,7 +59,8 @@ struct FaceConfirmOptions {
   // photo is WRONG_VIEW rather than NO_FACE. Front faces measure ~0, the committed turned and
   // profile renders 2.4 and 6.2, the cameraman behind his camera 1.1, a coffee cup 0.8.
   float turned_nose_offset = 1.0f;
-  // Candidates checked per pass, most confident first: each costs four runs of the net.
+  // Candidates checked per pass, most confident first: each costs three runs of the net (the
+  // subject's first is also the landmark stage's first).
   int max_candidates = 12;
 
   Status check() const;
@@ -126,6 +127,9 @@ struct FaceCandidate {
   float eye_distance = 0.0f;  // outer eye corners / crop side
   float prominence = 0.0f;    // FrontLandmarksOptions::centrality_weight; 0 unless confirmed
   std::string rejected;       // why it is no face; empty when confirmed
+  // The net's 68 points (iBUG order, image pixels) on the crop of the detector box that the
+  // landmark stage starts from; it reuses them. Empty when the candidate was not checked.
+  std::vector<Vec2f> first_crop_points;
 };
 
 // The face search of FrontLandmarker::findFaces: every candidate of every pass that ran, and

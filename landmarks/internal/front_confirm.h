@@ -29,9 +29,11 @@ WorkImage makeWorkImage(const cv::Mat& rgb, const FaceDetection& face, bool mirr
 using FitSquare =
     std::function<std::vector<cv::Point2f>(const cv::Mat& rgb, cv::Point2f center, float side)>;
 
-// Fills candidate.confirmed / drift / eye_distance / rejected (FaceConfirmOptions).
+// Fills candidate.confirmed / drift / eye_distance / rejected / first_crop_points
+// (FaceConfirmOptions). crop_scale: FrontLandmarksOptions::crop_scale, the first crop's side
+// over the detector box's.
 void confirmFace(const FitSquare& fit, const cv::Mat& rgb, const FaceConfirmOptions& options,
-                 FaceCandidate& candidate);
+                 float crop_scale, FaceCandidate& candidate);
 
 // BlazeFace's nose tip off the midpoint of its tragion points, over their distance (0 without
 // key points): FaceConfirmOptions::turned_nose_offset.

@@ -133,7 +133,7 @@ TEST(FaceSearch, NonFaceBoxesAreNotConfirmed) {
     c.detection.min = min;
     c.detection.max = max;
     Image copy = img;
-    internal::confirmFace(fit, rp::view(copy), FaceConfirmOptions{}, c);
+    internal::confirmFace(fit, rp::view(copy), FaceConfirmOptions{}, 1.0f, c);
     return c;
   };
   EXPECT_FALSE(check(cloth, {100, 100}, {300, 300}).confirmed);
