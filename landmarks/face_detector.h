@@ -45,9 +45,9 @@ struct FaceDetectorOptions {
   // wholly in one), each fed to the 256 model: a face fills about 1/tile_fraction times more
   // model pixels than in the first pass. 0.6 gives 12 tiles on a 3:4 photo; in [0.2, 1].
   float tile_fraction = 0.6f;
-  // BlazeFace score accepted in the fallback searches. Lower than score_threshold: their
-  // candidates are all checked by the landmark net, and greyscale or small faces score low
-  // (the half-length greyscale portraits of bench/run detection score 0.3-0.6). In (0, 1).
+  // BlazeFace score accepted in the fallback searches. Lower than score_threshold: every
+  // candidate is checked by the landmark net, so a low score costs time (more candidates to
+  // check, at most FaceConfirmOptions::max_candidates), not false faces. In (0, 1).
   float fallback_score_threshold = 0.3f;
 
   Status check() const;
