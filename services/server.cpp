@@ -1,5 +1,8 @@
 // Service lifetime and the scheduler: claims queued jobs from the JobQueue, hands them to the
 // worker pool, and turns the workers' events into head states.
+#include <sys/socket.h>
+
+#include <cstring>
 #include <fstream>
 #include <random>
 
@@ -20,6 +23,8 @@ Status ServiceOptions::check() const {
   if (max_upload_bytes < 1024 || max_photo_bytes < 1024 || max_pixels < 1)
     return makeError(ErrorCode::kInvalidArgument, "upload limits must be positive");
   if (http_threads < 2) return makeError(ErrorCode::kInvalidArgument, "http_threads must be >= 2");
+  if (listen_backlog < 1)
+    return makeError(ErrorCode::kInvalidArgument, "listen_backlog must be >= 1");
   return pipeline.check();
 }
 
@@ -228,6 +233,16 @@ Expected<std::unique_ptr<Service>> Service::create(const ServiceOptions& options
   if (!pool) return pool.error();
   m.pool = std::move(*pool);
   m.routes();
+  // cpp-httplib listens with a backlog of 5: when more clients connect at once (50 in the
+  // status benchmark), the kernel drops their handshakes and they retry after 1 s, which is
+  // most of the status endpoint's p99 and wrk's time-outs. Linux takes a second listen() on a
+  // listening socket as a new backlog, so the socket is caught before its bind and listened
+  // on again after it.
+  int listen_fd = -1;
+  m.http.set_socket_options([&listen_fd](socket_t sock) {
+    httplib::default_socket_options(sock);
+    listen_fd = int(sock);
+  });
   if (options.port == 0) {
     m.port = m.http.bind_to_any_port(options.host);
   } else {
@@ -236,6 +251,9 @@ Expected<std::unique_ptr<Service>> Service::create(const ServiceOptions& options
   if (m.port <= 0)
     return makeError(ErrorCode::kIoError,
                      "cannot listen on " + options.host + ":" + std::to_string(options.port));
+  if (listen_fd >= 0 && ::listen(listen_fd, options.listen_backlog) != 0)
+    return makeError(ErrorCode::kIoError, std::string("listen failed: ") + std::strerror(errno));
+  m.http.set_socket_options(httplib::default_socket_options);
   m.scheduler = std::thread([&m] { m.scheduleLoop(); });
   return s;
 }

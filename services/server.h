@@ -28,6 +28,8 @@ struct ServiceOptions {
   int min_photo_dimension = 64;  // smaller photos get IMAGE_TOO_SMALL
   int max_batch_pairs = 1000;
   int http_threads = 64;  // one per open keep-alive connection; more wait
+  // Connections the kernel holds for accept(); Linux caps it at net.core.somaxconn (4096).
+  int listen_backlog = 1024;
   // Web UI and its npm dependencies (served at /vendor/three/); empty disables them.
   std::filesystem::path web_dir;
   std::filesystem::path npm_dir;       // node_modules folder
