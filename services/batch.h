@@ -6,6 +6,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/error.h"
@@ -17,6 +18,9 @@ struct BatchJob {
   std::filesystem::path front;  // absolute, or relative to the manifest's folder
   std::filesystem::path profile;
   std::filesystem::path landmarks;  // optional reviewer corrections (landmark_corrections.h)
+  // Set by the service's worker, not read from a manifest: the builder reports each stage's
+  // name here as it starts (PipelineOutputs::on_stage). May be empty.
+  std::function<void(std::string_view stage)> on_stage;
 };
 
 // CSV with a header row naming at least the columns id, front and profile (any order), and

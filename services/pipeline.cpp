@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
@@ -493,18 +494,28 @@ Status writeThumbnails(const Mesh& mesh, const Image& skin, const Image& eyes, i
   return {};
 }
 
-// Wall time of each stage into the report's timings_ms.
+// Wall time of each stage into the report's timings_ms, and each stage's name to the caller's
+// progress callback as it starts.
 class StageClock {
  public:
-  explicit StageClock(Json* timings) : timings_(timings) {}
-  void lap(const char* stage) {
-    (*timings_)[stage] = msSince(t_);
+  StageClock(Json* timings, const std::function<void(std::string_view)>& on_stage)
+      : timings_(timings), on_stage_(on_stage) {}
+  // Ends the stage running (if any) and starts `stage`.
+  void start(const char* stage) {
+    stop();
+    stage_ = stage;
+    if (on_stage_) on_stage_(stage);
+  }
+  void stop() {
+    if (stage_) (*timings_)[stage_] = msSince(t_);
+    stage_ = nullptr;
     t_ = Clock::now();
   }
-  void restart() { t_ = Clock::now(); }
 
  private:
   Json* timings_;
+  const std::function<void(std::string_view)>& on_stage_;
+  const char* stage_ = nullptr;
   Clock::time_point t_ = Clock::now();
 };
 
@@ -551,40 +562,40 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   report["schema"] = "photohead.report/1";
   report["inputs"] = {{"front", front_path.string()}, {"profile", profile_path.string()}};
   report["setup_ms"] = m.setup_ms;
-  StageClock clock(&report["timings_ms"]);
-
+  StageClock clock(&report["timings_ms"], outputs.on_stage);
+  clock.start("decode");
   auto photos = decodePhotos(front_path, profile_path, o);
   if (!photos) return photos.error();
-  clock.lap("decode");
+  clock.start("front_landmarks");
   auto front = detectFront(*m.landmarker, *photos, o, corrections);
   if (!front) return front.error();
-  clock.lap("front_landmarks");
+  clock.start("profile_landmarks");
   auto profile = detectProfileView(*photos, o, corrections);
   if (!profile) return profile.error();
-  clock.lap("profile_landmarks");
+  clock.start("front_mask");
   const FrontMask front_mask = segmentFront(photos->front, front->landmarks.face, o);
-  clock.lap("front_mask");
+  clock.start("fit");
   auto fit = fitToPhotos(m.fit_template, m.shape_model, *photos, *front, *profile, front_mask, o);
   if (!fit) return fit.error();
-  clock.lap("fit");
+  clock.start("texture");
   auto tex = textureHead(*m.texture_builder, *photos, *fit, *profile, front_mask);
   if (!tex) return tex.error();
-  clock.lap("texture");
+  clock.start("rig");
   auto face_rig = rig::buildRig(m.head, fit->mesh, o.rig);
   if (!face_rig) return inStage(face_rig.error(), "rig");
-  clock.lap("rig");
+  clock.start("glb");
   auto glb = writeHeadGlb(m.head, *fit, *tex, *face_rig, o, outputs.glb);
   if (!glb) return glb.error();
-  clock.lap("glb");
+  clock.start("qa");
   const BuildRecord record{*photos, *front, *profile, *fit, *tex, *face_rig, *glb};
   const QaResult qa = assessBuild(record, front_mask, o.qa);
   addBuildReport(record, qa, outputs.glb.string(), &report);
-  clock.lap("qa");
   if (o.thumbnails && !outputs.thumbnail_dir.empty()) {
+    clock.start("thumbnails");
     PH_RETURN_IF_ERROR(writeThumbnails(glb->mesh, tex->texture, m.head.eye_texture,
                                        o.thumbnail_size, outputs.thumbnail_dir));
-    clock.lap("thumbnails");
   }
+  clock.stop();
 
   BuildSummary summary;
   summary.quality = qa.quality;
@@ -608,6 +619,7 @@ HeadBuilder pipelineHeadBuilder(Pipeline* pipeline) {
     out.glb = dir / "head.glb";
     out.report = dir / "report.json";
     out.thumbnail_dir = pipeline->options().thumbnails ? dir : std::filesystem::path();
+    out.on_stage = job.on_stage;
     LandmarkCorrections corrections;
     if (!job.landmarks.empty()) {
       auto c = readLandmarkCorrections(job.landmarks);

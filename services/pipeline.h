@@ -3,9 +3,11 @@
 // landmarks -> fit -> texture -> rig -> GLB, with a QA report (docs/report.md) and thumbnails.
 
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "core/error.h"
@@ -116,6 +118,10 @@ struct PipelineOutputs {
   std::filesystem::path glb;            // required
   std::filesystem::path report;         // optional JSON report
   std::filesystem::path thumbnail_dir;  // optional; front.png, 45.png, side.png
+  // Optional progress: called with each stage's name as it starts (decode, front_landmarks,
+  // profile_landmarks, front_mask, fit, texture, rig, glb, qa, then thumbnails when they are
+  // written; the report's timings_ms uses the same names). Not an option: it changes no output.
+  std::function<void(std::string_view stage)> on_stage;
 };
 
 struct BuildSummary {

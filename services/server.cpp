@@ -146,6 +146,10 @@ void Service::Impl::onEvent(const WorkerEvent& e) {
     if (head && head->state == kStateProcessing) {
       head->stage = e.stage;
       (void)stores.heads->updateHead(*head);
+      // The audit log keeps each stage's start, so a head's build can be followed afterwards.
+      (void)stores.heads->audit(
+          "job.stage", head->id,
+          Json{{"job", e.job_id}, {"version", it->second.version}, {"stage", e.stage}}.dump());
     }
     return;
   }

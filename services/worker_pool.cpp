@@ -69,7 +69,13 @@ std::string doneLine(int64_t job, ErrorCode code, const std::string& message, do
       BatchJob job{spec.value("id", ""), spec.value("front", ""), spec.value("profile", ""),
                    spec.value("landmarks", "")};
       const fs::path dir = spec.value("out_dir", "");
-      writeAll(out_fd, Json{{"job", id}, {"event", "stage"}, {"stage", "building"}}.dump() + "\n");
+      // Stage lines go out as the builder reports them; the supervisor passes them on in order,
+      // ahead of the job's done line.
+      job.on_stage = [id, out_fd](std::string_view stage) {
+        writeAll(
+            out_fd,
+            Json{{"job", id}, {"event", "stage"}, {"stage", std::string(stage)}}.dump() + "\n");
+      };
       Json msg;
       try {
         std::error_code ec;

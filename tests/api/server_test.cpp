@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -14,6 +15,7 @@
 
 #include "core/image.h"
 #include "head/template_head.h"
+#include "services/pipeline.h"
 #include "synth/synth.h"
 // After Eigen (through the headers above): httplib's <resolv.h> defines a macro `_res`.
 #include <httplib.h>
@@ -121,6 +123,7 @@ class ServiceApiTest : public ::testing::Test {
     o.max_pixels = 50'000'000;
     o.openapi_file = fs::path(PHOTOHEAD_SOURCE_DIR) / "docs/openapi.json";
     o.pipeline.texture_size = 1024;
+    pipeline_options_ = o.pipeline;
     auto s = Service::create(o);
     if (!s) {
       error_ = s.error().toString();
@@ -187,6 +190,7 @@ class ServiceApiTest : public ::testing::Test {
   }
 
   static inline fs::path data_;
+  static inline PipelineOptions pipeline_options_;
   static inline std::string error_;
   static inline std::unique_ptr<Service> service_;
   std::unique_ptr<httplib::Client> client_;
@@ -229,6 +233,63 @@ TEST_F(ServiceApiTest, UploadBuildsAHeadAndServesItsFiles) {
   const Json audit = getJson("/v1/heads/" + id + "/audit");
   ASSERT_GE(audit["entries"].size(), 3u);
   EXPECT_EQ(audit["entries"][0].value("action", ""), "head.created");
+}
+
+// The stages a head goes through, as the status endpoint shows them while it builds and as the
+// audit log keeps them, against the stages the pipeline itself reports for the same photos.
+TEST_F(ServiceApiTest, StatusFollowsThePipelineStages) {
+  const fs::path dir =
+      fs::temp_directory_path() / ("photohead_api_stages_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "front.jpg", std::ios::binary) << samplePair()->front2;
+  std::ofstream(dir / "profile.jpg", std::ios::binary) << samplePair()->profile2;
+  std::vector<std::string> expected;
+  {
+    auto pipeline = Pipeline::create(pipeline_options_);
+    ASSERT_TRUE(pipeline) << pipeline.error().toString();
+    PipelineOutputs out;
+    out.glb = dir / "head.glb";
+    out.thumbnail_dir = dir;
+    out.on_stage = [&](std::string_view stage) { expected.emplace_back(stage); };
+    auto built = pipeline->build(dir / "front.jpg", dir / "profile.jpg", out);
+    ASSERT_TRUE(built) << built.error().toString();
+  }
+  fs::remove_all(dir);
+  ASSERT_GE(expected.size(), 9u);
+  EXPECT_EQ(expected.front(), "decode");
+
+  const std::string id = upload(samplePair()->front2, samplePair()->profile2).value("id", "");
+  ASSERT_FALSE(id.empty());
+  std::vector<std::string> seen;  // stages the status showed, each once, in the order seen
+  Json h;
+  for (int i = 0; i < 24000; ++i) {
+    h = getJson("/v1/heads/" + id);
+    const std::string state = h.value("state", "");
+    if (state != "queued" && state != "processing") break;
+    if (state == "processing" && (seen.empty() || seen.back() != h.value("stage", "")))
+      seen.push_back(h.value("stage", ""));
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(h.value("state", ""), "awaiting_review") << h.dump();
+  EXPECT_FALSE(h.contains("stage")) << "a finished head shows no stage";
+  // What the status showed is "starting" then pipeline stages in the pipeline's order.
+  size_t at = 0;
+  int pipeline_stages_seen = 0;
+  for (const std::string& stage : seen) {
+    if (stage == "starting" && pipeline_stages_seen == 0) continue;
+    const auto it = std::find(expected.begin() + at, expected.end(), stage);
+    ASSERT_NE(it, expected.end()) << "stage '" << stage << "' out of order or unknown";
+    at = size_t(it - expected.begin());
+    ++pipeline_stages_seen;
+  }
+  EXPECT_GE(pipeline_stages_seen, 1) << "the status never showed a pipeline stage";
+  // The audit log has every stage's start, in order.
+  std::vector<std::string> logged;
+  const Json audit = getJson("/v1/heads/" + id + "/audit");
+  for (const Json& e : audit["entries"])
+    if (e.value("action", "") == "job.stage")
+      logged.push_back(Json::parse(e.value("detail", "{}")).value("stage", ""));
+  EXPECT_EQ(logged, expected);
 }
 
 TEST_F(ServiceApiTest, IdempotentResubmissionReturnsTheSameHead) {
@@ -504,7 +565,10 @@ Expected<BatchHeadOutcome> misbehave(const BatchJob& job, const fs::path&) {
   auto img = readImage(job.front);
   if (!img) return img.error();
   if (img->width == 100) std::abort();
-  if (img->width == 200) std::this_thread::sleep_for(std::chrono::seconds(60));
+  if (img->width == 200) {
+    if (job.on_stage) job.on_stage("waiting");
+    std::this_thread::sleep_for(std::chrono::seconds(60));
+  }
   return makeError(ErrorCode::kNoFace, "no face in the test photo");
 }
 
@@ -534,12 +598,12 @@ TEST(ServiceWorkers, ACrashOrTimeoutFailsTheHeadAndTheServerStaysUp) {
       if (!r) continue;
       h = Json::parse(r->body);
       if (h["state"] == "processing")
-        saw_processing = saw_processing || h.value("stage", "") == "building";
+        saw_processing = saw_processing || h.value("stage", "") == "waiting";
       if (h["state"] == "failed") break;
       std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     if (expect_processing) {
-      EXPECT_TRUE(saw_processing) << "never saw processing/building";
+      EXPECT_TRUE(saw_processing) << "never saw processing/waiting (the builder's stage)";
     }
     return h;
   };
