@@ -6,8 +6,10 @@
 #    (wrk, loopback, 10 s); errors counts socket errors and non-2xx answers;
 #  - heads_per_min: a batch of N distinct pairs (1200x1600, like bench/e2e's throughput run)
 #    submitted as one multipart request, 2 workers, 1024^2 texture, no thumbnails, from the
-#    submission until every head finished; cli_heads_per_min: `photohead batch --jobs 2` on the
-#    same pairs with the same options in the same run;
+#    submission until every head finished (the last head's updated_ms as the server recorded
+#    it, so that the 0.25 s polling does not add its overshoot; batch_wall_polled_s is the
+#    polled figure); cli_heads_per_min: `photohead batch --jobs 2` on the same pairs with the
+#    same options in the same run, from its start to its exit;
 #  - server_rss_mb: resident memory of the server process after the batch (workers apart:
 #    workers_rss_mb, their sum).
 # Last line: JSON.
@@ -122,14 +124,17 @@ python3 - "$work/batch.json" "$t0" "$t1" "$work/cli/summary.json" "$c0" "$c1" "$
   "$server_rss" "$workers_rss" <<'PY'
 import json, sys
 b = json.load(open(sys.argv[1]))
-api_wall = float(sys.argv[3]) - float(sys.argv[2])
+polled_wall = float(sys.argv[3]) - float(sys.argv[2])
+ends = [h.get("updated_ms") for h in b["heads"]]
+# A server without updated_ms in the batch (before it was added) falls back to the polled time.
+api_wall = max(ends) / 1000.0 - float(sys.argv[2]) if all(ends) else polled_wall
 built = b["counts"].get("awaiting_review", 0)
 s = json.load(open(sys.argv[4]))
 cli_wall = float(sys.argv[6]) - float(sys.argv[5])
 out = {"upload_to_head_s": float(sys.argv[7])}
 out.update(json.loads(sys.argv[8]))
 out.update({"batch_pairs": b["total"], "batch_built": built, "batch_counts": b["counts"],
-            "batch_wall_s": round(api_wall, 2), "heads_per_min": round(built * 60.0 / api_wall, 1),
+            "batch_wall_s": round(api_wall, 2), "batch_wall_polled_s": round(polled_wall, 2), "heads_per_min": round(built * 60.0 / api_wall, 1),
             "cli_built": s["built"], "cli_wall_s": round(cli_wall, 2),
             "cli_heads_per_min": round(s["built"] * 60.0 / cli_wall, 1),
             "server_rss_mb": round(int(sys.argv[9]) / 1024.0, 1),

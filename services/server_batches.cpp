@@ -100,7 +100,10 @@ Json batchJson(Service::Impl& m, const BatchRecord& b) {
     if (!h) continue;
     counts[h->state]++;
     if (h->state != kStateQueued && h->state != kStateProcessing) finished++;
-    Json j = {{"id", h->id}, {"state", h->state}, {"links", {{"self", "/v1/heads/" + h->id}}}};
+    Json j = {{"id", h->id},
+              {"state", h->state},
+              {"updated_ms", h->updated_ms},
+              {"links", {{"self", "/v1/heads/" + h->id}}}};
     if (h->state == kStateProcessing) j["stage"] = h->stage;
     if (h->quality >= 0) j["quality"] = h->quality;
     if (!h->error_code.empty()) j["error_code"] = h->error_code;

@@ -148,6 +148,7 @@ Expected<std::pair<HeadRecord, JobRecord>> Service::Impl::createHead(
   if (!queued) return queued.error();
   (void)stores.heads->audit("head.created", h.id,
                             Json{{"batch", batch_id}, {"job", queued->id}}.dump());
+  pool->wake();  // after the audit entry, which comes before the scheduler's job.started
   return std::pair{h, *queued};
 }
 
@@ -325,6 +326,7 @@ void postLandmarks(Service::Impl& m, const Request& req, Response& res) {
   (void)m.stores.heads->updateHead(*h);
   (void)m.stores.heads->audit("landmarks.corrected", h->id,
                               Json{{"version", version}, {"job", queued->id}}.dump());
+  m.pool->wake();
   Json out = m.headJson(*h);
   out["job"] = jobJson(*queued);
   res.set_header("Location", "/v1/heads/" + h->id);

@@ -1,5 +1,6 @@
 #include "services/worker_pool.h"
 
+#include <fcntl.h>
 #include <poll.h>
 #include <signal.h>
 #include <sys/prctl.h>
@@ -119,6 +120,8 @@ class Supervisor {
     ::prctl(PR_SET_PDEATHSIG, SIGKILL);
     ::signal(SIGPIPE, SIG_IGN);
     workers_.resize(size_t(options_.workers));
+    // Workers start now rather than at their first job, so a job never waits for a fork.
+    for (auto& w : workers_) (void)spawn(w);
     for (;;) {
       dispatch();
       std::vector<pollfd> fds{{in_, POLLIN, 0}};
@@ -274,6 +277,7 @@ struct WorkerPool::Impl {
   pid_t supervisor = -1;
   int to = -1;
   int from = -1;
+  int wake_r = -1, wake_w = -1;  // a self-pipe that wake() writes and next() polls
   int workers = 1;
   std::mutex write_mu;
   std::string buffer;
@@ -298,6 +302,8 @@ WorkerPool::~WorkerPool() {
     }
   }
   if (impl_->from >= 0) ::close(impl_->from);
+  if (impl_->wake_r >= 0) ::close(impl_->wake_r);
+  if (impl_->wake_w >= 0) ::close(impl_->wake_w);
 }
 
 Expected<std::unique_ptr<WorkerPool>> WorkerPool::start(const WorkerPoolOptions& options,
@@ -323,6 +329,11 @@ Expected<std::unique_ptr<WorkerPool>> WorkerPool::start(const WorkerPoolOptions&
   pool->impl_->to = down[1];
   pool->impl_->from = up[0];
   pool->impl_->workers = options.workers;
+  int wake[2];
+  if (::pipe2(wake, O_NONBLOCK | O_CLOEXEC) != 0)
+    return makeError(ErrorCode::kInternal, "pipe failed");
+  pool->impl_->wake_r = wake[0];
+  pool->impl_->wake_w = wake[1];
   return pool;
 }
 
@@ -341,8 +352,14 @@ Status WorkerPool::submit(int64_t job_id, const BatchJob& job, const fs::path& o
 
 std::optional<WorkerEvent> WorkerPool::next(int timeout_ms) {
   if (impl_->ready.empty()) {
-    pollfd p{impl_->from, POLLIN, 0};
-    if (::poll(&p, 1, timeout_ms) <= 0) return std::nullopt;
+    pollfd p[2] = {{impl_->from, POLLIN, 0}, {impl_->wake_r, POLLIN, 0}};
+    if (::poll(p, 2, timeout_ms) <= 0) return std::nullopt;
+    if (p[1].revents & POLLIN) {
+      char drain[64];
+      while (::read(impl_->wake_r, drain, sizeof drain) > 0) {
+      }
+    }
+    if (!(p[0].revents & (POLLIN | POLLHUP | POLLERR))) return std::nullopt;
     std::vector<std::string> lines;
     if (!readLines(impl_->from, impl_->buffer, lines)) {
       ::usleep(useconds_t(timeout_ms) * 1000);  // supervisor gone: nothing will come
@@ -366,6 +383,11 @@ std::optional<WorkerEvent> WorkerPool::next(int timeout_ms) {
   WorkerEvent e = std::move(impl_->ready.front());
   impl_->ready.pop_front();
   return e;
+}
+
+void WorkerPool::wake() {
+  const char c = 1;
+  (void)!::write(impl_->wake_w, &c, 1);  // a full pipe already holds a wake-up
 }
 
 int WorkerPool::workers() const { return impl_->workers; }

@@ -49,8 +49,12 @@ class WorkerPool {
 
   // Queues a job in the supervisor. Thread-safe.
   Status submit(int64_t job_id, const BatchJob& job, const std::filesystem::path& out_dir);
-  // The next event, waiting at most timeout_ms; nullopt on timeout. One reader thread only.
+  // The next event, waiting at most timeout_ms; nullopt on timeout or after wake(). One reader
+  // thread only.
   std::optional<WorkerEvent> next(int timeout_ms);
+  // Makes a next() that is waiting (or the next one to wait) return at once, so that its caller
+  // can hand a newly queued job to an idle worker without waiting out the timeout. Thread-safe.
+  void wake();
   int workers() const;
 
  private:
