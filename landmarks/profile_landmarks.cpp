@@ -66,6 +66,8 @@ Status AnthropometricPriors::check() const {
   PH_CHECK_FIELD(otobasion_above_center, 0, 0.5);
   PH_CHECK_FIELD(gonion_below_tragion, 0, 1.5);
   PH_CHECK_FIELD(gonion_forward_of_tragion, -0.5, 0.5);
+  PH_CHECK_FIELD(canthus_lateral_of_nasion, 0.05, 1);
+  PH_CHECK_FIELD(canthus_behind_nasion, 0, 1);
   return {};
 }
 
@@ -234,10 +236,25 @@ Status ProfileEyeOptions::check() const {
   return {};
 }
 
+Status ProfileLabelOptions::check() const {
+  PH_CHECK_FIELD(min_reference_pixels, 1, 100000);
+  PH_CHECK_FIELD(min_chroma_spread, 0.0001, 0.2);
+  PH_CHECK_FIELD(skin_max_spreads, 0.5, 20);
+  PH_CHECK_FIELD(skin_max_chroma, 0.001, 1);
+  PH_CHECK_FIELD(skin_min_lightness, 0, 1);
+  PH_CHECK_FIELD(hair_max_lightness, 0, 1);
+  PH_CHECK_FIELD(min_skin_part, 0, 1);
+  PH_CHECK_FIELD(skin_part_reach, 0, 0.2);
+  PH_CHECK_FIELD(outline_window, 0, 0.1);
+  PH_CHECK_FIELD(yaw_min_deg, 0, 90);
+  PH_CHECK_FIELD(yaw_max_deg, 90, 180);
+  return {};
+}
+
 Status ProfileConfidences::check() const {
   for (const float f : {nasion, glabella, lip, lip_fallback, subnasale_fallback, stomion, chin,
                         receding_chin, menton, neck, hairline, forehead, mouth_corner,
-                        mouth_corner_prior, eye, ear_seen, ear_prior, jaw_angle})
+                        mouth_corner_prior, eye, ear_seen, ear_prior, jaw_angle, on_hair})
     PH_RETURN_IF_ERROR(inRange("confidence factors", f, 0.0f, 1.0f));
   return {};
 }
@@ -266,10 +283,51 @@ Status ProfileOptions::check() const {
   PH_RETURN_IF_ERROR(outline.check());
   PH_RETURN_IF_ERROR(side.check());
   PH_RETURN_IF_ERROR(eye.check());
+  PH_RETURN_IF_ERROR(labels.check());
   PH_RETURN_IF_ERROR(confidence.check());
   PH_RETURN_IF_ERROR(priors.check());
   return {};
 }
+
+namespace {
+
+// The canonical results back in the photo's own pixels.
+ProfileResult toPhotoResult(const cv::Mat& rgb, const internal::ProfileSegmentation& seg,
+                            const internal::ProfileView& view,
+                            const internal::ProfileOutline& outline,
+                            const internal::ProfileMidline& mid,
+                            const internal::ProfileLabels& labels, int radius,
+                            const internal::ProfileYaw& yaw, Landmarks2D lm) {
+  const int W = rgb.cols, H = rgb.rows;
+  ProfileResult result;
+  result.facing_left = view.facing_left;
+  result.segmentation_confidence = seg.confidence;
+  result.head_height_px = mid.head_h;
+  result.yaw_deg = yaw.yaw_deg;
+  result.yaw_confidence = yaw.confidence;
+  auto toPhoto = [&](Vec2f p) {
+    if (view.facing_left) p.x() = float(W) - p.x();
+    return p;
+  };
+  for (Landmark2D& l : lm) l.position = toPhoto(l.position);
+  result.landmarks = std::move(lm);
+  const int i_end = mid.neck_row >= 0 ? mid.neck_row : int(outline.front.size()) - 1;
+  for (int i = 0; i <= i_end; ++i) {
+    const Vec2f& p = outline.front[size_t(i)];
+    result.outline.push_back(toPhoto(p));
+    result.outline_labels.push_back(
+        OutlineLabel(internal::labelAt(labels, outline.mask, p, radius)));
+  }
+  result.mask = Raster<uint8_t>(W, H);
+  std::copy(seg.mask.datastart, seg.mask.dataend, result.mask.data.begin());
+  cv::Mat skin = labels.labels == internal::kLabelSkin;
+  if (view.facing_left) cv::flip(skin, skin, 1);
+  result.skin_mask = Raster<uint8_t>(W, H);
+  std::copy(skin.datastart, skin.dataend, result.skin_mask.data.begin());
+  return result;
+}
+
+}  // namespace
 
 Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& o) {
   PH_RETURN_IF_ERROR(o.check());
@@ -290,24 +348,15 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   Landmarks2D lm;
   internal::addMidlinePoints(outline, *mid, seg->confidence, o, lm);
   internal::addSidePoints(outline, *mid, view->facing_left, seg->confidence, o, lm);
-
-  // Back to the photo's own pixels.
-  const int W = rgb.cols, H = rgb.rows;
-  ProfileResult result;
-  result.facing_left = view->facing_left;
-  result.segmentation_confidence = seg->confidence;
-  result.head_height_px = mid->head_h;
-  auto toPhoto = [&](Vec2f p) {
-    if (view->facing_left) p.x() = float(W) - p.x();
-    return p;
-  };
-  for (Landmark2D& l : lm) l.position = toPhoto(l.position);
-  result.landmarks = std::move(lm);
-  const int i_end = mid->neck_row >= 0 ? mid->neck_row : int(outline.front.size()) - 1;
-  for (int i = 0; i <= i_end; ++i) result.outline.push_back(toPhoto(outline.front[size_t(i)]));
-  result.mask = Raster<uint8_t>(W, H);
-  std::copy(seg->mask.datastart, seg->mask.dataend, result.mask.data.begin());
-  return result;
+  const internal::ProfileLabels labels = internal::labelProfile(outline, *mid, o);
+  const int radius = std::max(2, int(o.labels.outline_window * view->hb));
+  // The top and back of the skull on hair are the hair's outline, not the skull's.
+  for (Landmark2D& l : lm)
+    if ((l.id == fdpId(11, 4) || l.id == fdpId(11, 6)) &&
+        internal::labelAt(labels, outline.mask, l.position, radius) == internal::kLabelHair)
+      l.confidence *= o.confidence.on_hair;
+  const internal::ProfileYaw yaw = internal::estimateYaw(outline, *mid, lm, view->facing_left, o);
+  return toPhotoResult(rgb, *seg, *view, outline, *mid, labels, radius, yaw, std::move(lm));
 }
 
 std::string profileResultJson(const ProfileResult& r, bool include_outline) {
@@ -316,6 +365,8 @@ std::string profileResultJson(const ProfileResult& r, bool include_outline) {
   j["facing"] = r.facing_left ? "left" : "right";
   j["segmentation_confidence"] = r.segmentation_confidence;
   j["head_height_px"] = r.head_height_px;
+  j["yaw_deg"] = r.yaw_deg;
+  j["yaw_confidence"] = r.yaw_confidence;
   j["landmarks"] = nlohmann::json::object();
   for (const Landmark2D& l : r.landmarks)
     j["landmarks"][l.id] = {
@@ -324,6 +375,10 @@ std::string profileResultJson(const ProfileResult& r, bool include_outline) {
     nlohmann::json o = nlohmann::json::array();
     for (const Vec2f& p : r.outline) o.push_back({p.x(), p.y()});
     j["outline"] = o;
+    static const char* names[] = {"skin", "hair", "other"};
+    nlohmann::json labels = nlohmann::json::array();
+    for (const OutlineLabel l : r.outline_labels) labels.push_back(names[int(l)]);
+    j["outline_labels"] = labels;
   }
   return j.dump(2);
 }

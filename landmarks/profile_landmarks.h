@@ -35,6 +35,10 @@
 
 namespace ph {
 
+// What an outline point lies on: the fit uses skin points as silhouette, hair points (the hair's
+// outline, not the skull's) and others (clothing, a collar, a hand) not.
+enum class OutlineLabel : uint8_t { kSkin = 0, kHair = 1, kOther = 2 };
+
 struct ProfileResult {
   Landmarks2D landmarks;                 // photo pixels, ids above
   Raster<uint8_t> mask;                  // photo size; 255 on head, hair and neck
@@ -43,10 +47,20 @@ struct ProfileResult {
   float head_height_px = 0.0f;           // top of skull to menton
   std::vector<Vec2f>
       outline;  // photo pixels: the front outline from the top of the head to the neck
+  std::vector<OutlineLabel> outline_labels;  // per `outline` point
+  // Photo size; 255 on the part of `mask` labelled skin (face, ears, neck), 0 on hair and
+  // everything else. Labelled by a colour model learnt from the face's own skin.
+  Raster<uint8_t> skin_mask;
+  // The profile's yaw as synth/ defines it (90: a true profile, less: turned towards the
+  // camera), estimated from the visible eye's position behind the nasion; `yaw_confidence`
+  // 0 when the eye was not seen and `yaw_deg` is the 90-degree prior.
+  float yaw_deg = 90.0f;
+  float yaw_confidence = 0.0f;
 };
 
 // The result as JSON text: {"view":"profile","facing":"left"|"right","segmentation_confidence",
-// "head_height_px","landmarks":{id:{x,y,confidence}},"outline":[[x,y]...]}.
+// "head_height_px","yaw_deg","yaw_confidence","landmarks":{id:{x,y,confidence}},
+// "outline":[[x,y]...],"outline_labels":["skin"|"hair"|"other"...]}.
 std::string profileResultJson(const ProfileResult& result, bool include_outline = true);
 
 // Errors: INVALID_ARGUMENT (options or an empty image), NO_HEAD, WRONG_VIEW, HEAD_CROPPED,

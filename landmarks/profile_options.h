@@ -89,6 +89,12 @@ struct AnthropometricPriors {
   //   forward of it.
   float gonion_below_tragion = 0.46f;
   float gonion_forward_of_tragion = 0.06f;
+  // The outer canthus (exocanthion) from the nasion, in F: to the side by about 4.5 cm (half the
+  // intercanthal width 3.3 cm plus the eye fissure 3.1 cm, Farkas 1994, less the fissure's
+  // slant) and about 1.9 cm behind it; measured on 30 ICT-FaceKit identities' 3D points as
+  // 0.354 +- 0.033 and 0.155 +- 0.021 F (the template's 0.42 and 0.19), their ICT means rounded up.
+  float canthus_lateral_of_nasion = 0.36f;
+  float canthus_behind_nasion = 0.16f;
 
   Status check() const;
 };
@@ -379,6 +385,39 @@ struct ProfileEyeOptions {
   Status check() const;
 };
 
+// Skin, hair and other labels of the head mask, and the yaw estimate's range.
+struct ProfileLabelOptions {
+  // The skin model (cheek window pixels, the eye stage's skin window) needs this many pixels.
+  int min_reference_pixels = 30;
+  // Skin: chromaticity (r, g over R + G + B, which shading does not change) within
+  // `skin_max_spreads` robust spreads of the cheek's (spreads at least `min_chroma_spread`: a
+  // rendered or smooth face has almost none) and within `skin_max_chroma` of it (skin against
+  // orange or khaki differs by 0.03 and more), intensity at least `skin_min_lightness` of the
+  // cheek's (the face's shaded side). Dark brown hair has nearly skin's chromaticity and is told
+  // by its intensity; on a greyscale photo intensity is all there is.
+  float min_chroma_spread = 0.006f;
+  float skin_max_spreads = 4.0f;
+  float skin_max_chroma = 0.04f;
+  float skin_min_lightness = 0.45f;
+  // Hair: not skin and darker (intensity) than `hair_max_lightness` of the cheek, above the neck.
+  // Grey or blond hair of the skin's lightness is not told from clothing (both "other").
+  float hair_max_lightness = 0.8f;
+  // Skin parts smaller than this fraction of the largest and away from it are not skin
+  // (skin-coloured pixels in hair, clutter of a skin-like hue).
+  float min_skin_part = 0.02f;
+  // Smaller skin parts within this of hv of the largest are skin too (the scalp between
+  // strands, skin between beard hairs): a third of the hair's usual thickness over the crown.
+  float skin_part_reach = 0.01f;
+  // An outline point's label: the majority over head pixels within this of hb (at least 2 px).
+  float outline_window = 0.01f;
+  // The yaw estimate is clamped to this range, degrees (beyond it the eye is hidden or the
+  // view is not a profile).
+  float yaw_min_deg = 45.0f;
+  float yaw_max_deg = 120.0f;
+
+  Status check() const;
+};
+
 // Confidences of the reported points, as factors of the segmentation confidence: outline
 // extrema are as sure as the outline; points defined by a deepest point or a prior less so;
 // points from appearance with priors least.
@@ -405,6 +444,9 @@ struct ProfileConfidences {
   float ear_seen = 0.35f;
   float ear_prior = 0.2f;
   float jaw_angle = 0.15f;  // gonion: no silhouette signature, a prior only
+  // Top and back of the skull on hair: the hair's outline, not the skull's (the fit takes the
+  // cranium under hair from its prior); below the pipeline's 0.5 cut.
+  float on_hair = 0.3f;
 
   Status check() const;
 };
@@ -429,6 +471,7 @@ struct ProfileOptions {
   ProfileOutlineOptions outline;
   ProfileSideOptions side;
   ProfileEyeOptions eye;
+  ProfileLabelOptions labels;
   ProfileConfidences confidence;
   AnthropometricPriors priors;
 

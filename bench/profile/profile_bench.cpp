@@ -65,6 +65,124 @@ bool outlinePoint(const std::string& id) {
          id != "fdp.8.4" && id != "fdp.11.1";
 }
 
+// The realistic section (--realistic N): ICT heads through a pinhole camera (normal and wide
+// lens, the head near and far), over clutter, with many hair strands, the profile turned 60 to
+// 100 degrees. Ground truth for the hair label: the same render without strands.
+struct RealisticFigures {
+  int photos = 0, failed = 0;
+  std::map<std::string, int> failures;
+  std::vector<float> outline_err, iou, yaw_err, hair_acc, hair_recall, skin_recall;
+};
+
+void realisticPhoto(const ph::synth::SynthHead& head, int k, int width, int height,
+                    const ph::ProfileOptions& popt, const std::string& dump_dir,
+                    RealisticFigures& f) {
+  using namespace ph;
+  synth::PhotoOptions po;
+  po.width = width;
+  po.height = height;
+  po.yaw_deg = 60.0f + 40.0f * float((k * 7) % 16) / 15.0f;  // 60..100, spread over the seeds
+  po.projection = Projection::kPinhole;
+  po.focal_35mm = k % 2 ? 26.0f : 50.0f;  // a phone's main lens, a standard lens
+  po.head_fraction = k % 4 < 2 ? 0.5f : 0.4f;
+  po.head_offset = Vec2f(0.08f * float(k % 3 - 1), -0.04f);
+  po.background = synth::Background::kCluttered;
+  po.hair_strands = 200;
+  po.seed = uint64_t(5000 + k);
+  auto photo = synth::renderPhoto(head, po);
+  synth::PhotoOptions bald = po;
+  bald.hair_strands = 0;
+  auto plain = synth::renderPhoto(head, bald);
+  if (!photo || !plain) return;
+  ++f.photos;
+  if (!dump_dir.empty()) {
+    std::filesystem::create_directories(dump_dir);
+    cv::Mat src(height, width, CV_8UC3, photo->image.pixels.data()), bgr;
+    cv::cvtColor(src, bgr, cv::COLOR_RGB2BGR);
+    cv::imwrite(dump_dir + "/real_" + std::to_string(k) + ".png", bgr);
+  }
+  auto res = detectProfile(photo->image, popt);
+  if (!res) {
+    ++f.failed;
+    f.failures[std::string(errorCodeName(res.code()))]++;
+    std::fprintf(stderr, "realistic %d (yaw %.0f, %.0f mm): %s\n", k, po.yaw_deg, po.focal_35mm,
+                 res.error().toString().c_str());
+    return;
+  }
+  double inter = 0, uni = 0, hair_ok = 0, hair_n = 0;
+  double gt_hair = 0, gt_skin = 0, hair_as_skin = 0, skin_as_hair = 0;
+  for (size_t i = 0; i < photo->mask.data.size(); ++i) {
+    const bool a = photo->mask.data[i] >= 128, b = res->mask.data[i] >= 128;
+    inter += a && b;
+    uni += a || b;
+    // Hair label accuracy over the pixels that are head or hair in both.
+    if (a && b) {
+      // Hair: strand pixels, outside the bald head or drawn over it (the colour changed).
+      int diff = 0;
+      for (size_t ch = 0; ch < 3; ++ch)
+        diff = std::max(diff, std::abs(int(photo->image.pixels[3 * i + ch]) -
+                                       int(plain->image.pixels[3 * i + ch])));
+      const bool hair = plain->mask.data[i] < 128 || diff > 40;
+      hair_ok += hair == (res->skin_mask.data[i] < 128);
+      (hair ? gt_hair : gt_skin) += 1;
+      if (hair && res->skin_mask.data[i] >= 128) ++hair_as_skin;
+      if (!hair && res->skin_mask.data[i] < 128) ++skin_as_hair;
+      ++hair_n;
+    }
+  }
+  f.iou.push_back(uni > 0 ? float(inter / uni) : 0.0f);
+  if (hair_n > 0) f.hair_acc.push_back(float(hair_ok / hair_n));
+  if (gt_hair > 0) f.hair_recall.push_back(float(1.0 - hair_as_skin / gt_hair));
+  if (gt_skin > 0) f.skin_recall.push_back(float(1.0 - skin_as_hair / gt_skin));
+  f.yaw_err.push_back(std::abs(res->yaw_deg - po.yaw_deg));
+  std::fprintf(stderr, "realistic %d (yaw %.0f, %.0f mm): IoU %.3f, yaw %.1f\n", k, po.yaw_deg,
+               po.focal_35mm, f.iou.back(), res->yaw_deg);
+  for (const Landmark2D& l : photo->landmarks) {
+    if (!evaluated(l.id) || !outlinePoint(l.id)) continue;
+    if (const Landmark2D* d = findLandmark(res->landmarks, l.id))
+      f.outline_err.push_back(100.0f * (d->position - l.position).norm() / photo->head_height_px);
+  }
+}
+
+// Prints the realistic section's figures; the last line is its JSON.
+int runRealistic(const std::string& ict_dir, int n, int width, int height,
+                 const ph::ProfileOptions& popt, const std::string& dump_dir) {
+  using namespace ph;
+  if (ict_dir.empty() || !std::filesystem::exists(ict_dir)) {
+    std::fprintf(stderr, "the realistic section needs --ict-dir\n");
+    return 1;
+  }
+  auto model = synth::loadIctModel(ict_dir, 30);
+  if (!model) {
+    std::fprintf(stderr, "ICT: %s\n", model.error().toString().c_str());
+    return 1;
+  }
+  RealisticFigures f;
+  for (int k = 0; k < n; ++k) {
+    synth::IctOptions io;
+    io.seed = uint64_t(300 + k);
+    auto h = synth::makeIctHead(*model, io);
+    if (h) realisticPhoto(*h, k, width, height, popt, dump_dir, f);
+  }
+  for (auto& [what, c] : f.failures) std::printf("failure %-28s %d\n", what.c_str(), c);
+  auto p90 = [](std::vector<float> v) {
+    if (v.empty()) return NAN;
+    std::sort(v.begin(), v.end());
+    return v[size_t(0.9 * double(v.size() - 1))];
+  };
+  std::printf(
+      "{\"realistic_photos\": %d, \"realistic_failed\": %d, \"realistic_success_rate\": %.3f, "
+      "\"realistic_median_err_pct_outline_points\": %.3f, \"realistic_silhouette_iou\": %.4f, "
+      "\"realistic_silhouette_iou_min\": %.4f, \"realistic_yaw_err_deg_median\": %.2f, "
+      "\"realistic_yaw_err_deg_p90\": %.2f, \"realistic_hair_label_accuracy\": %.4f, "
+      "\"realistic_hair_recall\": %.4f, \"realistic_skin_recall\": %.4f}\n",
+      f.photos, f.failed, f.photos ? double(f.photos - f.failed) / f.photos : 0.0,
+      median(f.outline_err), median(f.iou),
+      f.iou.empty() ? 0.0f : *std::min_element(f.iou.begin(), f.iou.end()), median(f.yaw_err),
+      p90(f.yaw_err), median(f.hair_acc), median(f.hair_recall), median(f.skin_recall));
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -74,6 +192,7 @@ int main(int argc, char** argv) {
   int n_template = 8, n_ict = 8, width = 480, height = 600, resample_height = 0;
   float pitch_deg = 0;  // --pitch: camera pitch of every render (> 0 looks from above)
   float nod_deg = 0;    // --nod: the photo turned in its plane (the head nodding), degrees
+  int n_realistic = 0;  // --realistic N: only the realistic section, N photos (needs --ict-dir)
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--ict-dir") ict_dir = argv[i + 1];
@@ -87,6 +206,7 @@ int main(int argc, char** argv) {
     if (a == "--resample-height") resample_height = std::atoi(argv[i + 1]);
     if (a == "--pitch") pitch_deg = float(std::atof(argv[i + 1]));
     if (a == "--nod") nod_deg = float(std::atof(argv[i + 1]));
+    if (a == "--realistic") n_realistic = std::atoi(argv[i + 1]);
   }
   cv::setNumThreads(1);
   // --image FILE: run the detector on one photo and print its JSON (for inspection).
@@ -98,10 +218,34 @@ int main(int argc, char** argv) {
       if (r && !dump_dir.empty()) {
         cv::Mat m(r->mask.height, r->mask.width, CV_8U, r->mask.data.data());
         cv::imwrite(dump_dir + "/image_mask.png", m);
+        cv::imwrite(dump_dir + "/image_skin.png", cv::Mat(r->skin_mask.height, r->skin_mask.width,
+                                                          CV_8U, r->skin_mask.data.data()));
+        // The outline over the photo: skin points green, hair points red, others blue.
+        cv::Mat src(img->height, img->width, img->channels == 1 ? CV_8U : CV_8UC3,
+                    img->pixels.data()),
+            bgr;
+        cv::cvtColor(src, bgr, img->channels == 1 ? cv::COLOR_GRAY2BGR : cv::COLOR_RGB2BGR);
+        std::vector<std::vector<cv::Point>> cs;
+        cv::findContours(m.clone(), cs, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+        cv::drawContours(bgr, cs, -1, {255, 255, 0}, 1);
+        for (size_t i = 0; i < r->outline.size(); ++i) {
+          const int lab = i < r->outline_labels.size() ? int(r->outline_labels[i]) : 0;
+          const cv::Scalar col = lab == 0   ? cv::Scalar(0, 255, 0)
+                                 : lab == 1 ? cv::Scalar(0, 0, 255)
+                                            : cv::Scalar(255, 0, 0);
+          cv::circle(bgr, cv::Point(int(r->outline[i].x()), int(r->outline[i].y())), 1, col,
+                     cv::FILLED);
+        }
+        for (const Landmark2D& l : r->landmarks)
+          cv::circle(bgr, cv::Point(int(l.position.x()), int(l.position.y())), 3, {255, 0, 255},
+                     cv::FILLED);
+        cv::imwrite(dump_dir + "/image_overlay.png", bgr);
       }
       std::printf("%s\n", r ? profileResultJson(*r, false).c_str() : r.error().toString().c_str());
       return r ? 0 : 1;
     }
+
+  if (n_realistic > 0) return runRealistic(ict_dir, n_realistic, width, height, popt, dump_dir);
 
   std::vector<synth::SynthHead> heads;
   auto tmpl = loadTemplateHead();

@@ -111,4 +111,28 @@ void addMidlinePoints(const ProfileOutline& c, const ProfileMidline& m, float co
 void addSidePoints(const ProfileOutline& c, const ProfileMidline& m, bool left_side, float conf,
                    const ProfileOptions& o, Landmarks2D& lm);
 
+// Pixel labels of the canonical mask (ProfileLabels::labels).
+constexpr uint8_t kLabelSkin = 0, kLabelHair = 1, kLabelOther = 2, kLabelBackground = 3;
+
+struct ProfileLabels {
+  cv::Mat labels;           // CV_8U, canonical, kLabel* per pixel
+  bool skin_found = false;  // the cheek gave a skin model (else every head pixel is "other")
+};
+
+// Skin, hair and other on the canonical mask, by a skin model learnt from the cheek.
+ProfileLabels labelProfile(const ProfileOutline& c, const ProfileMidline& m,
+                           const ProfileOptions& o);
+
+// The majority label of the head pixels within `radius` of p (skin on ties).
+uint8_t labelAt(const ProfileLabels& l, const cv::Mat& mask, const Vec2f& p, int radius);
+
+struct ProfileYaw {
+  float yaw_deg = 90.0f;  // synth's convention: 90 a true profile, less turned to the camera
+  float confidence = 0;   // 0: the visible eye was not found, the prior
+};
+
+// The yaw from the visible outer canthus behind the nasion (lm: canonical points so far).
+ProfileYaw estimateYaw(const ProfileOutline& c, const ProfileMidline& m, const Landmarks2D& lm,
+                       bool left_side, const ProfileOptions& o);
+
 }  // namespace ph::internal

@@ -9,6 +9,11 @@ photohead_add_test(profile_landmarks_test SOURCES profile_landmarks_test.cpp
 # The profile detector's stages one by one (landmarks/internal/profile_stages.h).
 photohead_add_test(profile_stages_test SOURCES profile_stages_test.cpp
   LIBS photohead_landmarks photohead_opencv nlohmann_json::nlohmann_json)
+# Realistic renders of ICT people (clutter, hair, pinhole, 60-100 degrees); needs synth.
+if(TARGET photohead_synth)
+  photohead_add_test(profile_realistic_test SOURCES profile_realistic_test.cpp
+    LIBS photohead_landmarks photohead_synth)
+endif()
 # The head-pose tests and the skin-tone profile test render the template head.
 if(TARGET photohead_synth AND TARGET photohead_head)
   foreach(t landmarks_test profile_landmarks_test profile_stages_test)
