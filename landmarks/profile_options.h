@@ -89,12 +89,14 @@ struct AnthropometricPriors {
   //   forward of it.
   float gonion_below_tragion = 0.46f;
   float gonion_forward_of_tragion = 0.06f;
-  // The outer canthus (exocanthion) from the nasion, in F: to the side by about 4.5 cm (half the
-  // intercanthal width 3.3 cm plus the eye fissure 3.1 cm, Farkas 1994, less the fissure's
-  // slant) and about 1.9 cm behind it; measured on 30 ICT-FaceKit identities' 3D points as
-  // 0.354 +- 0.033 and 0.155 +- 0.021 F (the template's 0.42 and 0.19), their ICT means rounded up.
-  float canthus_lateral_of_nasion = 0.36f;
-  float canthus_behind_nasion = 0.16f;
+  // The outer eye corner as the eye stage finds it from the nasion on the outline, in F, for
+  // the yaw estimate: to the side by 0.33 and behind by 0.11, least squares over 20 renders of
+  // ICT-FaceKit people 700-723 (not the benchmark's) at yaws 60-97 through 26 and 50 mm lenses.
+  // The true exocanthion's 3D offsets are 0.354 +- 0.033 and 0.155 +- 0.021 F (30 ICT people;
+  // about 4.5 and 1.9 cm over a 12 cm face, Farkas 1994); the eye white's rear end, which the eye
+  // stage reports, lies in front of the soft-tissue corner.
+  float canthus_lateral_of_nasion = 0.33f;
+  float canthus_behind_nasion = 0.11f;
 
   Status check() const;
 };

@@ -72,6 +72,7 @@ struct RealisticFigures {
   int photos = 0, failed = 0;
   std::map<std::string, int> failures;
   std::vector<float> outline_err, iou, yaw_err, hair_acc, hair_recall, skin_recall;
+  std::vector<float> yaw_err_seen;  // where the eye was seen (the others report the prior, 90)
 };
 
 void realisticPhoto(const ph::synth::SynthHead& head, int k, int width, int height,
@@ -135,6 +136,7 @@ void realisticPhoto(const ph::synth::SynthHead& head, int k, int width, int heig
   if (gt_hair > 0) f.hair_recall.push_back(float(1.0 - hair_as_skin / gt_hair));
   if (gt_skin > 0) f.skin_recall.push_back(float(1.0 - skin_as_hair / gt_skin));
   f.yaw_err.push_back(std::abs(res->yaw_deg - po.yaw_deg));
+  if (res->yaw_confidence > 0) f.yaw_err_seen.push_back(f.yaw_err.back());
   std::fprintf(stderr, "realistic %d (yaw %.0f, %.0f mm): IoU %.3f, yaw %.1f\n", k, po.yaw_deg,
                po.focal_35mm, f.iou.back(), res->yaw_deg);
   for (const Landmark2D& l : photo->landmarks) {
@@ -175,11 +177,13 @@ int runRealistic(const std::string& ict_dir, int n, int width, int height,
       "\"realistic_median_err_pct_outline_points\": %.3f, \"realistic_silhouette_iou\": %.4f, "
       "\"realistic_silhouette_iou_min\": %.4f, \"realistic_yaw_err_deg_median\": %.2f, "
       "\"realistic_yaw_err_deg_p90\": %.2f, \"realistic_hair_label_accuracy\": %.4f, "
-      "\"realistic_hair_recall\": %.4f, \"realistic_skin_recall\": %.4f}\n",
+      "\"realistic_hair_recall\": %.4f, \"realistic_skin_recall\": %.4f, "
+      "\"realistic_yaw_estimated\": %zu, \"realistic_yaw_err_deg_median_estimated\": %.2f}\n",
       f.photos, f.failed, f.photos ? double(f.photos - f.failed) / f.photos : 0.0,
       median(f.outline_err), median(f.iou),
       f.iou.empty() ? 0.0f : *std::min_element(f.iou.begin(), f.iou.end()), median(f.yaw_err),
-      p90(f.yaw_err), median(f.hair_acc), median(f.hair_recall), median(f.skin_recall));
+      p90(f.yaw_err), median(f.hair_acc), median(f.hair_recall), median(f.skin_recall),
+      f.yaw_err_seen.size(), median(f.yaw_err_seen));
   return 0;
 }
 
