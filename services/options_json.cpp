@@ -62,6 +62,8 @@ void toJson(Json& j, const FaceWindow& o);
 void fromJson(const Json& j, FaceWindow& o);
 void toJson(Json& j, const ProfileEyeOptions& o);
 void fromJson(const Json& j, ProfileEyeOptions& o);
+void toJson(Json& j, const ProfileLabelOptions& o);
+void fromJson(const Json& j, ProfileLabelOptions& o);
 void toJson(Json& j, const ProfileConfidences& o);
 void fromJson(const Json& j, ProfileConfidences& o);
 void toJson(Json& j, const ProfileOptions& o);
@@ -489,8 +491,8 @@ void fromJson(const Json& j, FrontLandmarksOptions& o) {
   get(j, "find_pupils", o.find_pupils);
 }
 
-// AnthropometricPriors: 27 fields.
-static_assert(fieldCount<AnthropometricPriors>() == 27,
+// AnthropometricPriors: 29 fields.
+static_assert(fieldCount<AnthropometricPriors>() == 29,
               "AnthropometricPriors: a field is missing below");
 void toJson(Json& j, const AnthropometricPriors& o) {
   j = Json::object();
@@ -521,6 +523,8 @@ void toJson(Json& j, const AnthropometricPriors& o) {
   put(j, "otobasion_above_center", o.otobasion_above_center);
   put(j, "gonion_below_tragion", o.gonion_below_tragion);
   put(j, "gonion_forward_of_tragion", o.gonion_forward_of_tragion);
+  put(j, "canthus_lateral_of_nasion", o.canthus_lateral_of_nasion);
+  put(j, "canthus_behind_nasion", o.canthus_behind_nasion);
 }
 void fromJson(const Json& j, AnthropometricPriors& o) {
   get(j, "nose_tip_height", o.nose_tip_height);
@@ -550,6 +554,8 @@ void fromJson(const Json& j, AnthropometricPriors& o) {
   get(j, "otobasion_above_center", o.otobasion_above_center);
   get(j, "gonion_below_tragion", o.gonion_below_tragion);
   get(j, "gonion_forward_of_tragion", o.gonion_forward_of_tragion);
+  get(j, "canthus_lateral_of_nasion", o.canthus_lateral_of_nasion);
+  get(j, "canthus_behind_nasion", o.canthus_behind_nasion);
 }
 
 // ProfileSegmentationOptions: 44 fields.
@@ -898,8 +904,39 @@ void fromJson(const Json& j, ProfileEyeOptions& o) {
   get(j, "brow_edge_clear", o.brow_edge_clear);
 }
 
-// ProfileConfidences: 18 fields.
-static_assert(fieldCount<ProfileConfidences>() == 18,
+// ProfileLabelOptions: 11 fields.
+static_assert(fieldCount<ProfileLabelOptions>() == 11,
+              "ProfileLabelOptions: a field is missing below");
+void toJson(Json& j, const ProfileLabelOptions& o) {
+  j = Json::object();
+  put(j, "min_reference_pixels", o.min_reference_pixels);
+  put(j, "min_chroma_spread", o.min_chroma_spread);
+  put(j, "skin_max_spreads", o.skin_max_spreads);
+  put(j, "skin_max_chroma", o.skin_max_chroma);
+  put(j, "skin_min_lightness", o.skin_min_lightness);
+  put(j, "hair_max_lightness", o.hair_max_lightness);
+  put(j, "min_skin_part", o.min_skin_part);
+  put(j, "skin_part_reach", o.skin_part_reach);
+  put(j, "outline_window", o.outline_window);
+  put(j, "yaw_min_deg", o.yaw_min_deg);
+  put(j, "yaw_max_deg", o.yaw_max_deg);
+}
+void fromJson(const Json& j, ProfileLabelOptions& o) {
+  get(j, "min_reference_pixels", o.min_reference_pixels);
+  get(j, "min_chroma_spread", o.min_chroma_spread);
+  get(j, "skin_max_spreads", o.skin_max_spreads);
+  get(j, "skin_max_chroma", o.skin_max_chroma);
+  get(j, "skin_min_lightness", o.skin_min_lightness);
+  get(j, "hair_max_lightness", o.hair_max_lightness);
+  get(j, "min_skin_part", o.min_skin_part);
+  get(j, "skin_part_reach", o.skin_part_reach);
+  get(j, "outline_window", o.outline_window);
+  get(j, "yaw_min_deg", o.yaw_min_deg);
+  get(j, "yaw_max_deg", o.yaw_max_deg);
+}
+
+// ProfileConfidences: 19 fields.
+static_assert(fieldCount<ProfileConfidences>() == 19,
               "ProfileConfidences: a field is missing below");
 void toJson(Json& j, const ProfileConfidences& o) {
   j = Json::object();
@@ -921,6 +958,7 @@ void toJson(Json& j, const ProfileConfidences& o) {
   put(j, "ear_seen", o.ear_seen);
   put(j, "ear_prior", o.ear_prior);
   put(j, "jaw_angle", o.jaw_angle);
+  put(j, "on_hair", o.on_hair);
 }
 void fromJson(const Json& j, ProfileConfidences& o) {
   get(j, "nasion", o.nasion);
@@ -941,10 +979,11 @@ void fromJson(const Json& j, ProfileConfidences& o) {
   get(j, "ear_seen", o.ear_seen);
   get(j, "ear_prior", o.ear_prior);
   get(j, "jaw_angle", o.jaw_angle);
+  get(j, "on_hair", o.on_hair);
 }
 
-// ProfileOptions: 17 fields.
-static_assert(fieldCount<ProfileOptions>() == 17, "ProfileOptions: a field is missing below");
+// ProfileOptions: 18 fields.
+static_assert(fieldCount<ProfileOptions>() == 18, "ProfileOptions: a field is missing below");
 void toJson(Json& j, const ProfileOptions& o) {
   j = Json::object();
   put(j, "work_height", o.work_height);
@@ -962,6 +1001,7 @@ void toJson(Json& j, const ProfileOptions& o) {
   put(j, "outline", o.outline);
   put(j, "side", o.side);
   put(j, "eye", o.eye);
+  put(j, "labels", o.labels);
   put(j, "confidence", o.confidence);
   put(j, "priors", o.priors);
 }
@@ -981,6 +1021,7 @@ void fromJson(const Json& j, ProfileOptions& o) {
   get(j, "outline", o.outline);
   get(j, "side", o.side);
   get(j, "eye", o.eye);
+  get(j, "labels", o.labels);
   get(j, "confidence", o.confidence);
   get(j, "priors", o.priors);
 }

@@ -185,6 +185,8 @@ void addBuildReport(const BuildRecord& r, const QaResult& qa, const std::string&
   report["profile"] = {{"facing_left", prof.facing_left},
                        {"segmentation_confidence", prof.segmentation_confidence},
                        {"head_height_px", prof.head_height_px},
+                       {"yaw_deg", prof.yaw_deg},
+                       {"yaw_confidence", prof.yaw_confidence},
                        {"landmarks", landmarksJson(prof.landmarks)}};
   report["corrected_landmarks"] = {{"front", r.front.corrected}, {"profile", r.profile.corrected}};
   const TextureStats& st = r.texture.stats;
