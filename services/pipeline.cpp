@@ -407,10 +407,13 @@ Expected<FitResult> fitToPhotos(const FitTemplate& tmpl, const ShapeModel& model
   inputs.front = frontFitView(photos, front, mask, front_scale, options);
   inputs.profile = profileFitView(photos, profile, options);
   using Prior = PipelineOptions::ShapePrior;
+  // Points a reviewer placed are trusted as detections are not: the refinement then follows
+  // them where the model alone cannot.
+  const bool reviewed = !front.corrected.empty() || !profile.corrected.empty();
   auto fit = options.shape_prior == Prior::kOff
                  ? fitHead(tmpl, inputs, options.fit)
                  : fitHeadWithPrior(tmpl, model, inputs, options.fit, options.model_fit,
-                                    options.shape_prior == Prior::kModelThenRefine);
+                                    options.shape_prior == Prior::kModelThenRefine || reviewed);
   if (!fit) return inStage(fit.error(), "fitting");
   fit->front_camera =
       scaledCamera(fit->front_camera, 1.0f / front_scale, photos.front.width, photos.front.height);

@@ -94,7 +94,8 @@ struct PipelineOptions {
   // outputs the statistical model's fit (stage 1, with its residuals measured at its own
   // cameras); kModelThenRefine refines that by fitHead. On clean renders the refinement gains a
   // little; on varied photos (perspective, hair, other light) it follows the landmark and
-  // silhouette errors and loses far more (bench/RESULTS.md), so the model alone is the default.
+  // silhouette errors and loses far more (bench/RESULTS.md), so the model alone is the default;
+  // a refit with a reviewer's corrected landmarks refines, to follow them.
   enum class ShapePrior { kOff, kModelOnly, kModelThenRefine };
   ShapePrior shape_prior = ShapePrior::kModelOnly;
   ModelFitOptions model_fit;
