@@ -75,6 +75,7 @@ Json qaFigures(const BuildRecord& r, float face_width) {
   qa["contour_matches"] = {fit.contour_matches[0], fit.contour_matches[1]};
   qa["seam_delta_e_before"] = st.seam_delta_e_before;
   qa["seam_delta_e_after"] = st.seam_delta_e_after;
+  qa["seam_delta_e_transferred"] = st.seam_delta_e_transferred;
   qa["texture_coverage"] = {{"front", st.coverage_front},
                             {"side", st.coverage_side},
                             {"filled", st.coverage_filled},
@@ -130,13 +131,13 @@ QaResult assessBuild(const BuildRecord& r, const FrontMask& front_mask, const Qa
   component("landmark_fit", 1.0 - (rel - o.landmark_full) / o.landmark_span, why);
   component("seam", 1.0 - (st.seam_delta_e_after - o.seam_full) / o.seam_span,
             "visible colour step at the front/side seam");
-  // A large colour step between the photos before any blending means the light changed
-  // between the shots or the photos show two people; the geometry alone hardly tells.
+  // A colour step between the photos that a global colour transfer does not remove (a change of
+  // light or white balance would be removed) means they show two people or a misplaced texture.
   component("photo_agreement",
-            1.0 - (st.seam_delta_e_before - o.photo_agreement_full) / o.photo_agreement_span,
-            "the skin colour differs between the photos (delta E " +
-                std::to_string(int(std::lround(st.seam_delta_e_before))) +
-                "): the light changed between them, or they show different people");
+            1.0 - (st.seam_delta_e_transferred - o.photo_agreement_full) / o.photo_agreement_span,
+            "the skin differs between the photos beyond a change of light (delta E " +
+                std::to_string(int(std::lround(st.seam_delta_e_transferred))) +
+                " after a colour transfer): they may show different people");
   if (profile_iou >= 0)
     component("silhouette", (profile_iou - o.silhouette_zero) / o.silhouette_span,
               "the fitted head's profile silhouette departs from the photo's");

@@ -176,6 +176,8 @@ Expected<TextureResult> TextureBuilder::build(const Mesh& fitted, const TextureP
   const auto pairs = internal::seamPairs(m, result.source);
   st.seam_pairs = int(pairs.size());
   st.seam_delta_e_before = internal::meanSeamDeltaE(pairs, result.texture);
+  st.seam_delta_e_transferred =
+      internal::lightTolerantSeamDeltaE(pairs, result.source, result.texture);
   cpu_t = threadCpuMs();
   if (m.options.seam_blend) PH_RETURN_IF_ERROR(internal::levelSeam(m, std::move(obs), &result));
   st.seam_delta_e_after = internal::meanSeamDeltaE(pairs, result.texture);

@@ -168,6 +168,9 @@ enum class TexelSource : uint8_t {
 struct TextureStats {
   double seam_delta_e_before = 0.0;  // mean CIEDE2000 over texel pairs straddling front/side
   double seam_delta_e_after = 0.0;
+  // seam_delta_e_before after a global colour transfer from the side onto the front texels:
+  // light-tolerant photo agreement
+  double seam_delta_e_transferred = 0.0;
   int seam_pairs = 0;
   // Fractions of the texels on the mesh (TexelSource != kNone).
   double coverage_front = 0.0, coverage_side = 0.0, coverage_filled = 0.0;

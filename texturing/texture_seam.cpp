@@ -38,6 +38,27 @@ double meanSeamDeltaE(std::span<const std::pair<int32_t, int32_t>> pairs, const 
   return pairs.empty() ? 0.0 : sum / double(pairs.size());
 }
 
+double lightTolerantSeamDeltaE(std::span<const std::pair<int32_t, int32_t>> pairs,
+                               const Raster<uint8_t>& source, const Image& texture) {
+  if (pairs.empty()) return 0.0;
+  const uint8_t* tex = texture.pixels.data();
+  const uint8_t front = uint8_t(TexelSource::kFront);
+  std::vector<std::pair<Lab, Lab>> lab;  // (front, side)
+  lab.reserve(pairs.size());
+  double shift[3] = {0, 0, 0};
+  for (auto [i, j] : pairs) {
+    if (source.data[size_t(i)] != front) std::swap(i, j);
+    const Lab f = srgb8ToLab(tex + 3 * size_t(i)), s = srgb8ToLab(tex + 3 * size_t(j));
+    shift[0] += f.l - s.l, shift[1] += f.a - s.a, shift[2] += f.b - s.b;
+    lab.emplace_back(f, s);
+  }
+  for (double& d : shift) d /= double(pairs.size());
+  double sum = 0.0;
+  for (const auto& [f, s] : lab)
+    sum += ciede2000(f, Lab{s.l + shift[0], s.a + shift[1], s.b + shift[2]});
+  return sum / double(pairs.size());
+}
+
 bool upsampleCells(const TemplateTables& t, std::span<const float> cell_value,
                    std::span<const uint8_t> has, int x, int y, int island, Vec3f* out) {
   const float gx = (x + 0.5f) / t.cell - 0.5f, gy = (y + 0.5f) / t.cell - 0.5f;

@@ -147,7 +147,10 @@ TEST_F(PipelineTest, BuildsAValidRiggedGlbWithAReport) {
 
 // A profile whose skin is another colour (other light, or another person) is flagged with a
 // reason; the true pair is not.
-TEST_F(PipelineTest, PhotosOfDifferentColourAreFlagged) {
+// A profile photo taken at another exposure (the same person, darker) shows a large colour step
+// at the seam before any correction, but photo agreement, read after a global colour transfer,
+// does not take it for two people: real pairs are usually lit differently (issue 19).
+TEST_F(PipelineTest, PhotosLitDifferentlyStillAgree) {
   nlohmann::json same, other;
   auto a =
       pipeline_->build(dir_ / "front.jpg", dir_ / "profile.jpg", {dir_ / "a.glb", {}, {}}, &same);
@@ -155,14 +158,13 @@ TEST_F(PipelineTest, PhotosOfDifferentColourAreFlagged) {
                             {dir_ / "b.glb", {}, {}}, &other);
   ASSERT_TRUE(a.ok() && b.ok());
   EXPECT_EQ(same["qa"]["scores"]["photo_agreement"].get<double>(), 1.0)
-      << same["qa"]["seam_delta_e_before"];
-  EXPECT_LT(other["qa"]["scores"]["photo_agreement"].get<double>(), 0.6)
-      << other["qa"]["seam_delta_e_before"];
-  EXPECT_LT(b->quality, 0.6);
-  bool reason = false;
-  for (const auto& r : other["qa"]["reasons"])
-    reason |= r.get<std::string>().rfind("photo_agreement:", 0) == 0;
-  EXPECT_TRUE(reason) << other["qa"]["reasons"];
+      << same["qa"]["seam_delta_e_transferred"];
+  // The raw step is large (the old score flagged it), the transferred one is not.
+  EXPECT_GT(other["qa"]["seam_delta_e_before"].get<double>(), 15.0);
+  EXPECT_LT(other["qa"]["seam_delta_e_transferred"].get<double>(),
+            0.5 * other["qa"]["seam_delta_e_before"].get<double>());
+  EXPECT_GE(other["qa"]["scores"]["photo_agreement"].get<double>(), 0.9)
+      << other["qa"]["seam_delta_e_transferred"];
 }
 
 TEST_F(PipelineTest, InputErrorsKeepTheirCodes) {

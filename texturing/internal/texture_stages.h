@@ -278,6 +278,11 @@ std::vector<std::pair<int32_t, int32_t>> seamPairs(const TemplateTables& t,
                                                    const Raster<uint8_t>& source);
 // Mean CIEDE2000 over the pairs; 0 without pairs.
 double meanSeamDeltaE(std::span<const std::pair<int32_t, int32_t>> pairs, const Image& texture);
+// The same after the side texels' mean CIELAB is moved onto the front texels' (a global colour
+// transfer): what remains is not a change of exposure, white balance or overall light between
+// the photos, but of the skin itself (another person, a misplaced texture).
+double lightTolerantSeamDeltaE(std::span<const std::pair<int32_t, int32_t>> pairs,
+                               const Raster<uint8_t>& source, const Image& texture);
 
 // Bilinear read-back of per-cell values (cells*3) at texel (x, y), restricted to cells of the
 // texel's island that have a value; false when no such cell is near.
