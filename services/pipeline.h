@@ -48,16 +48,19 @@ struct HeadTopOptions {
 };
 
 // How the QA report scores a build (docs/report.md): each component maps a figure linearly
-// onto 0..1 and the quality is the weakest component. The scores flag failures; they do not
-// rank good heads (bench/RESULTS.md has the figures the bounds come from).
+// onto 0..1 and flags what it measures with a reason when weak. The quality, which orders the
+// review queue, is the landmark fit (capped when the profile was not registered): on the
+// realistic bench it is the only component that follows the true error (Spearman 0.33; the
+// seam, photo agreement and silhouette components run against it), see bench/RESULTS.md.
 struct QaOptions {
   double reason_below = 0.6;  // components scoring below this give a reason in the report
   // Front landmark RMS / face width: full marks up to landmark_full, none landmark_span above.
-  double landmark_full = 0.012, landmark_span = 0.025;
+  // Realistic bench, 117 built pairs: 5th percentile 0.0215, median 0.029, 95th 0.045.
+  double landmark_full = 0.02, landmark_span = 0.03;
   // Delta E of the front/side seam after blending: full marks up to seam_full.
   double seam_full = 2.0, seam_span = 6.0;
-  // Delta E of the skin between the photos before blending: a large step means the light
-  // changed between the shots or the photos show two people.
+  // Delta E of the skin between the photos after a global colour transfer: a large step that
+  // a change of light does not explain.
   double photo_agreement_full = 10.0, photo_agreement_span = 10.0;
   // Profile silhouette IoU (the photo mask has hair and neck the bald template lacks, so
   // silhouette_zero + silhouette_span is already good): 0 at silhouette_zero.

@@ -111,13 +111,14 @@ QaResult assessBuild(const BuildRecord& r, const FrontMask& front_mask, const Qa
   qa["silhouette_iou"] = {front_iou >= 0 ? Json(front_iou) : Json(nullptr),
                           profile_iou >= 0 ? Json(profile_iou) : Json(nullptr)};
 
-  // Overall score: the weakest component, with a reason for each weak one.
+  // Each component gets a score and, when weak, a reason; the quality is the landmark fit's
+  // score, capped by the profile's (see QaOptions).
   Json reasons = Json::array();
   double score = 1.0;
   const auto component = [&](const std::string& name, double value, const std::string& why) {
     value = std::clamp(value, 0.0, 1.0);
     qa["scores"][name] = value;
-    score = std::min(score, value);
+    if (name == "landmark_fit" || name == "profile") score = std::min(score, value);
     if (value < o.reason_below) reasons.push_back(name + ": " + why);
   };
   component("face_quality", face.overall,
@@ -125,8 +126,8 @@ QaResult assessBuild(const BuildRecord& r, const FrontMask& front_mask, const Qa
   const double rel = fit.landmark_rms_px[0] / face_width;
   char why[160];
   std::snprintf(why, sizeof why,
-                "the fitted head misses the front landmarks by %.1f%% of the face width (good "
-                "builds: 1.3 to 1.6%%)",
+                "the fitted head misses the front landmarks by %.1f%% of the face width (clean "
+                "renders: 1.3 to 1.6%%, realistic photos 2 to 4.5%%)",
                 100.0 * rel);
   component("landmark_fit", 1.0 - (rel - o.landmark_full) / o.landmark_span, why);
   component("seam", 1.0 - (st.seam_delta_e_after - o.seam_full) / o.seam_span,
