@@ -318,6 +318,24 @@ Expected<ProfileStage> detectProfileView(const DecodedPhotos& photos,
   return out;
 }
 
+// The profile stage's error stands unless the fallback applies (PipelineOptions::
+// front_only_fallback): then a profile stage without landmarks or mask.
+Expected<ProfileStage> frontOnlyFallback(FrontLandmarker& landmarker, const DecodedPhotos& photos,
+                                         const Error& profile_error,
+                                         const PipelineOptions& options) {
+  const ErrorCode c = profile_error.code;
+  if (!options.front_only_fallback ||
+      (c != ErrorCode::kNoHead && c != ErrorCode::kHeadCropped && c != ErrorCode::kWrongView))
+    return profile_error;
+  // A face turned away (and none frontal) is a head seen from the side that the profile stage
+  // could not read; no face at all, or a frontal one, is not a profile photo.
+  auto search = landmarker.findFaces(photos.profile);
+  if (!search || search->status.code() != ErrorCode::kWrongView) return profile_error;
+  ProfileStage out;
+  out.fallback_error = profile_error.toString();
+  return out;
+}
+
 // Front head mask: silhouette term for the fit, texture mask and QA. Optional: a photo whose
 // head cannot be segmented is still built, without the front silhouette.
 FrontMask segmentFront(const Image& front, const FaceDetection& face,
@@ -379,6 +397,7 @@ FitView profileFitView(const DecodedPhotos& photos, const ProfileStage& profile,
                        const PipelineOptions& options) {
   const float s = profile.small_scale;
   FitView v;
+  if (!profile.fallback_error.empty()) return v;  // no profile: the fit ignores the view
   v.camera = scaledCamera(intrinsicsFor(photos.profile, photos.profile_info), s,
                           profile.mask_small.width, profile.mask_small.height);
   // Appearance-only profile points (ear, jaw angle, mouth corner) are priors with low
@@ -574,6 +593,7 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   if (!front) return front.error();
   clock.start("profile_landmarks");
   auto profile = detectProfileView(*photos, o, corrections);
+  if (!profile) profile = frontOnlyFallback(*m.landmarker, *photos, profile.error(), o);
   if (!profile) return profile.error();
   clock.start("front_mask");
   const FrontMask front_mask = segmentFront(photos->front, front->landmarks.face, o);

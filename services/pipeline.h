@@ -83,6 +83,11 @@ struct PipelineOptions {
   int jpeg_quality = 90;         // embedded skin texture
   int segmentation_rows = 800;   // head segmentation and profile points run at most this high
   bool front_silhouette = true;  // segment the head in the front photo for fit, texture and QA
+  // When the profile stage fails (NO_HEAD, HEAD_CROPPED, WRONG_VIEW) on a photo in which the
+  // face search sees a face turned away and no frontal one, build from the front photo alone:
+  // depth from the shape prior, the profile component of QA caps the quality, and the report's
+  // `fallback` says why. A profile photo without a head, or a second front photo, still fails.
+  bool front_only_fallback = true;
   float min_profile_confidence = 0.5f;  // profile landmarks below this do not constrain the fit
   // Front FDP points that constrain the whole fit besides the 68: those measured in the photo
   // (the pupils, by their dark-blob search); the head top (11.4, from the front head mask)

@@ -142,9 +142,13 @@ QaResult assessBuild(const BuildRecord& r, const FrontMask& front_mask, const Qa
   if (profile_iou >= 0)
     component("silhouette", (profile_iou - o.silhouette_zero) / o.silhouette_span,
               "the fitted head's profile silhouette departs from the photo's");
-  if (!fit.has_profile)
+  if (!r.profile.fallback_error.empty())
     component("profile", o.unregistered_profile,
-              "the profile photo was not registered: depth comes from the template");
+              "the profile photo could not be read (" + r.profile.fallback_error +
+                  "): the head was built from the front photo alone, depth from the shape prior");
+  else if (!fit.has_profile)
+    component("profile", o.unregistered_profile,
+              "the profile photo was not registered: depth comes from the shape prior");
   qa["quality"] = score;
   qa["reasons"] = reasons;
   out.quality = score;
@@ -190,6 +194,8 @@ void addBuildReport(const BuildRecord& r, const QaResult& qa, const std::string&
                        {"yaw_deg", prof.yaw_deg},
                        {"yaw_confidence", prof.yaw_confidence},
                        {"landmarks", landmarksJson(prof.landmarks)}};
+  if (!r.profile.fallback_error.empty())
+    report["fallback"] = {{"front_only", true}, {"profile_error", r.profile.fallback_error}};
   report["corrected_landmarks"] = {{"front", r.front.corrected}, {"profile", r.profile.corrected}};
   const TextureStats& st = r.texture.stats;
   report["texture_cpu_ms"] = {{"visibility", st.ms_visibility},

@@ -37,6 +37,9 @@ struct ProfileStage {
   Raster<uint8_t> mask_small;
   float small_scale = 1.0f;  // segmentation copy / photo pixels
   std::vector<std::string> corrected;
+  // Set when the profile stage failed and the head is built from the front photo alone
+  // (PipelineOptions::front_only_fallback): the profile stage's error.
+  std::string fallback_error;
 };
 
 // The front photo's head mask; empty where the photo could not be segmented.

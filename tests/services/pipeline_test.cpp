@@ -55,6 +55,17 @@ class PipelineTest : public ::testing::Test {
       ASSERT_TRUE(photo.ok());
       ASSERT_TRUE(synth::writePhoto(*photo, dir_, "profile_darker", "jpg", "template").ok());
     }
+    {
+      // The profile with the head run into the top edge: HEAD_CROPPED for the profile stage.
+      synth::PhotoOptions po;
+      po.yaw_deg = 90.0f;
+      po.width = 600;
+      po.height = 750;
+      po.head_offset = Vec2f(0.0f, -0.3f);
+      auto photo = synth::renderPhoto(*synth_head, po);
+      ASSERT_TRUE(photo.ok());
+      ASSERT_TRUE(synth::writePhoto(*photo, dir_, "profile_cropped", "jpg", "template").ok());
+    }
     synth::PhotoOptions empty;
     auto bg = synth::renderBackground(empty);
     ASSERT_TRUE(bg.ok());
@@ -175,6 +186,37 @@ TEST_F(PipelineTest, InputErrorsKeepTheirCodes) {
   EXPECT_EQ(buildCode("front.jpg", "empty.jpg"), ErrorCode::kNoHead);
   EXPECT_EQ(buildCode("front.jpg", "front.jpg"), ErrorCode::kWrongView);
   EXPECT_FALSE(fs::exists(dir_ / "err.glb"));  // no partial output on failure
+}
+
+// A profile photo the profile stage cannot read but that shows a head from the side gives a
+// head from the front photo alone, marked as such; without the fallback its code stands, and a
+// profile photo with no head in it still fails.
+TEST_F(PipelineTest, UnreadableProfileFallsBackToTheFrontAlone) {
+  nlohmann::json report;
+  Mesh fitted;
+  auto r = pipeline_->build(dir_ / "front.jpg", dir_ / "profile_cropped.jpg",
+                            {dir_ / "fb.glb", {}, {}}, &report, &fitted);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  ASSERT_TRUE(report.contains("fallback"));
+  EXPECT_TRUE(report["fallback"]["front_only"].get<bool>());
+  EXPECT_NE(report["fallback"]["profile_error"].get<std::string>().find("HEAD_CROPPED"),
+            std::string::npos);
+  EXPECT_LE(r->quality, PipelineOptions{}.qa.unregistered_profile + 1e-9);
+  EXPECT_TRUE(report["profile"]["landmarks"].empty());
+  // The head is whole: a skin of human size (the template's head is ~0.23 m tall).
+  const Eigen::AlignedBox3f box = fitted.bounds();
+  EXPECT_GT(box.sizes().y(), 0.15f);
+  EXPECT_LT(box.sizes().y(), 0.40f);
+  EXPECT_EQ(buildCode("front.jpg", "empty.jpg"), ErrorCode::kNoHead);
+
+  PipelineOptions strict;
+  strict.texture_size = 1024;
+  strict.front_only_fallback = false;
+  auto p = Pipeline::create(strict);
+  ASSERT_TRUE(p.ok());
+  auto e = p->build(dir_ / "front.jpg", dir_ / "profile_cropped.jpg", {dir_ / "fb2.glb", {}, {}});
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().code, ErrorCode::kHeadCropped);
 }
 
 // A reviewer's corrected chin is honoured: the report shows it, the FDPs follow, and the
