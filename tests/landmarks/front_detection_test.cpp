@@ -10,29 +10,15 @@
 #include "landmarks/front_landmarks.h"
 #include "landmarks/internal/facemark_face_api.h"
 #include "landmarks/internal/front_confirm.h"
+#include "tests/landmarks/front_fixtures.h"
 #include "tests/landmarks/real_photos.h"
 
 namespace ph {
 namespace {
 
 namespace rp = real_photos;
-const std::string kData = std::string(PHOTOHEAD_SOURCE_DIR) + "/tests/landmarks/data/";
-
-Image load(const std::string& name) {
-  auto img = readImage(kData + name);
-  EXPECT_TRUE(img.ok()) << name;
-  return img.ok() ? std::move(*img) : Image();
-}
-
-// Never destroyed: OpenCV's DNN statics may be gone by the time static destructors run.
-FrontLandmarker& landmarker() {
-  static FrontLandmarker* l = [] {
-    auto r = FrontLandmarker::load();
-    EXPECT_TRUE(r.ok()) << r.error().toString();
-    return new FrontLandmarker(std::move(*r));
-  }();
-  return *l;
-}
+using front_fixtures::landmarker;
+using front_fixtures::load;
 
 // `face` pasted into a canvas (background grey 128) at `scale`, its top-left at `at`.
 void paste(Image& canvas, const Image& face, float scale, cv::Point at) {

@@ -13,6 +13,7 @@
 
 #include "core/image.h"
 #include "landmarks/internal/front_geometry.h"
+#include "tests/landmarks/front_fixtures.h"
 #ifdef PHOTOHEAD_HAVE_SYNTH
 #include "head/template_head.h"
 #include "synth/synth.h"
@@ -21,24 +22,9 @@
 namespace ph {
 namespace {
 
-const std::string kData = std::string(PHOTOHEAD_SOURCE_DIR) + "/tests/landmarks/data/";
-
-Image load(const std::string& name) {
-  auto img = readImage(kData + name);
-  EXPECT_TRUE(img.ok()) << name << ": " << (img.ok() ? "" : img.error().toString());
-  return img.ok() ? std::move(*img) : Image();
-}
-
-// One landmarker for the whole suite: loading the models costs more than running them. It is
-// never destroyed: OpenCV's DNN statics may be gone by the time static destructors run.
-FrontLandmarker& landmarker() {
-  static FrontLandmarker* l = [] {
-    auto r = FrontLandmarker::load();
-    EXPECT_TRUE(r.ok()) << r.error().toString();
-    return new FrontLandmarker(std::move(*r));
-  }();
-  return *l;
-}
+using front_fixtures::kData;
+using front_fixtures::landmarker;
+using front_fixtures::load;
 
 TEST(IbugMirror, IsAnInvolutionWithTheKnownPairs) {
   for (int i = 0; i < 68; ++i) EXPECT_EQ(ibugMirror(ibugMirror(i)), i) << i;
