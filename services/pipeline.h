@@ -49,9 +49,9 @@ struct HeadTopOptions {
 
 // How the QA report scores a build (docs/report.md): each component maps a figure linearly
 // onto 0..1 and flags what it measures with a reason when weak. The quality, which orders the
-// review queue, is the landmark fit (capped when the profile was not registered): on the
-// realistic bench it is the only component that follows the true error (Spearman 0.33; the
-// seam, photo agreement and silhouette components run against it), see bench/RESULTS.md.
+// review queue, is the landmark fit: on the realistic bench it is the only component that
+// follows the true error (Spearman 0.31; the seam, photo agreement and silhouette components
+// run against it, and heads built from the front alone are no worse), see bench/RESULTS.md.
 struct QaOptions {
   double reason_below = 0.6;  // components scoring below this give a reason in the report
   // Front landmark RMS / face width: full marks up to landmark_full, none landmark_span above.
@@ -85,8 +85,8 @@ struct PipelineOptions {
   bool front_silhouette = true;  // segment the head in the front photo for fit, texture and QA
   // When the profile stage fails (NO_HEAD, HEAD_CROPPED, WRONG_VIEW) on a photo in which the
   // face search sees a face turned away and no frontal one, build from the front photo alone:
-  // depth from the shape prior, the profile component of QA caps the quality, and the report's
-  // `fallback` says why. A profile photo without a head, or a second front photo, still fails.
+  // depth from the shape prior; QA's profile component and the report's `fallback` say why. A
+  // profile photo without a head, or a second front photo, still fails.
   bool front_only_fallback = true;
   float min_profile_confidence = 0.5f;  // profile landmarks below this do not constrain the fit
   // Front FDP points that constrain the whole fit besides the 68: those measured in the photo

@@ -112,13 +112,13 @@ QaResult assessBuild(const BuildRecord& r, const FrontMask& front_mask, const Qa
                           profile_iou >= 0 ? Json(profile_iou) : Json(nullptr)};
 
   // Each component gets a score and, when weak, a reason; the quality is the landmark fit's
-  // score, capped by the profile's (see QaOptions).
+  // score (see QaOptions).
   Json reasons = Json::array();
   double score = 1.0;
   const auto component = [&](const std::string& name, double value, const std::string& why) {
     value = std::clamp(value, 0.0, 1.0);
     qa["scores"][name] = value;
-    if (name == "landmark_fit" || name == "profile") score = std::min(score, value);
+    if (name == "landmark_fit") score = std::min(score, value);
     if (value < o.reason_below) reasons.push_back(name + ": " + why);
   };
   component("face_quality", face.overall,

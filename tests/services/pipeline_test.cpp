@@ -201,7 +201,9 @@ TEST_F(PipelineTest, UnreadableProfileFallsBackToTheFrontAlone) {
   EXPECT_TRUE(report["fallback"]["front_only"].get<bool>());
   EXPECT_NE(report["fallback"]["profile_error"].get<std::string>().find("HEAD_CROPPED"),
             std::string::npos);
-  EXPECT_LE(r->quality, PipelineOptions{}.qa.unregistered_profile + 1e-9);
+  EXPECT_DOUBLE_EQ(report["qa"]["scores"]["profile"].get<double>(),
+                   PipelineOptions{}.qa.unregistered_profile);
+  EXPECT_DOUBLE_EQ(r->quality, report["qa"]["scores"]["landmark_fit"].get<double>());
   EXPECT_TRUE(report["profile"]["landmarks"].empty());
   // The head is whole: a skin of human size (the template's head is ~0.23 m tall).
   const Eigen::AlignedBox3f box = fitted.bounds();
