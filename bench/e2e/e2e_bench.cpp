@@ -20,7 +20,6 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
@@ -86,7 +85,8 @@ int main(int argc, char** argv) {
   // --varied: each pair drawn with a pinhole camera (22-52 mm equivalent), the profile turned
   // 60-100 degrees, pitch up to +-10 degrees per photo, a light per photo, a cluttered background
   // for every other head and 0-300 hair strands: a quick check of the realistic cases.
-  // --vary LIST picks some of them: pinhole,yaw,pitch,light,clutter,hair.
+  // --vary LIST picks some of them: pinhole,yaw,pitch,light,clutter,hair, and offset (the head
+  // off centre, which synth makes by moving the principal point).
   bool varied = false;
   std::set<std::string> vary = {"pinhole", "yaw", "pitch", "light", "clutter", "hair"};
   std::string prior = "default";  // the pipeline's own setting
@@ -272,9 +272,10 @@ int main(int argc, char** argv) {
     };
     shoot(photo_head, io.seed, 0.0f, "front");
     float profile_yaw = 90.0f;
-    if (varied && vary.count("yaw"))
-      profile_yaw = std::uniform_real_distribution<float>(
-          60.0f, 100.0f)(*std::make_unique<std::mt19937_64>(io.seed + 77u));
+    if (varied && vary.count("yaw")) {
+      std::mt19937_64 rng(io.seed + 77u);
+      profile_yaw = std::uniform_real_distribution<float>(60.0f, 100.0f)(rng);
+    }
     shoot(photo_head, io.seed, profile_yaw, "profile");
     LandmarkCorrections oracle_points;
     if (oracle == "front" || oracle == "both" || oracle == "all")
