@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# bench/run realistic [--pairs N] [--seed S] [--keep DIR] [--jobs J]: the whole pipeline on
-# realistic photo pairs of out-of-model people (issue 19), against the truth.
+# bench/run realistic [--pairs N] [--seed S] [--keep DIR] [--jobs J] [--options JSON]: the
+# whole pipeline on realistic photo pairs of out-of-model people (issue 19), against the truth.
 #
 # Each pair (bench/realistic/realistic_bench.cpp, synth/realistic.h; all drawn from the seed):
 #  - the person: an ICT-FaceKit head with all 100 identity modes (beyond the 50 the product
@@ -37,11 +37,13 @@
 # built pairs), failures_by_code and implausible_by_reason. Per-factor build rates and medians go
 # to stderr. --keep DIR keeps every pair's photos (JPEG, truth JSON, mask, label raster), GLB and
 # report, and pairs.jsonl (one line per pair: seed, scenario factors, status, error code,
-# quality, fitted/template scores, implausible reasons).
+# quality, fitted/template scores, implausible reasons). --options sets PipelineOptions fields
+# over the product defaults (services/options_json.h), to measure an option.
 set -euo pipefail
 pairs=200
 seed=1
 keep=""
+options=""
 jobs=2
 while [ $# -gt 0 ]; do
   case "$1" in
@@ -49,6 +51,7 @@ while [ $# -gt 0 ]; do
     --seed) seed="$2"; shift 2 ;;
     --keep) keep="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
+    --options) options="$2"; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -72,6 +75,7 @@ pids=()
 for k in $(seq 0 $((jobs - 1))); do
   extra=()
   [ -n "$keep" ] && extra=(--keep "$keep")
+  [ -n "$options" ] && extra+=(--options "$options")
   PHOTOHEAD_SHARED_DIR="$shared" "$exe" --pairs "$pairs" --seed "$seed" --shard "$k" --shards "$jobs" \
     --jsonl "$work/shard_$k.jsonl" "${extra[@]}" 2>"$work/shard_$k.log" &
   pids+=($!)

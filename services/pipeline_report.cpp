@@ -111,6 +111,7 @@ Json signalsJson(const BuildRecord& r) {
     for (float w : m.identity) n2 += double(w) * w;
     s["identity_norm"] = std::sqrt(n2);  // Mahalanobis: the coefficients have unit variance
     s["identity_modes"] = m.identity.size();
+    s["identity"] = m.identity;
     double e = 0;
     for (float w : m.expression) e += w;
     s["expression_sum"] = e;

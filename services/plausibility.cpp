@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <unordered_map>
 
+#include <Eigen/Geometry>
+
 #include "head/shape_model.h"
 
 namespace ph {
@@ -72,7 +74,28 @@ struct Figures {
   Vec3f eye_offset[2];
   float mouth_gap = 0;
   float length = 0, breadth = 0, height = 0;
+  float face_departure = 0;
 };
+
+// Median distance, along the reference's normals, of the face vertices from the reference's
+// after a similarity onto them: how unusual the fitted face is, in the benches' own terms.
+float faceDeparture(std::span<const Vec3f> x, const HeadLayout& l) {
+  const Eigen::Index n = Eigen::Index(l.face.size());
+  if (n < 4) return 0.0f;
+  Eigen::Matrix3Xf src(3, n), dst(3, n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    src.col(i) = x[size_t(l.face[size_t(i)])];
+    dst.col(i) = l.face_ref[size_t(i)];
+  }
+  const Eigen::Matrix4f t = Eigen::umeyama(src, dst, true);
+  std::vector<float> d(static_cast<size_t>(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Vec3f y = t.topLeftCorner<3, 3>() * src.col(i) + t.topRightCorner<3, 1>();
+    d[size_t(i)] = std::abs(l.face_normal[size_t(i)].dot(y - dst.col(i)));
+  }
+  std::nth_element(d.begin(), d.begin() + n / 2, d.end());
+  return d[size_t(n / 2)];
+}
 
 Figures measure(const Mesh& mesh, const HeadLayout& l) {
   const auto x = mesh.positions();
@@ -100,6 +123,7 @@ Figures measure(const Mesh& mesh, const HeadLayout& l) {
     f.length = above.sizes().z();
   }
   if (!skin.isEmpty()) f.height = skin.max().y() - l.menton.position(mesh).y();
+  f.face_departure = faceDeparture(x, l);
   return f;
 }
 
@@ -174,6 +198,17 @@ HeadLayout headLayout(const TemplateHead& head, const ShapeModel* model) {
   l.menton = ibug(8);
   Mesh ref = m;
   if (model && model->numVertices() == m.numVertices()) ref.setPositions(model->neutral);
+  // The radius the benches score the face within (bench/realistic.sh, bench/e2e).
+  constexpr float kFaceRadius = 0.1f;
+  const Vec3f nose = head.ibug[30].point.position(ref);
+  const std::vector<Vec3f> normals = ref.vertexNormals();
+  for (int v : m.partVertices("skin")) {
+    const Vec3f& p = ref.positions()[size_t(v)];
+    if ((p - nose).norm() > kFaceRadius) continue;
+    l.face.push_back(v);
+    l.face_ref.push_back(p);
+    l.face_normal.push_back(normals[size_t(v)]);
+  }
   const Figures f = measure(ref, l);
   l.eye_offset_ref[0] = f.eye_offset[0];
   l.eye_offset_ref[1] = f.eye_offset[1];
@@ -199,6 +234,7 @@ PlausibilityCheck checkPlausibility(const Mesh& mesh, const HeadLayout& l,
                  {"head_length_mm", 1000.0f * f.length},
                  {"head_breadth_mm", 1000.0f * f.breadth},
                  {"head_height_mm", 1000.0f * f.height},
+                 {"face_departure_mm", 1000.0f * f.face_departure},
                  {"cephalic_index", index},
                  {"height_ratio", height_ratio}};
   const auto fail = [&](const std::string& why) {

@@ -22,6 +22,7 @@
 #include "bench/common/ict_shapes.h"
 #include "bench/common/surface_error.h"
 #include "head/template_head.h"
+#include "services/options_json.h"
 #include "services/pipeline.h"
 #include "synth/realistic.h"
 #include "synth/synth.h"
@@ -35,6 +36,7 @@ struct Args {
   int pairs = 200, shard = 0, shards = 1;
   uint64_t seed = 1;
   fs::path jsonl, keep, backgrounds = "/usr/share/wallpapers";
+  std::string options;  // PipelineOptions fields as JSON over the defaults (--options)
 };
 
 // Plasma's wallpapers that are photographs (the others are illustrations), each at the size
@@ -166,6 +168,8 @@ bool parse(int argc, char** argv, Args* a) {
       a->keep = v;
     else if (k == "--backgrounds")
       a->backgrounds = v;
+    else if (k == "--options")
+      a->options = v;
     else
       return false;
   }
@@ -291,6 +295,15 @@ int main(int argc, char** argv) {
   PipelineOptions options;  // the product's defaults, one thread, no thumbnails
   options.threads = 1;
   options.thumbnails = false;
+  if (!args.options.empty()) {
+    const auto j = nlohmann::json::parse(args.options, nullptr, false);
+    const Status st = j.is_discarded() ? makeError(ErrorCode::kParseError, "not JSON")
+                                       : pipelineOptionsFromJson(j, &options);
+    if (!st.ok()) {
+      std::cerr << "--options: " << st.error().toString() << "\n";
+      return 2;
+    }
+  }
   auto pipeline = Pipeline::create(options);
   if (!pipeline) {
     std::cerr << pipeline.error().toString() << "\n";

@@ -27,6 +27,10 @@ struct HeadLayout {
   SurfacePoint lip_inner[2];         // iBUG 62 (upper), 66 (lower)
   SurfacePoint mouth_corner[2];      // iBUG 48, 54
   SurfacePoint menton;               // iBUG 8
+  // Skin vertices within face_radius of the reference's nose tip (iBUG 30), with the reference's
+  // positions and normals there: how far a fitted face departs from the reference's.
+  std::vector<int> face;
+  std::vector<Vec3f> face_ref, face_normal;
   Vec3f eye_offset_ref[2] = {Vec3f::Zero(), Vec3f::Zero()};  // eyeball centre - lid centre
   float mouth_gap_ref = 0.0f;                                // inner lip gap / mouth width
   int intersecting_faces_ref = 0;

@@ -79,6 +79,26 @@ TEST_F(PlausibilityTest, ShapeModelPeoplePass) {
   }
 }
 
+// The face's departure from the reference ignores a similarity (pose and size are not shape)
+// and reads a known offset along the normals.
+TEST_F(PlausibilityTest, FaceDepartureIgnoresSimilarityAndReadsNormalOffsets) {
+  const auto departure = [&](const Mesh& m) {
+    return checkPlausibility(m, *layout_, {}).figures["face_departure_mm"].get<double>();
+  };
+  ASSERT_GT(layout_->face.size(), 1000u);
+  EXPECT_LT(departure(head_->mesh), 1e-3);
+  Mesh posed = head_->mesh;
+  const Mat3f r = Eigen::AngleAxisf(0.2f, Vec3f(0.3f, 1, 0.1f).normalized()).toRotationMatrix();
+  for (Vec3f& x : posed.positions()) x = 1.15f * (r * x) + Vec3f(0.02f, -0.05f, 0.3f);
+  EXPECT_LT(departure(posed), 0.01);
+  // Alternate face vertices 2 mm out and in: no similarity can take that back.
+  Mesh bumpy = head_->mesh;
+  auto x = bumpy.positions();
+  for (size_t i = 0; i < layout_->face.size(); ++i)
+    x[size_t(layout_->face[i])] += (i % 2 ? 0.002f : -0.002f) * layout_->face_normal[i];
+  EXPECT_NEAR(departure(bumpy), 2.0, 0.1);
+}
+
 TEST_F(PlausibilityTest, EyeballOutOfItsSocketIsFlagged) {
   const std::vector<int> eye = head_->mesh.partVertices("eye_l");
   const PlausibilityCheck c = checkPlausibility(moved(eye, Vec3f(0, 0, 0.008f)), *layout_, {});
