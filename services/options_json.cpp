@@ -1431,11 +1431,12 @@ void fromJson(const Json& j, PlausibilityOptions& o) {
   get(j, "max_height_ratio", o.max_height_ratio);
 }
 
-// QaOptions: 18 fields.
-static_assert(fieldCount<QaOptions>() == 18, "QaOptions: a field is missing below");
+// QaOptions: 19 fields.
+static_assert(fieldCount<QaOptions>() == 19, "QaOptions: a field is missing below");
 void toJson(Json& j, const QaOptions& o) {
   j = Json::object();
   put(j, "error_intercept_mm", o.error_intercept_mm);
+  put(j, "error_per_face_departure_mm", o.error_per_face_departure_mm);
   put(j, "error_per_landmark_rel", o.error_per_landmark_rel);
   put(j, "error_per_eye_offset_mm", o.error_per_eye_offset_mm);
   put(j, "error_per_mouth_gap", o.error_per_mouth_gap);
@@ -1456,6 +1457,7 @@ void toJson(Json& j, const QaOptions& o) {
 }
 void fromJson(const Json& j, QaOptions& o) {
   get(j, "error_intercept_mm", o.error_intercept_mm);
+  get(j, "error_per_face_departure_mm", o.error_per_face_departure_mm);
   get(j, "error_per_landmark_rel", o.error_per_landmark_rel);
   get(j, "error_per_eye_offset_mm", o.error_per_eye_offset_mm);
   get(j, "error_per_mouth_gap", o.error_per_mouth_gap);

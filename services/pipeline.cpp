@@ -51,7 +51,7 @@ Status QaOptions::check() const {
       return makeError(ErrorCode::kInvalidArgument, "qa score spans must be positive");
   for (double v :
        {landmark_full, seam_full, photo_agreement_full, silhouette_zero, error_intercept_mm,
-        error_per_landmark_rel, error_per_eye_offset_mm, error_per_mouth_gap, quality_full_mm})
+        error_per_face_departure_mm, error_per_landmark_rel, error_per_eye_offset_mm, error_per_mouth_gap, quality_full_mm})
     if (!std::isfinite(v))
       return makeError(ErrorCode::kInvalidArgument, "qa bounds must be finite");
   PH_RETURN_IF_ERROR(plausibility.check());

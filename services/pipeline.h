@@ -90,13 +90,15 @@ struct PlausibilityOptions {
 struct QaOptions {
   // qa.quality = 1 - (predicted error - quality_full_mm) / quality_span_mm, clamped to 0..1. The
   // predicted error (qa.predicted_error_mm) is error_intercept_mm plus, per observable, its
-  // weight times its value: the front landmark RMS / face width, the eyeballs' offset in their
-  // lids against the shape model's mean person (mm, the larger of the two: a person far from
-  // the mean around the eyes), and the inner-lip gap / mouth width of the rest shape (an
-  // expression the fit took for identity). The weights are a least-squares fit of the true
+  // weight times its value: the fitted face's departure from the shape model's mean person
+  // (qa.plausibility.figures.face_departure_mm: a fit that moved far has more often moved the
+  // wrong way), the front landmark RMS / face width, the eyeballs' offset in their lids against
+  // the mean person (mm, the larger of the two), and the inner-lip gap / mouth width of the
+  // rest shape (an expression the fit took for identity). The weights are a least-squares fit of the true
   // error on bench/run realistic --seed 2 --pairs 150, the bounds its predictions' 5th and 95th
   // percentiles; the Spearman figures, calibration and held out, are in bench/RESULTS.md.
   double error_intercept_mm = 0.92;
+  double error_per_face_departure_mm = 0.0;
   double error_per_landmark_rel = 6.3;
   double error_per_eye_offset_mm = 0.49;
   double error_per_mouth_gap = 9.1;

@@ -126,15 +126,17 @@ Json signalsJson(const BuildRecord& r) {
 
 // QaOptions' predicted error and the quality from it; qa.predicted_error_mm into `qa`.
 double qualityFromPrediction(const BuildRecord& r, float face_width, const QaOptions& o, Json* qa) {
-  double eye_offset_mm = 0, mouth_gap = 0;
+  double eye_offset_mm = 0, mouth_gap = 0, departure_mm = 0;
   if (r.plausibility && r.plausibility->figures.contains("eye_offset_mm")) {
     const Json& f = r.plausibility->figures;
     eye_offset_mm =
         std::max(f["eye_offset_mm"][0].get<double>(), f["eye_offset_mm"][1].get<double>());
     mouth_gap = f["mouth_gap"].get<double>();
+    departure_mm = f["face_departure_mm"].get<double>();
   }
   const double rel = r.fit.landmark_rms_px[0] / face_width;
-  const double predicted = o.error_intercept_mm + o.error_per_landmark_rel * rel +
+  const double predicted = o.error_intercept_mm + o.error_per_face_departure_mm * departure_mm +
+                           o.error_per_landmark_rel * rel +
                            o.error_per_eye_offset_mm * eye_offset_mm +
                            o.error_per_mouth_gap * mouth_gap;
   (*qa)["predicted_error_mm"] = predicted;

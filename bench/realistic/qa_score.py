@@ -10,7 +10,7 @@ from qa_signals import load  # noqa: E402
 from summarise import spearman  # noqa: E402
 
 # PipelineOptions::qa's defaults.
-INTERCEPT, PER_REL, PER_EYE, PER_MOUTH = 0.92, 6.3, 0.49, 9.1
+INTERCEPT, PER_DEPARTURE, PER_REL, PER_EYE, PER_MOUTH = 0.92, 0.0, 6.3, 0.49, 9.1
 FULL, SPAN, CONSERVATIVE = 1.3, 0.8, 0.1
 
 
@@ -18,7 +18,8 @@ def quality(rep):
     qa = rep["qa"]
     fig = qa.get("plausibility", {}).get("figures", {})
     eye = max(fig.get("eye_offset_mm", [0, 0]))
-    predicted = (INTERCEPT + PER_REL * qa["landmark_rms_rel_face_width"] + PER_EYE * eye +
+    predicted = (INTERCEPT + PER_DEPARTURE * fig.get("face_departure_mm", 0) +
+                 PER_REL * qa["landmark_rms_rel_face_width"] + PER_EYE * eye +
                  PER_MOUTH * fig.get("mouth_gap", 0))
     q = min(1.0, max(0.0, 1 - (predicted - FULL) / SPAN))
     if "conservative_fit" in rep.get("fallback", {}):
