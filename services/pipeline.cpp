@@ -49,9 +49,9 @@ Status QaOptions::check() const {
        {landmark_span, seam_span, photo_agreement_span, silhouette_span, quality_span_mm})
     if (!(span > 0) || !std::isfinite(span))
       return makeError(ErrorCode::kInvalidArgument, "qa score spans must be positive");
-  for (double v :
-       {landmark_full, seam_full, photo_agreement_full, silhouette_zero, error_intercept_mm,
-        error_per_face_departure_mm, error_per_landmark_rel, error_per_eye_offset_mm, error_per_mouth_gap, quality_full_mm})
+  for (double v : {landmark_full, seam_full, photo_agreement_full, silhouette_zero,
+                   error_intercept_mm, error_per_face_departure_mm, error_per_landmark_rel,
+                   error_per_eye_offset_mm, error_per_mouth_gap, quality_full_mm})
     if (!std::isfinite(v))
       return makeError(ErrorCode::kInvalidArgument, "qa bounds must be finite");
   PH_RETURN_IF_ERROR(plausibility.check());

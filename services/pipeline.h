@@ -94,9 +94,9 @@ struct QaOptions {
   // (qa.plausibility.figures.face_departure_mm: a fit that moved far has more often moved the
   // wrong way), the front landmark RMS / face width, the eyeballs' offset in their lids against
   // the mean person (mm, the larger of the two), and the inner-lip gap / mouth width of the
-  // rest shape (an expression the fit took for identity). The weights are a least-squares fit of the true
-  // error on bench/run realistic --seed 2 --pairs 150, the bounds its predictions' 5th and 95th
-  // percentiles; the Spearman figures, calibration and held out, are in bench/RESULTS.md.
+  // rest shape (an expression the fit took for identity). The weights are a least-squares fit of
+  // the true error on bench/run realistic --seed 2 --pairs 150, the bounds its predictions' 5th and
+  // 95th percentiles; the Spearman figures, calibration and held out, are in bench/RESULTS.md.
   double error_intercept_mm = 0.92;
   double error_per_face_departure_mm = 0.0;
   double error_per_landmark_rel = 6.3;

@@ -1,12 +1,11 @@
 // Plausibility checks of a fitted head (services/internal/plausibility.h).
 #include "services/internal/plausibility.h"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <unordered_map>
-
-#include <Eigen/Geometry>
 
 #include "head/shape_model.h"
 
