@@ -1394,14 +1394,15 @@ void fromJson(const Json& j, EyeStateOptions& o) {
   get(j, "skin_distance", o.skin_distance);
 }
 
-// PlausibilityOptions: 14 fields.
-static_assert(fieldCount<PlausibilityOptions>() == 14,
+// PlausibilityOptions: 15 fields.
+static_assert(fieldCount<PlausibilityOptions>() == 15,
               "PlausibilityOptions: a field is missing below");
 void toJson(Json& j, const PlausibilityOptions& o) {
   j = Json::object();
   put(j, "enabled", o.enabled);
   put(j, "conservative_fallback", o.conservative_fallback);
   put(j, "conservative_quality", o.conservative_quality);
+  put(j, "conservative_sigma_scale", o.conservative_sigma_scale);
   put(j, "max_intersecting_faces", o.max_intersecting_faces);
   put(j, "max_eye_offset", o.max_eye_offset);
   put(j, "max_mouth_gap", o.max_mouth_gap);
@@ -1418,6 +1419,7 @@ void fromJson(const Json& j, PlausibilityOptions& o) {
   get(j, "enabled", o.enabled);
   get(j, "conservative_fallback", o.conservative_fallback);
   get(j, "conservative_quality", o.conservative_quality);
+  get(j, "conservative_sigma_scale", o.conservative_sigma_scale);
   get(j, "max_intersecting_faces", o.max_intersecting_faces);
   get(j, "max_eye_offset", o.max_eye_offset);
   get(j, "max_mouth_gap", o.max_mouth_gap);

@@ -639,8 +639,23 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   if (!fit) return fit.error();
   const ModelFitResult* prior_fit = stage1.identity.empty() ? nullptr : &stage1;
   const bool has_model = o.shape_prior != PipelineOptions::ShapePrior::kOff;
-  auto plausible = keepPlausible(&*fit, prior_fit, has_model ? &m.shape_model : nullptr, m.layout,
-                                 o.qa.plausibility);
+  const ConservativeFit conservative = [&]() -> Expected<FitResult> {
+    // Stage 1 with the prior outweighing the photos, never refined (a reviewer's points are
+    // what the refinement follows): the mean person in cameras of its own.
+    PipelineOptions c = o;
+    c.shape_prior = PipelineOptions::ShapePrior::kModelOnly;
+    c.model_fit.landmark_sigma *= o.qa.plausibility.conservative_sigma_scale;
+    c.model_fit.contour_sigma *= o.qa.plausibility.conservative_sigma_scale;
+    FrontStage front_copy = *front;  // the fit adds the head top to its FDP points
+    front_copy.corrected.clear();
+    ProfileStage profile_copy = *profile;
+    profile_copy.corrected.clear();
+    ModelFitResult mean;
+    return fitToPhotos(m.fit_template, m.shape_model, *photos, front_copy, profile_copy, front_mask,
+                       c, &mean);
+  };
+  auto plausible = keepPlausible(&*fit, prior_fit, has_model ? conservative : ConservativeFit(),
+                                 m.layout, o.qa.plausibility);
   if (!plausible) return inStage(plausible.error(), "QA");
   clock.start("texture");
   auto tex = textureHead(*m.texture_builder, *photos, *fit, *profile, front_mask);

@@ -53,10 +53,16 @@ struct HeadTopOptions {
 struct PlausibilityOptions {
   bool enabled = true;
   // A head failing a check is replaced by the conservative fit, the shape model's mean person
-  // in the fitted cameras (report.fallback.conservative_fit); when that fails too, or without
-  // the fallback, the build fails with IMPLAUSIBLE_HEAD instead of writing a broken GLB.
+  // under the global fit alone (its own pose, proportions and cameras)
+  // (report.fallback.conservative_fit); when that fails too, or without the fallback, the build
+  // fails with IMPLAUSIBLE_HEAD instead of writing a broken GLB.
   bool conservative_fallback = true;
   double conservative_quality = 0.1;  // quality cap of a head the fallback replaced, [0, 1]
+  // The conservative fit is stage 1 with its landmark and silhouette noise this many times the
+  // fit's: the prior then outweighs the photos (100 to 1 at 10), so the head is the mean person
+  // posed and sized by the photos. The global fit alone is no conservative head: its per-axis
+  // scales and rigid groups can squash a cranium. >= 1
+  float conservative_sigma_scale = 10.0f;
   // Skin faces crossing another skin face, beyond the template's own count (lips and lids that
   // touch at rest may graze). >= 0
   int max_intersecting_faces = 20;

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <unordered_map>
 
 #include "head/shape_model.h"
@@ -17,6 +18,7 @@ Status PlausibilityOptions::check() const {
   };
   if (!(conservative_quality >= 0 && conservative_quality <= 1))
     return bad("conservative_quality must be in [0, 1]");
+  if (!(conservative_sigma_scale >= 1)) return bad("conservative_sigma_scale must be >= 1");
   if (max_intersecting_faces < 0) return bad("max_intersecting_faces must be >= 0");
   if (!(max_eye_offset > 0) || !(max_mouth_gap > 0)) return bad("eye and mouth bounds must be > 0");
   if (!(min_head_length > 0 && min_head_length < max_head_length) ||
@@ -265,8 +267,8 @@ PlausibilityCheck checkPlausibility(const Mesh& mesh, const HeadLayout& l,
 }
 
 Expected<PlausibilityCheck> keepPlausible(FitResult* fit, const ModelFitResult* stage1,
-                                          const ShapeModel* model, const HeadLayout& layout,
-                                          const PlausibilityOptions& o) {
+                                          const ConservativeFit& conservative,
+                                          const HeadLayout& layout, const PlausibilityOptions& o) {
   PlausibilityCheck fitted = checkPlausibility(fit->mesh, layout, o);
   if (fitted.ok) return fitted;
   std::string why;
@@ -274,25 +276,38 @@ Expected<PlausibilityCheck> keepPlausible(FitResult* fit, const ModelFitResult* 
   if (!o.conservative_fallback)
     return makeError(ErrorCode::kImplausibleHead, "the fitted head is implausible: " + why);
   const size_t n = size_t(fit->mesh.numVertices());
-  std::vector<std::pair<const char*, std::vector<Vec3f>>> candidates;
-  const auto pos = fit->mesh.positions();
-  if (stage1 && stage1->neutral.size() == n &&
-      !std::equal(pos.begin(), pos.end(), stage1->neutral.begin()))
-    candidates.push_back({"stage1_neutral", stage1->neutral});
-  if (model && model->numVertices() == int(n)) candidates.push_back({"model_mean", model->neutral});
-  const auto global = fit->global_mesh.positions();
-  if (global.size() == n) candidates.push_back({"global_fit", {global.begin(), global.end()}});
-  for (auto& [name, x] : candidates) {
-    Mesh m = fit->mesh;
-    m.setPositions(x);
-    PlausibilityCheck c = checkPlausibility(m, layout, o);
-    if (!c.ok) continue;
+  const auto accept = [&](PlausibilityCheck c, const char* name) {
     c.fallback = name;
     c.fitted_reasons = fitted.reasons;
     c.fitted_figures = fitted.figures;
+    return c;
+  };
+  const auto tryShape = [&](std::span<const Vec3f> x) -> std::optional<PlausibilityCheck> {
+    Mesh m = fit->mesh;
+    m.setPositions(x);
+    PlausibilityCheck c = checkPlausibility(m, layout, o);
+    if (!c.ok) return std::nullopt;
     fit->mesh = std::move(m);
     return c;
+  };
+  const auto pos = fit->mesh.positions();
+  if (stage1 && stage1->neutral.size() == n &&
+      !std::equal(pos.begin(), pos.end(), stage1->neutral.begin()))
+    if (auto c = tryShape(stage1->neutral)) return accept(std::move(*c), "stage1_neutral");
+  if (conservative) {
+    auto mean = conservative();
+    if (mean && size_t(mean->mesh.numVertices()) == n) {
+      PlausibilityCheck c = checkPlausibility(mean->mesh, layout, o);
+      if (c.ok) {
+        *fit = std::move(*mean);
+        return accept(std::move(c), "model_mean");
+      }
+    }
   }
+  const std::vector<Vec3f> global(fit->global_mesh.positions().begin(),
+                                  fit->global_mesh.positions().end());
+  if (global.size() == n && !std::equal(pos.begin(), pos.end(), global.begin()))
+    if (auto c = tryShape(global)) return accept(std::move(*c), "global_fit");
   return makeError(ErrorCode::kImplausibleHead,
                    "the fitted head is implausible (" + why + ") and so is every conservative fit");
 }

@@ -3,6 +3,7 @@
 // `qa.plausibility`): self-intersections of the skin, eyeballs out of their sockets, a mouth
 // open at rest, a cranium outside human proportions. Each failed check gives a reason.
 
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -53,11 +54,17 @@ struct PlausibilityCheck {
 PlausibilityCheck checkPlausibility(const Mesh& mesh, const HeadLayout& layout,
                                     const PlausibilityOptions& options);
 
-// Checks fit->mesh; when it fails, its positions become the first conservative shape that
-// passes: the stage-1 neutral (when a refinement changed it), the shape model's mean person,
-// the global fit. The cameras stay. Errors: IMPLAUSIBLE_HEAD (none passes, or no fallback).
+// Fits the conservative head from the photos: the shape model's mean person in a global pose
+// and proportions of its own, with its own cameras and residuals.
+using ConservativeFit = std::function<Expected<FitResult>()>;
+
+// Checks fit->mesh; when it fails, *fit becomes the first conservative head that passes: the
+// stage-1 neutral (when a refinement changed it; the mesh alone), the mean person from
+// `conservative` (when given; the whole fit), the global fit (when it differs; the mesh
+// alone). Errors: IMPLAUSIBLE_HEAD (none passes, or no fallback).
 Expected<PlausibilityCheck> keepPlausible(FitResult* fit, const ModelFitResult* stage1,
-                                          const ShapeModel* model, const HeadLayout& layout,
+                                          const ConservativeFit& conservative,
+                                          const HeadLayout& layout,
                                           const PlausibilityOptions& options);
 
 // Skin faces that cross another skin face (neighbours sharing a vertex are not tested).

@@ -179,6 +179,43 @@ TEST_F(PipelineTest, PhotosLitDifferentlyStillAgree) {
       << other["qa"]["seam_delta_e_transferred"];
 }
 
+// A fitted head that fails a plausibility check is replaced by the conservative fit, the mean
+// person in cameras of its own: the report says so and the quality is capped. Here no skin
+// crossing beyond the reference's is allowed, which this fitted person has and the mean person
+// (nearly unmoved) has not.
+TEST_F(PipelineTest, ImplausibleFitFallsBackToTheMeanPersonInItsOwnCameras) {
+  PipelineOptions o;
+  o.texture_size = 1024;
+  o.thumbnails = false;
+  o.qa.plausibility.max_intersecting_faces = 0;
+  auto p = Pipeline::create(o);
+  ASSERT_TRUE(p.ok()) << p.error().toString();
+  nlohmann::json report, plain;
+  auto r = p->build(dir_ / "front.jpg", dir_ / "profile.jpg", {dir_ / "cons.glb", {}, {}}, &report);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  ASSERT_TRUE(report.contains("fallback")) << report["qa"]["plausibility"];
+  const auto& cf = report["fallback"]["conservative_fit"];
+  EXPECT_EQ(cf["shape"].get<std::string>(), "model_mean");
+  EXPECT_NE(cf["reasons"][0].get<std::string>().find("self_intersection"), std::string::npos);
+  EXPECT_LE(r->quality, o.qa.plausibility.conservative_quality);
+  // Nearly the mean person (the fitted one departs far more), in cameras fitted to it: its
+  // landmarks land near the photo's, at most a little worse than the fitted head's.
+  auto d =
+      pipeline_->build(dir_ / "front.jpg", dir_ / "profile.jpg", {dir_ / "d.glb", {}, {}}, &plain);
+  ASSERT_TRUE(d.ok());
+  const auto departure = [](const nlohmann::json& rep) {
+    return rep["qa"]["plausibility"]["figures"]["face_departure_mm"].get<double>();
+  };
+  EXPECT_LT(departure(report), 0.1);
+  EXPECT_GT(departure(plain), 3 * departure(report));
+  const auto rel = [](const nlohmann::json& rep) {
+    return rep["qa"]["landmark_rms_rel_face_width"].get<double>();
+  };
+  EXPECT_LT(rel(report), 0.05);
+  EXPECT_LT(rel(report), 2 * rel(plain));
+  EXPECT_TRUE(fs::exists(dir_ / "cons.glb"));
+}
+
 TEST_F(PipelineTest, InputErrorsKeepTheirCodes) {
   EXPECT_EQ(buildCode("notes.jpg", "profile.jpg"), ErrorCode::kNotAnImage);
   EXPECT_EQ(buildCode("truncated.jpg", "profile.jpg"), ErrorCode::kTruncatedImage);

@@ -143,7 +143,7 @@ TEST_F(PlausibilityTest, BrokenFitFallsBackToTheConservativeShapeOrFails) {
   FitResult fit;
   fit.mesh = moved(head_->mesh.partVertices("eye_r"), Vec3f(0, 0, 0.01f));
   fit.global_mesh = head_->mesh;
-  auto c = keepPlausible(&fit, nullptr, nullptr, *layout_, {});
+  auto c = keepPlausible(&fit, nullptr, {}, *layout_, {});
   ASSERT_TRUE(c.ok()) << c.error().toString();
   EXPECT_EQ(c->fallback, "global_fit");
   ASSERT_FALSE(c->fitted_reasons.empty());
@@ -155,13 +155,55 @@ TEST_F(PlausibilityTest, BrokenFitFallsBackToTheConservativeShapeOrFails) {
   FitResult again;
   again.mesh = moved(head_->mesh.partVertices("eye_r"), Vec3f(0, 0, 0.01f));
   again.global_mesh = head_->mesh;
-  EXPECT_EQ(keepPlausible(&again, nullptr, nullptr, *layout_, strict).code(),
+  EXPECT_EQ(keepPlausible(&again, nullptr, {}, *layout_, strict).code(),
             ErrorCode::kImplausibleHead);
   // Nothing plausible to fall back to: IMPLAUSIBLE_HEAD rather than a broken head.
   FitResult hopeless;
   hopeless.mesh = again.mesh;
   hopeless.global_mesh = again.mesh;
-  EXPECT_EQ(keepPlausible(&hopeless, nullptr, nullptr, *layout_, {}).code(),
+  EXPECT_EQ(keepPlausible(&hopeless, nullptr, {}, *layout_, {}).code(),
+            ErrorCode::kImplausibleHead);
+}
+
+// The mean person's conservative fit replaces the whole fit, cameras and residuals included, so
+// the texture and QA of the head as written use cameras fitted to that head.
+TEST_F(PlausibilityTest, ConservativeFitReplacesTheCamerasToo) {
+  const Mesh broken = moved(head_->mesh.partVertices("eye_r"), Vec3f(0, 0, 0.01f));
+  FitResult conservative;
+  conservative.mesh = head_->mesh;
+  conservative.front_camera.translation = Vec3f(0.01f, 0.02f, 0.5f);
+  conservative.landmark_rms_px[0] = 7.0f;
+  int calls = 0;
+  const ConservativeFit good = [&]() -> Expected<FitResult> {
+    ++calls;
+    return conservative;
+  };
+  FitResult fit;
+  fit.mesh = broken;
+  fit.global_mesh = broken;
+  fit.landmark_rms_px[0] = 3.0f;
+  auto c = keepPlausible(&fit, nullptr, good, *layout_, {});
+  ASSERT_TRUE(c.ok()) << c.error().toString();
+  EXPECT_EQ(c->fallback, "model_mean");
+  EXPECT_EQ(calls, 1);
+  EXPECT_TRUE(checkPlausibility(fit.mesh, *layout_, {}).ok);
+  EXPECT_TRUE(fit.front_camera.translation.isApprox(conservative.front_camera.translation));
+  EXPECT_EQ(fit.landmark_rms_px[0], 7.0f);
+
+  // A plausible fit never calls it; a conservative fit that fails too leaves IMPLAUSIBLE_HEAD.
+  FitResult fine;
+  fine.mesh = head_->mesh;
+  EXPECT_TRUE(keepPlausible(&fine, nullptr, good, *layout_, {}).ok());
+  EXPECT_EQ(calls, 1);
+  const ConservativeFit bad = [&]() -> Expected<FitResult> {
+    FitResult r;
+    r.mesh = broken;
+    return r;
+  };
+  FitResult hopeless;
+  hopeless.mesh = broken;
+  hopeless.global_mesh = broken;
+  EXPECT_EQ(keepPlausible(&hopeless, nullptr, bad, *layout_, {}).code(),
             ErrorCode::kImplausibleHead);
 }
 
