@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# bench/run realistic [--pairs N] [--seed S] [--keep DIR] [--jobs J]: the whole pipeline on
-# realistic photo pairs of out-of-model people (issue 19), against the truth.
+# bench/run realistic [--pairs N] [--seed S] [--keep DIR] [--jobs J] [--options JSON]: the whole
+# pipeline on realistic photo pairs of out-of-model people (issue 19), against the truth.
+# --options: a JSON file over the product's default options (services/options_json.h), e.g.
+# {"model_fit": {"focal": {"enabled": false}}}.
 #
 # Each pair (bench/realistic/realistic_bench.cpp, synth/realistic.h; all drawn from the seed):
 #  - the person: an ICT-FaceKit head with all 100 identity modes (beyond the 50 the product
@@ -43,12 +45,14 @@ pairs=200
 seed=1
 keep=""
 jobs=2
+options=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --pairs) pairs="$2"; shift 2 ;;
     --seed) seed="$2"; shift 2 ;;
     --keep) keep="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
+    --options) options="$(realpath "$2")"; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -72,6 +76,7 @@ pids=()
 for k in $(seq 0 $((jobs - 1))); do
   extra=()
   [ -n "$keep" ] && extra=(--keep "$keep")
+  [ -n "$options" ] && extra+=(--options "$options")
   PHOTOHEAD_SHARED_DIR="$shared" "$exe" --pairs "$pairs" --seed "$seed" --shard "$k" --shards "$jobs" \
     --jsonl "$work/shard_$k.jsonl" "${extra[@]}" 2>"$work/shard_$k.log" &
   pids+=($!)

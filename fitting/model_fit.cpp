@@ -688,6 +688,72 @@ void searchFocal(std::span<const Obs> landmarks, const ModelColumns& mc, const V
   }
 }
 
+// One hypothesis of FocalEstimateOptions::select: cameras and coefficients refit to a round's
+// observations.
+struct Hypothesis {
+  Cameras cams;
+  Eigen::VectorXf w;
+  double cost = 0;  // totalCost without the focal prior
+  double data = 0;  // its observations' Huber cost alone
+};
+
+// `selection_steps` camera and coefficient steps on fixed observations `raw` (Huber weights
+// re-found each step), then the costs.
+Hypothesis refitHypothesis(std::span<const Obs> raw, const ModelColumns& mc,
+                           const ViewPrior priors[2], const ModelFitOptions& options, Cameras cams,
+                           Eigen::VectorXf w) {
+  for (int step = 0; step < options.focal.selection_steps; ++step) {
+    std::vector<Obs> obs(raw.begin(), raw.end());
+    applyHuber(obs, cams.cams, w, options.huber);
+    Cameras next = cams;
+    for (int v = 0; v < next.numViews(); ++v)
+      stepCamera(obs, w, v, options, priors[v], next.cams[v]);
+    const Eigen::VectorXf delta = coefficientStep(obs, next.cams, mc.lambda, w);
+    if (!delta.allFinite() || !finite(next)) break;
+    cams = next;
+    w += delta;
+    clampExpressions(mc.cols, w);
+  }
+  Hypothesis h{cams, w};
+  const FocalState none;
+  h.cost = totalCost(raw, cams, w, mc.lambda, priors, none, options);
+  ModelFitOptions data_only = options;
+  data_only.camera_prior.enabled = false;
+  h.data = totalCost(raw, cams, w, Eigen::VectorXf::Zero(w.size()), priors, none, data_only);
+  return h;
+}
+
+// FocalEstimateOptions::select: perspective (the current cameras) against every estimated
+// photo orthographic, on one round's observations. Adopts the winner's cameras and
+// coefficients; orthographic frees the focal lengths no more.
+void selectProjection(std::span<const Obs> raw, const ModelColumns& mc, const ViewPrior priors[2],
+                      const ModelFitOptions& options, Cameras& cams, FocalState& focal,
+                      Eigen::VectorXf& w, ModelFitResult& result) {
+  const FocalEstimateOptions& fo = options.focal;
+  Cameras ortho = cams;
+  FocalState ortho_focal = focal;
+  for (int view = 0; view < cams.numViews(); ++view)
+    if (focal.free[view]) setFocal(raw, w, view, fo.max_35mm, fo, ortho, ortho_focal);
+  const Hypothesis p = refitHypothesis(raw, mc, priors, options, cams, w);
+  const Hypothesis o = refitHypothesis(raw, mc, priors, options, ortho, w);
+  int rows = 0;
+  for (const Obs& x : raw) rows += x.weight > 0 ? (x.along ? 1 : 2) : 0;
+  const double n = std::max(2, rows);
+  // n log(RSS_o / RSS_p), with the priors' share of the difference counted in RSS units.
+  const double rss_p = std::max(1e-9, p.data), rss_o = std::max(rss_p, rss_p + (o.cost - p.cost));
+  result.perspective_evidence = float(n * std::log(rss_o / rss_p));
+  result.perspective_penalty = float(fo.selection_penalty * std::log(n));
+  const bool perspective = result.perspective_evidence > result.perspective_penalty;
+  const Hypothesis& kept = perspective ? p : o;
+  if (!finite(kept.cams) || !kept.w.allFinite()) return;
+  cams = kept.cams;
+  w = kept.w;
+  if (!perspective) {
+    focal = ortho_focal;
+    focal.free[kFront] = focal.free[kProfile] = false;
+  }
+}
+
 // The views' priors: the profile's side from its initial camera and the detector's yaw
 // estimate, to which the profile camera is turned when there is one.
 void preparePriors(std::span<const Obs> landmarks, const FitInputs& inputs,
@@ -762,6 +828,8 @@ Status ModelFitOptions::check() const {
   if (!(camera_translation_step_scale > 0)) return bad("camera_translation_step_scale must be > 0");
   if (!(camera_damping > 0)) return bad("camera_damping must be > 0");
   PH_RETURN_IF_ERROR(camera_prior.check());
+  if (focal.selection_round < 0 || focal.selection_round >= rounds)
+    return bad("focal.selection_round must be in 0..rounds-1");
   return focal.check();
 }
 
@@ -794,6 +862,8 @@ Status FocalEstimateOptions::check() const {
   for (float c : candidates_35mm)
     if (!(c > 0)) return bad("candidates_35mm must be > 0");
   if (!(prior_weight >= 0)) return bad("prior_weight must be >= 0");
+  if (selection_steps < 1 || selection_steps > 20) return bad("selection_steps must be 1..20");
+  if (!(selection_penalty >= 0)) return bad("selection_penalty must be >= 0");
   return Status::success();
 }
 
@@ -840,8 +910,11 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
   for (int round = 0; round < options.rounds; ++round) {
     const Cameras cameras_before = *cameras;
     const FocalState focal_before = focal;
+    const Eigen::VectorXf w_before = w;
     std::vector<Obs> obs = roundObservations(tmpl, model, mc, *lms, contours, *cameras, options,
                                              pos, result.contour_matches);
+    if (focal.any() && options.focal.select && round == options.focal.selection_round)
+      selectProjection(obs, mc, priors, options, *cameras, focal, w, result);
     applyHuber(obs, cameras->cams, w, options.huber);
     for (int view = 0; view < cameras->numViews(); ++view)
       stepCamera(obs, w, view, options, priors[view], cameras->cams[view]);
@@ -856,6 +929,7 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
         return makeError(ErrorCode::kFitFailed, "fitShapeModel: singular");
       *cameras = cameras_before;
       focal = focal_before;
+      w = w_before;
       break;
     }
     w += delta;

@@ -79,6 +79,18 @@ struct FocalEstimateOptions {
   // landmarks, near one plane, say little of its perspective (estimated alone, an orthographic
   // profile came out at 300-400 mm and pulled the front's with it); false: one per photo.
   bool shared = true;
+  // Model selection against orthographic: at the start of round `selection_round` both
+  // hypotheses (the estimated focal lengths, and every estimated photo orthographic) are refit
+  // to that round's observations (`selection_steps` camera and coefficient steps each); the
+  // perspective one is kept only if its likelihood ratio, with the noise variance estimated
+  // from its own residuals (n log(RSS_ortho / RSS_persp) for n residual rows), beats
+  // `selection_penalty` x log n (BIC's penalty for the one extra parameter at 1). Detector
+  // bias on orthographic photos reads as a mild perspective that does not clear it; a close
+  // phone photo clears it by far. Off: the estimate is kept as it is.
+  bool select = true;
+  int selection_round = 2;         // 0 .. ModelFitOptions::rounds - 1
+  int selection_steps = 3;         // 1..20
+  float selection_penalty = 1.0f;  // >= 0
   Status check() const;
 };
 
@@ -142,6 +154,9 @@ struct ModelFitResult {
   // Per view, the focal length estimated for a photo without one (35 mm equivalent; 0: known
   // or not estimated; FocalEstimateOptions::max_35mm: the orthographic limit).
   float estimated_focal_35mm[2] = {0, 0};
+  // FocalEstimateOptions::select's statistic (the likelihood ratio of perspective over
+  // orthographic) and the penalty it had to beat; 0 / 0 when no selection ran.
+  float perspective_evidence = 0, perspective_penalty = 0;
 };
 
 // tmpl: the template (features, contour eligibility); model: on tmpl's topology.

@@ -420,8 +420,8 @@ void fromJson(const Json& j, CameraPriorOptions& o) {
   get(j, "max_scale_change", o.max_scale_change);
 }
 
-// FocalEstimateOptions: 11 fields.
-static_assert(fieldCount<FocalEstimateOptions>() == 11,
+// FocalEstimateOptions: 15 fields.
+static_assert(fieldCount<FocalEstimateOptions>() == 15,
               "FocalEstimateOptions: a field is missing below");
 void toJson(Json& j, const FocalEstimateOptions& o) {
   j = Json::object();
@@ -436,6 +436,10 @@ void toJson(Json& j, const FocalEstimateOptions& o) {
   put(j, "candidate_rounds", o.candidate_rounds);
   put(j, "prior_weight", o.prior_weight);
   put(j, "shared", o.shared);
+  put(j, "select", o.select);
+  put(j, "selection_round", o.selection_round);
+  put(j, "selection_steps", o.selection_steps);
+  put(j, "selection_penalty", o.selection_penalty);
 }
 void fromJson(const Json& j, FocalEstimateOptions& o) {
   get(j, "enabled", o.enabled);
@@ -449,6 +453,10 @@ void fromJson(const Json& j, FocalEstimateOptions& o) {
   get(j, "candidate_rounds", o.candidate_rounds);
   get(j, "prior_weight", o.prior_weight);
   get(j, "shared", o.shared);
+  get(j, "select", o.select);
+  get(j, "selection_round", o.selection_round);
+  get(j, "selection_steps", o.selection_steps);
+  get(j, "selection_penalty", o.selection_penalty);
 }
 
 // ModelFitOptions: 23 fields.

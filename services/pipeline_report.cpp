@@ -283,6 +283,12 @@ void addBuildReport(const BuildRecord& r, const QaResult& qa, const std::string&
                    {"front_roll_deg", fit.front_roll_deg},
                    {"front_yaw_deg", fit.front_yaw_deg},
                    {"profile_pitch_deg", fit.profile_pitch_deg}};
+  if (r.stage1) {  // the focal-length estimate of photos without one (FocalEstimateOptions)
+    report["fit"]["stage1_focal_35mm"] = {r.stage1->estimated_focal_35mm[0],
+                                          r.stage1->estimated_focal_35mm[1]};
+    report["fit"]["perspective_evidence"] = r.stage1->perspective_evidence;
+    report["fit"]["perspective_penalty"] = r.stage1->perspective_penalty;
+  }
   report["output"] = Json{{"glb", glb_path},
                           {"glb_bytes", r.glb.bytes.size()},
                           {"morph_targets", r.rig.targets.size()}};

@@ -161,11 +161,20 @@ int main(int argc, char** argv) {
   // --no-focal-estimate: the stage-1 fit without its camera priors or the profile's yaw
   // estimate, with or without the focal-length estimate (ModelFitOptions).
   bool exif = false;
+  // --camera F,D,YAW: every pair through a pinhole camera of F mm (35 mm equivalent) D metres
+  // from the head's centre, the profile turned YAW degrees (e.g. 26,0.45,75: the close
+  // phone-style photo of issue #19).
+  float camera_focal = 0, camera_distance = 0, camera_yaw = 90;
   for (int i = 1; i < argc; ++i) {
+    if (i + 1 < argc && std::string(argv[i]) == "--camera")
+      std::sscanf(argv[i + 1], "%f,%f,%f", &camera_focal, &camera_distance, &camera_yaw);
     if (std::string(argv[i]) == "--exif") exif = true;
     if (std::string(argv[i]) == "--no-camera-prior") options.model_fit.camera_prior.enabled = false;
     if (std::string(argv[i]) == "--no-focal-estimate") options.model_fit.focal.enabled = false;
     if (std::string(argv[i]) == "--focal-estimate") options.model_fit.focal.enabled = true;
+    if (std::string(argv[i]) == "--no-focal-select") options.model_fit.focal.select = false;
+    if (i + 1 < argc && std::string(argv[i]) == "--focal-penalty")
+      options.model_fit.focal.selection_penalty = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--no-yaw-estimate")
       options.model_fit.camera_prior.use_yaw_estimate = false;
   }
@@ -349,6 +358,14 @@ int main(int argc, char** argv) {
         if (vary.count("clutter") && seed % 2) po.background = synth::Background::kCluttered;
         if (vary.count("hair")) po.hair_strands = strands;
       }
+      if (camera_distance > 0) {
+        po.projection = Projection::kPinhole;
+        po.focal_35mm = camera_focal;
+        // renderPhoto puts the camera f / (pixels per metre) from the head's centre.
+        po.head_fraction = Camera::focalPixelsFrom35mm(camera_focal, po.width, po.height) *
+                           person.head_height / (camera_distance * float(po.height));
+        if (std::string(stem) == "front") true_focal = camera_focal;
+      }
       auto photo = synth::renderPhoto(person, po);
       if (photo) (void)synth::writePhoto(*photo, dir, stem, "jpg", "ict");
       if (photo && exif && po.projection == Projection::kPinhole)
@@ -360,6 +377,7 @@ int main(int argc, char** argv) {
       std::mt19937_64 rng(io.seed + 77u);
       profile_yaw = std::uniform_real_distribution<float>(60.0f, 100.0f)(rng);
     }
+    if (camera_distance > 0) profile_yaw = camera_yaw;
     shoot(photo_head, io.seed, profile_yaw, "profile");
     LandmarkCorrections oracle_points;
     if (oracle == "front" || oracle == "both" || oracle == "all")
@@ -549,8 +567,10 @@ int main(int argc, char** argv) {
             : 0.0;
     std::fprintf(stderr,
                  "head %d: median %.3f mm within 100 mm of the nose tip, quality %.2f, focal %.1f "
-                 "(true %.1f) mm, landmark rms %s px\n",
+                 "(true %.1f) mm, perspective evidence %.1f (penalty %.1f), landmark rms %s px\n",
                  h, per_head100.back(), r->quality, fit_focal, true_focal,
+                 report["fit"].value("perspective_evidence", 0.0),
+                 report["fit"].value("perspective_penalty", 0.0),
                  report["qa"]["landmark_rms_px"].dump().c_str());
   }
   std::error_code ec;

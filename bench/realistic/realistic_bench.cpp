@@ -22,6 +22,7 @@
 #include "bench/common/ict_shapes.h"
 #include "bench/common/surface_error.h"
 #include "head/template_head.h"
+#include "services/options_json.h"
 #include "services/pipeline.h"
 #include "synth/realistic.h"
 #include "synth/synth.h"
@@ -35,6 +36,7 @@ struct Args {
   int pairs = 200, shard = 0, shards = 1;
   uint64_t seed = 1;
   fs::path jsonl, keep, backgrounds = "/usr/share/wallpapers";
+  fs::path options;  // JSON over the product's defaults (services/options_json.h), optional
 };
 
 // Plasma's wallpapers that are photographs (the others are illustrations), each at the size
@@ -166,6 +168,8 @@ bool parse(int argc, char** argv, Args* a) {
       a->keep = v;
     else if (k == "--backgrounds")
       a->backgrounds = v;
+    else if (k == "--options")
+      a->options = v;
     else
       return false;
   }
@@ -260,7 +264,7 @@ int main(int argc, char** argv) {
   Args args;
   if (!parse(argc, argv, &args)) {
     std::cerr << "usage: realistic_bench --pairs N --seed S [--shard K --shards M] --jsonl PATH "
-                 "[--keep DIR] [--backgrounds DIR]\n";
+                 "[--keep DIR] [--backgrounds DIR] [--options JSON]\n";
     return 2;
   }
   const char* shared = std::getenv("PHOTOHEAD_SHARED_DIR");
@@ -291,6 +295,14 @@ int main(int argc, char** argv) {
   PipelineOptions options;  // the product's defaults, one thread, no thumbnails
   options.threads = 1;
   options.thumbnails = false;
+  if (!args.options.empty()) {  // e.g. {"model_fit": {"focal": {"enabled": true}}}
+    std::ifstream in(args.options);
+    const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded() || !pipelineOptionsFromJson(j, &options).ok()) {
+      std::cerr << "realistic_bench: cannot read options " << args.options << "\n";
+      return 2;
+    }
+  }
   auto pipeline = Pipeline::create(options);
   if (!pipeline) {
     std::cerr << pipeline.error().toString() << "\n";

@@ -169,6 +169,75 @@ TEST(ModelFitCamera, OrthographicPhotosStayFar) {
   EXPECT_LT(err, err_ortho * 1.1 + 0.0001);
 }
 
+// Adds Gaussian noise of sd_px pixels to every landmark (a detector's scatter).
+void jitter(FitInputs& in, float sd_px, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<float> n(0, sd_px);
+  for (FitView* fv : {&in.front, &in.profile})
+    for (Landmark2D& l : fv->landmarks) l.position += Vec2f(n(rng), n(rng));
+}
+
+// The selection against orthographic (FocalEstimateOptions::select) on ground truth: photos
+// that are orthographic, or nearly so (a long lens far away), with landmarks scattered as a
+// detector's are, are taken as orthographic and fit as well as when that is known; a close
+// phone photo (26 mm at 0.45 m) keeps its perspective by far, its focal length within 25%, and
+// fits better than orthographic.
+TEST(ModelFitCamera, SelectionAgainstOrthographic) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  struct SelectionCase {
+    const char* name;
+    Shot front, profile;
+    bool perspective;  // what the selection should keep
+  };
+  const SelectionCase cases[] = {
+      {"orthographic, profile 90", {0, 0, 0, 0}, {90, 0, 0, 0}, false},
+      {"200 mm at 6 m, profile 80", {0, 0, 6.0f, 200}, {80, 0, 6.0f, 200}, false},
+      {"26 mm at 0.45 m, profile 75", {0, 0, 0.45f, 26}, {75, 0, 0.45f, 26}, true}};
+  int seed = 10;
+  for (const SelectionCase& c : cases) {
+    const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, uint64_t(seed)));
+    Camera true_cams[2];
+    FitInputs in = photos(*f, truth, c.front, c.profile, false, true_cams);
+    jitter(in, 1.5f, uint64_t(seed++));
+    ModelFitOptions o;
+    o.fit_expressions = false;
+    o.focal.enabled = true;
+    ModelFitOptions ortho_options = o;
+    ortho_options.focal.enabled = false;
+    auto r = fitShapeModel(f->tmpl, f->model, in, o);
+    auto ortho = fitShapeModel(f->tmpl, f->model, in, ortho_options);
+    ASSERT_TRUE(r.ok() && ortho.ok()) << c.name;
+    const double err = faceRms(*f, r->neutral, truth), err_ortho = faceRms(*f, ortho->neutral, truth);
+    std::printf("%s: evidence %.1f (penalty %.1f), focal %.1f mm, face %.3f mm (orthographic %.3f)\n",
+                c.name, r->perspective_evidence, r->perspective_penalty,
+                r->estimated_focal_35mm[0], err * 1000, err_ortho * 1000);
+    EXPECT_GT(r->perspective_penalty, 0.0f) << c.name << ": the selection ran";
+    if (c.perspective) {
+      EXPECT_GT(r->perspective_evidence, 3 * r->perspective_penalty) << c.name;
+      EXPECT_EQ(r->front_camera.projection, Projection::kPinhole) << c.name;
+      EXPECT_NEAR(focal35(r->front_camera), c.front.focal_35mm, 0.25f * c.front.focal_35mm);
+      EXPECT_LT(err, 0.8 * err_ortho) << c.name;
+    } else {
+      EXPECT_EQ(r->front_camera.projection, Projection::kOrthographic) << c.name;
+      EXPECT_EQ(r->estimated_focal_35mm[0], o.focal.max_35mm) << c.name;
+      EXPECT_LT(err, err_ortho * 1.05 + 0.0001) << c.name;
+    }
+  }
+}
+
+TEST(ModelFitCamera, SelectionOptionsAreChecked) {
+  ModelFitOptions o;
+  o.focal.selection_round = o.rounds;
+  EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
+  o = {};
+  o.focal.selection_steps = 0;
+  EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
+  o = {};
+  o.focal.selection_penalty = -1;
+  EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
+}
+
 // The profile camera's pose about the head, degrees: nod (the image's roll seen from the side).
 float profileNodDeg(const Camera& c) {
   const Vec3f up = c.rotation * Vec3f::UnitY();
