@@ -754,6 +754,36 @@ void selectProjection(std::span<const Obs> raw, const ModelColumns& mc, const Vi
   }
 }
 
+void preparePriors(std::span<const Obs> landmarks, const FitInputs& inputs,
+                   const ModelFitOptions& options, const Eigen::VectorXf& w, Cameras& cams,
+                   ViewPrior priors[2]);
+
+// FocalEstimateOptions::restart: fitHead's global fit again with the focal lengths the
+// candidates found, and the coefficients and priors from it, as with EXIF's focal lengths.
+void restartAtFocal(const FitTemplate& tmpl, const ShapeModel& model, const FitInputs& inputs,
+                    const FitOptions& camera_init, std::span<const Obs> landmarks,
+                    const ModelFitOptions& options, const FocalState& focal, Cameras& cams,
+                    ViewPrior priors[2], Eigen::VectorXf& w) {
+  FitInputs known = inputs;
+  FitView* views[2] = {&known.front, &known.profile};
+  bool any = false;
+  for (int view = 0; view < cams.numViews(); ++view) {
+    if (!focal.free[view] || focal.f35[view] >= 0.999f * options.focal.max_35mm) continue;
+    Camera& c = views[view]->camera;
+    c.projection = Projection::kPinhole;
+    c.fx = c.fy = Camera::focalPixelsFrom35mm(focal.f35[view], c.width, c.height);
+    c.cx = c.width * 0.5f, c.cy = c.height * 0.5f;
+    any = true;
+  }
+  if (!any) return;
+  auto again = initialCameras(tmpl, model, known, camera_init);
+  if (!again || !finite(*again)) return;
+  cams = *again;
+  w.setZero();
+  for (int view = 0; view < 2; ++view) priors[view] = ViewPrior();
+  preparePriors(landmarks, inputs, options, w, cams, priors);
+}
+
 // The views' priors: the profile's side from its initial camera and the detector's yaw
 // estimate, to which the profile camera is turned when there is one.
 void preparePriors(std::span<const Obs> landmarks, const FitInputs& inputs,
@@ -905,6 +935,9 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
       if (focal.free[view])
         setFocal(landmarks, w, view, options.focal.prior_35mm, options.focal, *cameras, focal);
     if (focal.any()) searchFocal(landmarks, mc, priors, options, *cameras, focal, w);
+    if (focal.any() && options.focal.restart)
+      restartAtFocal(tmpl, model, inputs, camera_init, landmarks, options, focal, *cameras, priors,
+                     w);
   }
   std::vector<Vec3f> pos = evaluateColumns(model, mc.cols, w);
   for (int round = 0; round < options.rounds; ++round) {

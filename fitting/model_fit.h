@@ -60,9 +60,9 @@ struct CameraPriorOptions {
 // far/telephoto component, uniform in log focal length from `far_min_35mm` to `max_35mm`, at
 // whose end the camera is orthographic (a head 0.2 m deep at tens of metres).
 struct FocalEstimateOptions {
-  // Off by default: it gains on perspective photos without EXIF, but detected landmarks on
-  // orthographic ones read as a short lens and it loses more there (bench/RESULTS.md, e2e).
-  bool enabled = false;
+  // On: with the restart and the selection below it gains on perspective photos without EXIF
+  // and no longer loses on orthographic ones (bench/RESULTS.md, e2e and realistic).
+  bool enabled = true;
   float prior_35mm = 28.0f;      // the log-normal's median, > 0
   float prior_log_sigma = 0.3f;  // its sigma in log focal length, > 0
   float far_weight = 0.3f;       // the far component's share of the prior, 0 .. 1
@@ -79,18 +79,24 @@ struct FocalEstimateOptions {
   // landmarks, near one plane, say little of its perspective (estimated alone, an orthographic
   // profile came out at 300-400 mm and pulled the front's with it); false: one per photo.
   bool shared = true;
+  // When the candidates find a perspective camera, stage 1 starts again from fitHead's global
+  // fit with that focal length, as if EXIF had given it (the orthographic global fit's pose,
+  // dolly-zoomed, is a worse start); the focal length stays free.
+  bool restart = true;
   // Model selection against orthographic: at the start of round `selection_round` both
   // hypotheses (the estimated focal lengths, and every estimated photo orthographic) are refit
   // to that round's observations (`selection_steps` camera and coefficient steps each); the
   // perspective one is kept only if its likelihood ratio, with the noise variance estimated
   // from its own residuals (n log(RSS_ortho / RSS_persp) for n residual rows), beats
-  // `selection_penalty` x log n (BIC's penalty for the one extra parameter at 1). Detector
-  // bias on orthographic photos reads as a mild perspective that does not clear it; a close
-  // phone photo clears it by far. Off: the estimate is kept as it is.
+  // `selection_penalty` x log n. At 1 that is BIC's penalty for the one extra parameter; the
+  // rows are not independent (neighbouring outline points, a detector's correlated landmark
+  // errors) and detector bias on orthographic renders reads as a mild perspective, so the
+  // factor is measured: e2e heads 0-9 gave 20-80 on orthographic renders and 123-393 on
+  // pinhole ones (log n ~6), and 16 is the gap's geometric middle (bench/RESULTS.md).
   bool select = true;
-  int selection_round = 2;         // 0 .. ModelFitOptions::rounds - 1
-  int selection_steps = 3;         // 1..20
-  float selection_penalty = 1.0f;  // >= 0
+  int selection_round = 2;          // 0 .. ModelFitOptions::rounds - 1
+  int selection_steps = 3;          // 1..20
+  float selection_penalty = 16.0f;  // >= 0
   Status check() const;
 };
 

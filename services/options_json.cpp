@@ -420,8 +420,8 @@ void fromJson(const Json& j, CameraPriorOptions& o) {
   get(j, "max_scale_change", o.max_scale_change);
 }
 
-// FocalEstimateOptions: 15 fields.
-static_assert(fieldCount<FocalEstimateOptions>() == 15,
+// FocalEstimateOptions: 16 fields.
+static_assert(fieldCount<FocalEstimateOptions>() == 16,
               "FocalEstimateOptions: a field is missing below");
 void toJson(Json& j, const FocalEstimateOptions& o) {
   j = Json::object();
@@ -436,6 +436,7 @@ void toJson(Json& j, const FocalEstimateOptions& o) {
   put(j, "candidate_rounds", o.candidate_rounds);
   put(j, "prior_weight", o.prior_weight);
   put(j, "shared", o.shared);
+  put(j, "restart", o.restart);
   put(j, "select", o.select);
   put(j, "selection_round", o.selection_round);
   put(j, "selection_steps", o.selection_steps);
@@ -453,6 +454,7 @@ void fromJson(const Json& j, FocalEstimateOptions& o) {
   get(j, "candidate_rounds", o.candidate_rounds);
   get(j, "prior_weight", o.prior_weight);
   get(j, "shared", o.shared);
+  get(j, "restart", o.restart);
   get(j, "select", o.select);
   get(j, "selection_round", o.selection_round);
   get(j, "selection_steps", o.selection_steps);

@@ -159,7 +159,9 @@ int main(int argc, char** argv) {
   // --exif: pinhole photos carry their focal length in EXIF (as phone photos do), so the
   // pipeline knows it. --no-camera-prior, --no-yaw-estimate, --focal-estimate,
   // --no-focal-estimate: the stage-1 fit without its camera priors or the profile's yaw
-  // estimate, with or without the focal-length estimate (ModelFitOptions).
+  // estimate, with or without the focal-length estimate (ModelFitOptions); --no-focal-select,
+  // --no-focal-restart, --focal-penalty X: the estimate without its selection against
+  // orthographic or its restart, or with another selection penalty (FocalEstimateOptions).
   bool exif = false;
   // --camera F,D,YAW: every pair through a pinhole camera of F mm (35 mm equivalent) D metres
   // from the head's centre, the profile turned YAW degrees (e.g. 26,0.45,75: the close
@@ -173,6 +175,7 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--no-focal-estimate") options.model_fit.focal.enabled = false;
     if (std::string(argv[i]) == "--focal-estimate") options.model_fit.focal.enabled = true;
     if (std::string(argv[i]) == "--no-focal-select") options.model_fit.focal.select = false;
+    if (std::string(argv[i]) == "--no-focal-restart") options.model_fit.focal.restart = false;
     if (i + 1 < argc && std::string(argv[i]) == "--focal-penalty")
       options.model_fit.focal.selection_penalty = std::stof(argv[i + 1]);
     if (std::string(argv[i]) == "--no-yaw-estimate")
