@@ -208,10 +208,12 @@ TEST(ModelFitCamera, SelectionAgainstOrthographic) {
     auto r = fitShapeModel(f->tmpl, f->model, in, o);
     auto ortho = fitShapeModel(f->tmpl, f->model, in, ortho_options);
     ASSERT_TRUE(r.ok() && ortho.ok()) << c.name;
-    const double err = faceRms(*f, r->neutral, truth), err_ortho = faceRms(*f, ortho->neutral, truth);
-    std::printf("%s: evidence %.1f (penalty %.1f), focal %.1f mm, face %.3f mm (orthographic %.3f)\n",
-                c.name, r->perspective_evidence, r->perspective_penalty,
-                r->estimated_focal_35mm[0], err * 1000, err_ortho * 1000);
+    const double err = faceRms(*f, r->neutral, truth),
+                 err_ortho = faceRms(*f, ortho->neutral, truth);
+    std::printf(
+        "%s: evidence %.1f (penalty %.1f), focal %.1f mm, face %.3f mm (orthographic %.3f)\n",
+        c.name, r->perspective_evidence, r->perspective_penalty, r->estimated_focal_35mm[0],
+        err * 1000, err_ortho * 1000);
     EXPECT_GT(r->perspective_penalty, 0.0f) << c.name << ": the selection ran";
     if (c.perspective) {
       EXPECT_GT(r->perspective_evidence, 3 * r->perspective_penalty) << c.name;
