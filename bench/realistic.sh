@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
-# bench/run realistic [--pairs N] [--seed S] [--keep DIR] [--jobs J] [--options JSON]: the
-# whole pipeline on realistic photo pairs of out-of-model people (issue 19), against the truth.
+# bench/run realistic [--pairs N] [--seed S] [--keep DIR] [--jobs J] [--options JSON]: the whole
+# pipeline on realistic photo pairs of out-of-model people (issue 19), against the truth.
+# --options: JSON over the product's default options (services/options_json.h), inline or a
+# file, e.g. {"model_fit": {"focal": {"enabled": false}}}.
 #
 # Each pair (bench/realistic/realistic_bench.cpp, synth/realistic.h; all drawn from the seed):
 #  - the person: an ICT-FaceKit head with all 100 identity modes (beyond the 50 the product
@@ -37,21 +39,20 @@
 # built pairs), failures_by_code and implausible_by_reason. Per-factor build rates and medians go
 # to stderr. --keep DIR keeps every pair's photos (JPEG, truth JSON, mask, label raster), GLB and
 # report, and pairs.jsonl (one line per pair: seed, scenario factors, status, error code,
-# quality, fitted/template scores, implausible reasons). --options sets PipelineOptions fields
-# over the product defaults (services/options_json.h), to measure an option.
+# quality, fitted/template scores, implausible reasons).
 set -euo pipefail
 pairs=200
 seed=1
 keep=""
-options=""
 jobs=2
+options=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --pairs) pairs="$2"; shift 2 ;;
     --seed) seed="$2"; shift 2 ;;
     --keep) keep="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
-    --options) options="$2"; shift 2 ;;
+    --options) case "$2" in "{"*) options="$2" ;; *) options="$(realpath "$2")" ;; esac; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done

@@ -36,7 +36,7 @@ struct Args {
   int pairs = 200, shard = 0, shards = 1;
   uint64_t seed = 1;
   fs::path jsonl, keep, backgrounds = "/usr/share/wallpapers";
-  std::string options;  // PipelineOptions fields as JSON over the defaults (--options)
+  std::string options;  // JSON over the product's defaults (services/options_json.h), or a file
 };
 
 // Plasma's wallpapers that are photographs (the others are illustrations), each at the size
@@ -264,7 +264,7 @@ int main(int argc, char** argv) {
   Args args;
   if (!parse(argc, argv, &args)) {
     std::cerr << "usage: realistic_bench --pairs N --seed S [--shard K --shards M] --jsonl PATH "
-                 "[--keep DIR] [--backgrounds DIR]\n";
+                 "[--keep DIR] [--backgrounds DIR] [--options JSON]\n";
     return 2;
   }
   const char* shared = std::getenv("PHOTOHEAD_SHARED_DIR");
@@ -295,12 +295,13 @@ int main(int argc, char** argv) {
   PipelineOptions options;  // the product's defaults, one thread, no thumbnails
   options.threads = 1;
   options.thumbnails = false;
-  if (!args.options.empty()) {
-    const auto j = nlohmann::json::parse(args.options, nullptr, false);
-    const Status st = j.is_discarded() ? makeError(ErrorCode::kParseError, "not JSON")
-                                       : pipelineOptionsFromJson(j, &options);
-    if (!st.ok()) {
-      std::cerr << "--options: " << st.error().toString() << "\n";
+  if (!args.options.empty()) {  // e.g. {"model_fit": {"focal": {"enabled": true}}}
+    std::ifstream in(args.options);
+    const nlohmann::json j = args.options.front() == '{'
+                                 ? nlohmann::json::parse(args.options, nullptr, false)
+                                 : nlohmann::json::parse(in, nullptr, false);
+    if (j.is_discarded() || !pipelineOptionsFromJson(j, &options).ok()) {
+      std::cerr << "realistic_bench: cannot read options " << args.options << "\n";
       return 2;
     }
   }
