@@ -77,6 +77,9 @@ Status ProfileSegmentationOptions::check() const {
     PH_CHECK_FIELD(skin_ycrcb_max[c], skin_ycrcb_min[c], 255);
     PH_CHECK_FIELD(skin_hsv_min[c], 0, 255);
     PH_CHECK_FIELD(skin_hsv_max[c], skin_hsv_min[c], 255);
+    PH_CHECK_FIELD(wide_skin_ycrcb_min[c], 0, skin_ycrcb_max[c]);
+    PH_CHECK_FIELD(wide_skin_hsv_min[c], 0, 255);
+    PH_CHECK_FIELD(wide_skin_hsv_max[c], wide_skin_hsv_min[c], 255);
   }
   PH_CHECK_FIELD(skin_open_px, 1, 31);
   PH_CHECK_FIELD(colour_step, 1, 442);
@@ -329,14 +332,11 @@ ProfileResult toPhotoResult(const cv::Mat& rgb, const internal::ProfileSegmentat
 
 }  // namespace
 
-Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& o) {
-  PH_RETURN_IF_ERROR(o.check());
-  const internal::ScopedRngSeed rng_seed;
-  if (image.empty() || image.width < 32 || image.height < 32 ||
-      (image.channels != 1 && image.channels != 3 && image.channels != 4))
-    return makeError(ErrorCode::kInvalidArgument,
-                     "the profile image is empty or has an unsupported layout");
-  const cv::Mat rgb = internal::toRgbMat(image);  // read-only view
+namespace {
+
+// One read of the profile photo with the skin bounds of `o`.
+Expected<ProfileResult> readProfile(const cv::Mat& rgb, const ProfileOptions& o) {
+  const internal::ScopedRngSeed rng_seed;  // each read as if alone
   auto seg = internal::segmentProfile(rgb, o);
   if (!seg) return seg.error();
   auto view = internal::checkProfileView(rgb, *seg, o);
@@ -357,6 +357,34 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
       l.confidence *= o.confidence.on_hair;
   const internal::ProfileYaw yaw = internal::estimateYaw(outline, *mid, lm, view->facing_left, o);
   return toPhotoResult(rgb, *seg, *view, outline, *mid, labels, radius, yaw, std::move(lm));
+}
+
+// The second read's options: the wide skin bounds.
+ProfileOptions wideSkin(const ProfileOptions& o) {
+  ProfileOptions wide = o;
+  wide.segmentation.skin_ycrcb_min = o.segmentation.wide_skin_ycrcb_min;
+  wide.segmentation.skin_hsv_min = o.segmentation.wide_skin_hsv_min;
+  wide.segmentation.skin_hsv_max = o.segmentation.wide_skin_hsv_max;
+  return wide;
+}
+
+}  // namespace
+
+Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& o) {
+  PH_RETURN_IF_ERROR(o.check());
+  if (image.empty() || image.width < 32 || image.height < 32 ||
+      (image.channels != 1 && image.channels != 3 && image.channels != 4))
+    return makeError(ErrorCode::kInvalidArgument,
+                     "the profile image is empty or has an unsupported layout");
+  const cv::Mat rgb = internal::toRgbMat(image);  // read-only view
+  auto first = readProfile(rgb, o);
+  // Only a read that found no head is retried: a cropped head or a front view read again with
+  // wider bounds took skin-coloured background (leaves, stripes) for the head.
+  if (first || first.error().code != ErrorCode::kNoHead) return first;
+  if (!o.retry_wide_skin) return first;
+  auto second = readProfile(rgb, wideSkin(o));
+  if (second) return second;
+  return first;  // the first read's error is the one to explain
 }
 
 std::string profileResultJson(const ProfileResult& r, bool include_outline) {

@@ -111,6 +111,13 @@ struct ProfileSegmentationOptions {
   std::array<int, 3> skin_ycrcb_max = {255, 180, 130};
   std::array<int, 3> skin_hsv_min = {0, 31, 40};
   std::array<int, 3> skin_hsv_max = {19, 166, 255};
+  // The second read's bounds (ProfileOptions::retry_wide_skin): coloured light, white balance
+  // and dark skin in shade move skin's hue towards yellow and its Cr down (dark faces of the
+  // realistic bench under green or tungsten light read hue 20-22, i.e. 40-44 degrees, Cr
+  // 131-135 and a value down to 30), out of the first read's box; yellower still is foliage.
+  std::array<int, 3> wide_skin_ycrcb_min = {20, 128, 77};
+  std::array<int, 3> wide_skin_hsv_min = {0, 31, 24};
+  std::array<int, 3> wide_skin_hsv_max = {25, 166, 255};
   // Opening of the skin mask (kernel diameter, work px): cuts thin bridges to skin-coloured
   // background next to the head.
   int skin_open_px = 5;
@@ -467,6 +474,10 @@ struct ProfileOptions {
   // Nose tip ahead of its smoothed outline / head height; less means WRONG_VIEW.
   float min_nose_protrusion = 0.02f;
   int crop_margin_px = 1;  // head pixels this close to the top/left/right edge: HEAD_CROPPED
+  // A photo read as no head is read once more with the wide skin bounds
+  // (ProfileSegmentationOptions::wide_skin_*): the first read's box misses faces under
+  // coloured light.
+  bool retry_wide_skin = true;
 
   ProfileSegmentationOptions segmentation;
   ProfileViewOptions view;

@@ -277,6 +277,9 @@ cv::Mat segmentCoarse(const cv::Mat& small, const ProfileOptions& po,
   if (core_area < o.min_core_area * min_side * min_side) return {};
   cv::Mat sure;
   cv::Mat gc = grabCutSeeds(small, core, cv::boundingRect(core), frame_parts, o, sure);
+  // A core covering the whole image (a skin-coloured wall) leaves GrabCut no background to
+  // learn (it throws): no head there.
+  if (cv::countNonZero((gc == cv::GC_BGD) | (gc == cv::GC_PR_BGD)) == 0) return {};
   cv::Mat bgd, fgd;
   cv::grabCut(small, gc, cv::Rect(), bgd, fgd, po.grabcut_iterations, cv::GC_INIT_WITH_MASK);
   cv::Mat fg = (gc == cv::GC_FGD) | (gc == cv::GC_PR_FGD);

@@ -673,8 +673,8 @@ void fromJson(const Json& j, AnthropometricPriors& o) {
   get(j, "canthus_behind_nasion", o.canthus_behind_nasion);
 }
 
-// ProfileSegmentationOptions: 44 fields.
-static_assert(fieldCount<ProfileSegmentationOptions>() == 44,
+// ProfileSegmentationOptions: 47 fields.
+static_assert(fieldCount<ProfileSegmentationOptions>() == 47,
               "ProfileSegmentationOptions: a field is missing below");
 void toJson(Json& j, const ProfileSegmentationOptions& o) {
   j = Json::object();
@@ -682,6 +682,9 @@ void toJson(Json& j, const ProfileSegmentationOptions& o) {
   put(j, "skin_ycrcb_max", o.skin_ycrcb_max);
   put(j, "skin_hsv_min", o.skin_hsv_min);
   put(j, "skin_hsv_max", o.skin_hsv_max);
+  put(j, "wide_skin_ycrcb_min", o.wide_skin_ycrcb_min);
+  put(j, "wide_skin_hsv_min", o.wide_skin_hsv_min);
+  put(j, "wide_skin_hsv_max", o.wide_skin_hsv_max);
   put(j, "skin_open_px", o.skin_open_px);
   put(j, "colour_step", o.colour_step);
   put(j, "frame_run_min_px", o.frame_run_min_px);
@@ -728,6 +731,9 @@ void fromJson(const Json& j, ProfileSegmentationOptions& o) {
   get(j, "skin_ycrcb_max", o.skin_ycrcb_max);
   get(j, "skin_hsv_min", o.skin_hsv_min);
   get(j, "skin_hsv_max", o.skin_hsv_max);
+  get(j, "wide_skin_ycrcb_min", o.wide_skin_ycrcb_min);
+  get(j, "wide_skin_hsv_min", o.wide_skin_hsv_min);
+  get(j, "wide_skin_hsv_max", o.wide_skin_hsv_max);
   get(j, "skin_open_px", o.skin_open_px);
   get(j, "colour_step", o.colour_step);
   get(j, "frame_run_min_px", o.frame_run_min_px);
@@ -1097,8 +1103,8 @@ void fromJson(const Json& j, ProfileConfidences& o) {
   get(j, "on_hair", o.on_hair);
 }
 
-// ProfileOptions: 18 fields.
-static_assert(fieldCount<ProfileOptions>() == 18, "ProfileOptions: a field is missing below");
+// ProfileOptions: 19 fields.
+static_assert(fieldCount<ProfileOptions>() == 19, "ProfileOptions: a field is missing below");
 void toJson(Json& j, const ProfileOptions& o) {
   j = Json::object();
   put(j, "work_height", o.work_height);
@@ -1111,6 +1117,7 @@ void toJson(Json& j, const ProfileOptions& o) {
   put(j, "max_symmetry", o.max_symmetry);
   put(j, "min_nose_protrusion", o.min_nose_protrusion);
   put(j, "crop_margin_px", o.crop_margin_px);
+  put(j, "retry_wide_skin", o.retry_wide_skin);
   put(j, "segmentation", o.segmentation);
   put(j, "view", o.view);
   put(j, "outline", o.outline);
@@ -1131,6 +1138,7 @@ void fromJson(const Json& j, ProfileOptions& o) {
   get(j, "max_symmetry", o.max_symmetry);
   get(j, "min_nose_protrusion", o.min_nose_protrusion);
   get(j, "crop_margin_px", o.crop_margin_px);
+  get(j, "retry_wide_skin", o.retry_wide_skin);
   get(j, "segmentation", o.segmentation);
   get(j, "view", o.view);
   get(j, "outline", o.outline);
