@@ -4,7 +4,9 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string_view>
+#include <tuple>
 
 #include "fitting/inner_parts.h"
 #include "fitting/silhouette.h"
@@ -725,8 +727,8 @@ Hypothesis refitHypothesis(std::span<const Obs> raw, const ModelColumns& mc,
 
 // FocalEstimateOptions::select: perspective (the current cameras) against every estimated
 // photo orthographic, on one round's observations. Adopts the winner's cameras and
-// coefficients; orthographic frees the focal lengths no more.
-void selectProjection(std::span<const Obs> raw, const ModelColumns& mc, const ViewPrior priors[2],
+// coefficients; orthographic frees the focal lengths no more. Returns whether perspective won.
+bool selectProjection(std::span<const Obs> raw, const ModelColumns& mc, const ViewPrior priors[2],
                       const ModelFitOptions& options, Cameras& cams, FocalState& focal,
                       Eigen::VectorXf& w, ModelFitResult& result) {
   const FocalEstimateOptions& fo = options.focal;
@@ -745,13 +747,14 @@ void selectProjection(std::span<const Obs> raw, const ModelColumns& mc, const Vi
   result.perspective_penalty = float(fo.selection_penalty * std::log(n));
   const bool perspective = result.perspective_evidence > result.perspective_penalty;
   const Hypothesis& kept = perspective ? p : o;
-  if (!finite(kept.cams) || !kept.w.allFinite()) return;
+  if (!finite(kept.cams) || !kept.w.allFinite()) return perspective;
   cams = kept.cams;
   w = kept.w;
   if (!perspective) {
     focal = ortho_focal;
     focal.free[kFront] = focal.free[kProfile] = false;
   }
+  return perspective;
 }
 
 void preparePriors(std::span<const Obs> landmarks, const FitInputs& inputs,
@@ -924,9 +927,12 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
   Eigen::VectorXf w = Eigen::VectorXf::Zero(mc.cols.total());
   ViewPrior priors[2];
   FocalState focal;
+  // The start without a focal estimate: where an orthographic selection begins again.
+  std::optional<std::tuple<Cameras, ViewPrior, ViewPrior>> orthographic_start;
   {
     const std::vector<Obs> landmarks = landmarkObservations(*lms, mc, model, options);
     preparePriors(landmarks, inputs, options, w, *cameras, priors);
+    orthographic_start.emplace(*cameras, priors[0], priors[1]);
     for (int view = 0; view < cameras->numViews(); ++view)
       focal.free[view] = options.focal.enabled &&
                          (view == kFront ? inputs.front : inputs.profile).camera.projection ==
@@ -946,8 +952,20 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
     const Eigen::VectorXf w_before = w;
     std::vector<Obs> obs = roundObservations(tmpl, model, mc, *lms, contours, *cameras, options,
                                              pos, result.contour_matches);
-    if (focal.any() && options.focal.select && round == options.focal.selection_round)
-      selectProjection(obs, mc, priors, options, *cameras, focal, w, result);
+    if (focal.any() && options.focal.select && round == options.focal.selection_round &&
+        !selectProjection(obs, mc, priors, options, *cameras, focal, w, result)) {
+      // Orthographic won: the fit begins again as it would without the estimate (its own
+      // global pose, priors and rounds), not from the perspective attempt's state, which
+      // lands elsewhere (realistic seed 2 at penalty 16: 72 of 136 heads worse, 48 better).
+      std::tie(*cameras, priors[0], priors[1]) = *orthographic_start;
+      for (int view = 0; view < 2; ++view)
+        if (focal.free[view]) focal.f35[view] = options.focal.max_35mm;
+      focal.free[kFront] = focal.free[kProfile] = false;
+      w.setZero();
+      pos = evaluateColumns(model, mc.cols, w);
+      round = -1;
+      continue;
+    }
     applyHuber(obs, cameras->cams, w, options.huber);
     for (int view = 0; view < cameras->numViews(); ++view)
       stepCamera(obs, w, view, options, priors[view], cameras->cams[view]);

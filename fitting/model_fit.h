@@ -92,7 +92,10 @@ struct FocalEstimateOptions {
   // rows are not independent (neighbouring outline points, a detector's correlated landmark
   // errors) and detector bias on orthographic renders reads as a mild perspective, so the
   // factor is measured: e2e heads 0-9 gave 20-80 on orthographic renders and 123-393 on
-  // pinhole ones (log n ~6), and 16 is the gap's geometric middle (bench/RESULTS.md).
+  // pinhole ones (log n ~6), and 16 is the gap's geometric middle (bench/RESULTS.md). When
+  // orthographic wins, stage 1 begins again from the start it has without the estimate, so the
+  // head is the one the fit without it gives (the perspective attempt's state, refit
+  // orthographic, landed elsewhere and lost on the realistic bench).
   bool select = true;
   int selection_round = 2;          // 0 .. ModelFitOptions::rounds - 1
   int selection_steps = 3;          // 1..20

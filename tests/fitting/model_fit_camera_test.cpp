@@ -223,7 +223,8 @@ TEST(ModelFitCamera, SelectionAgainstOrthographic) {
     } else {
       EXPECT_EQ(r->front_camera.projection, Projection::kOrthographic) << c.name;
       EXPECT_EQ(r->estimated_focal_35mm[0], o.focal.max_35mm) << c.name;
-      EXPECT_LT(err, err_ortho * 1.05 + 0.0001) << c.name;
+      // The fit then begins again as without the estimate: the same head.
+      EXPECT_EQ(r->identity, ortho->identity) << c.name;
     }
   }
 }
