@@ -103,12 +103,12 @@ struct QaOptions {
   // rest shape (an expression the fit took for identity). The weights are a least-squares fit of
   // the true error on bench/run realistic --seed 2 --pairs 150, the bounds its predictions' 5th and
   // 95th percentiles; the Spearman figures, calibration and held out, are in bench/RESULTS.md.
-  double error_intercept_mm = 0.92;
-  double error_per_face_departure_mm = 0.0;
-  double error_per_landmark_rel = 6.3;
-  double error_per_eye_offset_mm = 0.49;
-  double error_per_mouth_gap = 9.1;
-  double quality_full_mm = 1.3, quality_span_mm = 0.8;
+  double error_intercept_mm = 0.75;
+  double error_per_face_departure_mm = 0.94;
+  double error_per_landmark_rel = 3.4;
+  double error_per_eye_offset_mm = 0.06;
+  double error_per_mouth_gap = 2.5;
+  double quality_full_mm = 1.1, quality_span_mm = 0.8;
   double reason_below = 0.6;  // components scoring below this give a reason in the report
   // Front landmark RMS / face width: full marks up to landmark_full, none landmark_span above
   // (the realistic bench's 5th and 95th percentiles, bench/RESULTS.md).

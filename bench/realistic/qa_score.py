@@ -10,8 +10,8 @@ from qa_signals import load  # noqa: E402
 from summarise import spearman  # noqa: E402
 
 # PipelineOptions::qa's defaults.
-INTERCEPT, PER_DEPARTURE, PER_REL, PER_EYE, PER_MOUTH = 0.92, 0.0, 6.3, 0.49, 9.1
-FULL, SPAN, CONSERVATIVE = 1.3, 0.8, 0.1
+INTERCEPT, PER_DEPARTURE, PER_REL, PER_EYE, PER_MOUTH = 0.75, 0.94, 3.4, 0.06, 2.5
+FULL, SPAN, CONSERVATIVE = 1.1, 0.8, 0.1
 
 
 def quality(rep):
