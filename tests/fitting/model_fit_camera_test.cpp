@@ -80,6 +80,19 @@ struct Case {
   Shot front, profile;
 };
 
+// Stage 1 on `in` with the focal estimate and without it (no expressions).
+struct EstimatePair {
+  Expected<ModelFitResult> estimated, orthographic;
+};
+EstimatePair fitBothWays(const Fixture& f, const FitInputs& in) {
+  ModelFitOptions o;
+  o.fit_expressions = false;
+  o.focal.enabled = true;
+  ModelFitOptions fixed = o;
+  fixed.focal.enabled = false;
+  return {fitShapeModel(f.tmpl, f.model, in, o), fitShapeModel(f.tmpl, f.model, in, fixed)};
+}
+
 TEST(ModelFitCamera, KnownFocalLengthFitsBothViews) {
   const Fixture* f = fixture();
   ASSERT_NE(f, nullptr) << "template or shape model not installed";
@@ -117,13 +130,7 @@ TEST(ModelFitCamera, UnknownFocalLengthIsRecovered) {
     const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 4));
     Camera true_cams[2];
     const FitInputs in = photos(*f, truth, c.front, c.profile, false, true_cams);
-    ModelFitOptions o;
-    o.fit_expressions = false;
-    o.focal.enabled = true;
-    ModelFitOptions fixed = o;
-    fixed.focal.enabled = false;
-    auto r = fitShapeModel(f->tmpl, f->model, in, o);
-    auto ortho = fitShapeModel(f->tmpl, f->model, in, fixed);
+    auto [r, ortho] = fitBothWays(*f, in);
     ASSERT_TRUE(r.ok() && ortho.ok());
     const double err = faceRms(*f, r->neutral, truth),
                  err_ortho = faceRms(*f, ortho->neutral, truth);
@@ -200,13 +207,7 @@ TEST(ModelFitCamera, SelectionAgainstOrthographic) {
     Camera true_cams[2];
     FitInputs in = photos(*f, truth, c.front, c.profile, false, true_cams);
     jitter(in, 1.5f, uint64_t(seed++));
-    ModelFitOptions o;
-    o.fit_expressions = false;
-    o.focal.enabled = true;
-    ModelFitOptions ortho_options = o;
-    ortho_options.focal.enabled = false;
-    auto r = fitShapeModel(f->tmpl, f->model, in, o);
-    auto ortho = fitShapeModel(f->tmpl, f->model, in, ortho_options);
+    auto [r, ortho] = fitBothWays(*f, in);
     ASSERT_TRUE(r.ok() && ortho.ok()) << c.name;
     const double err = faceRms(*f, r->neutral, truth),
                  err_ortho = faceRms(*f, ortho->neutral, truth);
@@ -222,7 +223,7 @@ TEST(ModelFitCamera, SelectionAgainstOrthographic) {
       EXPECT_LT(err, 0.8 * err_ortho) << c.name;
     } else {
       EXPECT_EQ(r->front_camera.projection, Projection::kOrthographic) << c.name;
-      EXPECT_EQ(r->estimated_focal_35mm[0], o.focal.max_35mm) << c.name;
+      EXPECT_EQ(r->estimated_focal_35mm[0], FocalEstimateOptions{}.max_35mm) << c.name;
       // The fit then begins again as without the estimate: the same head.
       EXPECT_EQ(r->identity, ortho->identity) << c.name;
     }
