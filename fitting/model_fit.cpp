@@ -4,9 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <optional>
 #include <string_view>
-#include <tuple>
 
 #include "fitting/inner_parts.h"
 #include "fitting/silhouette.h"
@@ -726,10 +724,10 @@ Hypothesis refitHypothesis(std::span<const Obs> raw, const ModelColumns& mc,
 }
 
 // FocalEstimateOptions::select: perspective (the current cameras) against every estimated
-// photo orthographic, on one round's observations. Adopts the winner's cameras and
-// coefficients; orthographic frees the focal lengths no more. Returns whether perspective won.
+// photo orthographic, on one round's observations. Returns whether perspective won, and then
+// adopts its refit cameras and coefficients (orthographic is the caller's restart).
 bool selectProjection(std::span<const Obs> raw, const ModelColumns& mc, const ViewPrior priors[2],
-                      const ModelFitOptions& options, Cameras& cams, FocalState& focal,
+                      const ModelFitOptions& options, Cameras& cams, const FocalState& focal,
                       Eigen::VectorXf& w, ModelFitResult& result) {
   const FocalEstimateOptions& fo = options.focal;
   Cameras ortho = cams;
@@ -746,13 +744,9 @@ bool selectProjection(std::span<const Obs> raw, const ModelColumns& mc, const Vi
   result.perspective_evidence = float(n * std::log(rss_o / rss_p));
   result.perspective_penalty = float(fo.selection_penalty * std::log(n));
   const bool perspective = result.perspective_evidence > result.perspective_penalty;
-  const Hypothesis& kept = perspective ? p : o;
-  if (!finite(kept.cams) || !kept.w.allFinite()) return perspective;
-  cams = kept.cams;
-  w = kept.w;
-  if (!perspective) {
-    focal = ortho_focal;
-    focal.free[kFront] = focal.free[kProfile] = false;
+  if (perspective && finite(p.cams) && p.w.allFinite()) {
+    cams = p.cams;
+    w = p.w;
   }
   return perspective;
 }
@@ -928,11 +922,13 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
   ViewPrior priors[2];
   FocalState focal;
   // The start without a focal estimate: where an orthographic selection begins again.
-  std::optional<std::tuple<Cameras, ViewPrior, ViewPrior>> orthographic_start;
+  Cameras start_cameras;
+  ViewPrior start_priors[2];
   {
     const std::vector<Obs> landmarks = landmarkObservations(*lms, mc, model, options);
     preparePriors(landmarks, inputs, options, w, *cameras, priors);
-    orthographic_start.emplace(*cameras, priors[0], priors[1]);
+    start_cameras = *cameras;
+    std::copy(priors, priors + 2, start_priors);
     for (int view = 0; view < cameras->numViews(); ++view)
       focal.free[view] = options.focal.enabled &&
                          (view == kFront ? inputs.front : inputs.profile).camera.projection ==
@@ -956,8 +952,9 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
         !selectProjection(obs, mc, priors, options, *cameras, focal, w, result)) {
       // Orthographic won: the fit begins again as it would without the estimate (its own
       // global pose, priors and rounds), not from the perspective attempt's state, which
-      // lands elsewhere (realistic seed 2 at penalty 16: 72 of 136 heads worse, 48 better).
-      std::tie(*cameras, priors[0], priors[1]) = *orthographic_start;
+      // lands elsewhere and lost on the realistic bench (bench/RESULTS.md).
+      *cameras = start_cameras;
+      std::copy(start_priors, start_priors + 2, priors);
       for (int view = 0; view < 2; ++view)
         if (focal.free[view]) focal.f35[view] = options.focal.max_35mm;
       focal.free[kFront] = focal.free[kProfile] = false;

@@ -650,9 +650,8 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
     front_copy.corrected.clear();
     ProfileStage profile_copy = *profile;
     profile_copy.corrected.clear();
-    ModelFitResult mean;
     return fitToPhotos(m.fit_template, m.shape_model, *photos, front_copy, profile_copy, front_mask,
-                       c, &mean);
+                       c, nullptr);
   };
   auto plausible = keepPlausible(&*fit, prior_fit, has_model ? conservative : ConservativeFit(),
                                  m.layout, o.qa.plausibility);

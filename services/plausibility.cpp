@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <optional>
 #include <unordered_map>
+#include <utility>
 
 #include "head/shape_model.h"
 
@@ -304,8 +305,7 @@ Expected<PlausibilityCheck> keepPlausible(FitResult* fit, const ModelFitResult* 
       }
     }
   }
-  const std::vector<Vec3f> global(fit->global_mesh.positions().begin(),
-                                  fit->global_mesh.positions().end());
+  const std::span<const Vec3f> global = std::as_const(fit->global_mesh).positions();
   if (global.size() == n && !std::equal(pos.begin(), pos.end(), global.begin()))
     if (auto c = tryShape(global)) return accept(std::move(*c), "global_fit");
   return makeError(ErrorCode::kImplausibleHead,
