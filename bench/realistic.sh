@@ -34,7 +34,9 @@
 #    over 3 mm or an implausible head.
 # Last line: JSON with pairs, built, build_rate, gross_failures (and gross_rate), median_mm (the
 # median over built pairs of the per-pair median), template_median_mm and ict_neutral_median_mm
-# (the same over the same built pairs), template_median_mm_all (over all pairs),
+# (the same over the same built pairs), model_neutral_median_mm (the shipped shape model's
+# neutral, unfitted: the fit's own start), fit_beats_model_neutral (built pairs whose head beats
+# it), median_over_model_neutral, template_median_mm_all (over all pairs),
 # quality_error_spearman (Spearman of the QA quality against minus the per-pair median error,
 # built pairs), failures_by_code and implausible_by_reason. Per-factor build rates and medians go
 # to stderr. --keep DIR keeps every pair's photos (JPEG, truth JSON, mask, label raster), GLB and

@@ -21,6 +21,7 @@
 
 #include "bench/common/ict_shapes.h"
 #include "bench/common/surface_error.h"
+#include "head/shape_model.h"
 #include "head/template_head.h"
 #include "services/options_json.h"
 #include "services/pipeline.h"
@@ -182,6 +183,9 @@ struct Context {
   std::vector<std::pair<std::vector<Vec3f>, float>> expressions;
   TemplateHead tmpl;
   std::vector<int> tmpl_ibug;
+  // The shipped shape model's neutral on the template's topology, unfitted: where stage 1
+  // starts, so the baseline that says whether fitting the photos helped.
+  Mesh model_neutral;
   std::vector<fs::path> backgrounds;
   std::optional<Pipeline> pipeline;
   fs::path keep_reports;  // non-empty: write each pair's report.json
@@ -233,6 +237,8 @@ nlohmann::json runPair(Context& ctx, uint64_t seed, const fs::path& dir) {
   }
   row["template"] = scoreJson(
       scoreTemplateTopology(ctx.tmpl.mesh, ctx.tmpl, ctx.tmpl_ibug, ctx.model, truth->mesh));
+  row["model_neutral"] = scoreJson(
+      scoreTemplateTopology(ctx.model_neutral, ctx.tmpl, ctx.tmpl_ibug, ctx.model, truth->mesh));
   std::vector<double> neutral;
   e2e::unfittedNeutralDistances(ctx.model.neutral, ctx.model, truth->mesh, &neutral);
   row["ict_neutral_median_mm"] = bench::median(neutral);
@@ -282,6 +288,13 @@ int main(int argc, char** argv) {
   }
   ctx.model = std::move(*model);
   ctx.tmpl = std::move(*tmpl);
+  auto shape_model = loadShapeModel();
+  if (!shape_model) {
+    std::cerr << shape_model.error().toString() << "\n";
+    return 1;
+  }
+  ctx.model_neutral = ctx.tmpl.mesh;
+  ctx.model_neutral.setPositions(shape_model->neutral);
   if (!e2e::addAllIctShapes(ict_dir, &ctx.model, &ctx.expressions)) {
     std::cerr << "cannot read " << ict_dir / "shapes.f32"
               << "\n";

@@ -97,6 +97,12 @@ def main():
         "median_mm": med([r["fitted"]["median_mm"] for r in built]),
         "template_median_mm": med([r["template"]["median_mm"] for r in built]),
         "ict_neutral_median_mm": med([r["ict_neutral_median_mm"] for r in built]),
+        # The shape model's own neutral, unfitted (rows from before it was recorded have none).
+        "model_neutral_median_mm": med([r["model_neutral"]["median_mm"] for r in built
+                                        if "model_neutral" in r]),
+        # Built pairs whose fitted head beats that unfitted start.
+        "fit_beats_model_neutral": sum(1 for r in built if "model_neutral" in r and
+                                       r["fitted"]["median_mm"] < r["model_neutral"]["median_mm"]),
         "template_median_mm_all": med([r["template"]["median_mm"] for r in rows if "template" in r]),
         "quality_error_spearman": (round(spearman(quality, minus_error), 3)
                                    if spearman(quality, minus_error) is not None else None),
@@ -106,6 +112,8 @@ def main():
     }
     if out["median_mm"] is not None and out["template_median_mm"]:
         out["median_over_template"] = round(out["median_mm"] / out["template_median_mm"], 3)
+    if out["median_mm"] is not None and out["model_neutral_median_mm"]:
+        out["median_over_model_neutral"] = round(out["median_mm"] / out["model_neutral_median_mm"], 3)
     if wall is not None:
         out["wall_s"] = wall
     print(json.dumps(out))
