@@ -34,6 +34,7 @@ struct Landmark {
   float weight = 1;
   Vec3i vertices;
   Vec3f bary;
+  Vec3f offset = Vec3f::Zero();  // model frame, added to the anchor (front_anchor_drop_m)
 };
 
 float pixelsPerUnit(const Camera& c, const Vec3f& x) {
@@ -91,7 +92,7 @@ int featureIndex(const FitTemplate& t, std::string_view id) {
 }
 
 Vec3f pointOf(const Landmark& l, std::span<const Vec3f> pos) {
-  Vec3f p = Vec3f::Zero();
+  Vec3f p = l.offset;
   for (int k = 0; k < 3; ++k)
     if (l.vertices[k] >= 0) p += l.bary[k] * pos[size_t(l.vertices[k])];
   return p;
@@ -197,8 +198,12 @@ Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const Fi
       if (in(outline) && (view == kProfile || !options.use_outline_features)) continue;
       const float pin = in(fv[view]->pinned) ? camera_init.pinned_landmark_weight : 1.0f;
       const SurfacePoint& sp = tmpl.features[size_t(fi)].point;
+      Vec3f offset = Vec3f::Zero();
+      if (view == kFront)
+        for (const auto& [id, drop] : options.front_anchor_drop_m)
+          if (id == l.id) offset.y() = -drop;
       lms.push_back(
-          {view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights});
+          {view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights, offset});
     }
   if (std::count_if(lms.begin(), lms.end(), [](const Landmark& l) { return l.view == 0; }) < 4)
     return makeError(ErrorCode::kInvalidArgument, "fitShapeModel: fewer than 4 front landmarks");
@@ -250,7 +255,7 @@ std::vector<Obs> landmarkObservations(std::span<const Landmark> lms, const Model
     Vec3f p0 = Vec3f::Zero();
     for (int k = 0; k < 3; ++k)
       if (l.vertices[k] >= 0) p0 += l.bary[k] * model.neutral[size_t(l.vertices[k])];
-    o.p0 = p0;
+    o.p0 = p0 + l.offset;
     obs.push_back(std::move(o));
   }
   return obs;
@@ -843,6 +848,8 @@ Status ModelFitOptions::check() const {
   if (!(huber > 0)) return bad("huber must be > 0");
   if (!(expression_prior >= 0)) return bad("expression_prior must be >= 0");
   if (!(contour_max_distance > 0)) return bad("contour_max_distance must be > 0");
+  for (const auto& [id, drop] : front_anchor_drop_m)
+    if (!(std::abs(drop) <= 0.05f)) return bad("front_anchor_drop_m must be within 0.05 m");
   if (max_raster_size < 64 || max_raster_size > 4096)
     return bad("max_raster_size must be in 64..4096");
   if (!(profile_contour_below_chin >= 0)) return bad("profile_contour_below_chin must be >= 0");

@@ -461,8 +461,8 @@ void fromJson(const Json& j, FocalEstimateOptions& o) {
   get(j, "selection_penalty", o.selection_penalty);
 }
 
-// ModelFitOptions: 23 fields.
-static_assert(fieldCount<ModelFitOptions>() == 23, "ModelFitOptions: a field is missing below");
+// ModelFitOptions: 24 fields.
+static_assert(fieldCount<ModelFitOptions>() == 24, "ModelFitOptions: a field is missing below");
 void toJson(Json& j, const ModelFitOptions& o) {
   j = Json::object();
   put(j, "identity_modes", o.identity_modes);
@@ -477,6 +477,7 @@ void toJson(Json& j, const ModelFitOptions& o) {
   put(j, "contour_max_distance", o.contour_max_distance);
   put(j, "use_outline_features", o.use_outline_features);
   put(j, "excluded_features", o.excluded_features);
+  put(j, "front_anchor_drop_m", o.front_anchor_drop_m);
   put(j, "max_raster_size", o.max_raster_size);
   put(j, "profile_contour_below_chin", o.profile_contour_below_chin);
   put(j, "contour_max_facing", o.contour_max_facing);
@@ -502,6 +503,7 @@ void fromJson(const Json& j, ModelFitOptions& o) {
   get(j, "contour_max_distance", o.contour_max_distance);
   get(j, "use_outline_features", o.use_outline_features);
   get(j, "excluded_features", o.excluded_features);
+  get(j, "front_anchor_drop_m", o.front_anchor_drop_m);
   get(j, "max_raster_size", o.max_raster_size);
   get(j, "profile_contour_below_chin", o.profile_contour_below_chin);
   get(j, "contour_max_facing", o.contour_max_facing);

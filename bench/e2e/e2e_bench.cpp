@@ -200,6 +200,11 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--prior-outline")
       options.model_fit.use_outline_features = std::atoi(argv[i + 1]) != 0;
     if (std::string(argv[i]) == "--prior-huber") options.model_fit.huber = std::stof(argv[i + 1]);
+    if (std::string(argv[i]) == "--prior-exclude") {  // e.g. ibug.27,ibug.28: left out of stage 1
+      std::stringstream list(argv[i + 1]);
+      for (std::string id; std::getline(list, id, ',');)
+        options.model_fit.excluded_features.push_back(id);
+    }
     if (std::string(argv[i]) == "--prior-expressions")
       options.model_fit.fit_expressions = std::atoi(argv[i + 1]) != 0;
     if (std::string(argv[i]) == "--min-profile-conf")

@@ -85,7 +85,7 @@ struct EstimatePair {
   Expected<ModelFitResult> estimated, orthographic;
 };
 EstimatePair fitBothWays(const Fixture& f, const FitInputs& in) {
-  ModelFitOptions o;
+  ModelFitOptions o = model_fit_test::exactPhotoOptions();
   o.fit_expressions = false;
   o.focal.enabled = true;
   ModelFitOptions fixed = o;
@@ -104,7 +104,7 @@ TEST(ModelFitCamera, KnownFocalLengthFitsBothViews) {
     const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 3));
     Camera true_cams[2];
     const FitInputs in = photos(*f, truth, c.front, c.profile, true, true_cams);
-    ModelFitOptions o;
+    ModelFitOptions o = model_fit_test::exactPhotoOptions();
     o.fit_expressions = false;
     auto r = fitShapeModel(f->tmpl, f->model, in, o);
     ASSERT_TRUE(r.ok()) << r.error().toString();
@@ -161,7 +161,7 @@ TEST(ModelFitCamera, OrthographicPhotosStayFar) {
   const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 6));
   Camera true_cams[2];
   const FitInputs in = photos(*f, truth, {0, 0, 0, 0}, {90, 0, 0, 0}, false, true_cams);
-  ModelFitOptions o;
+  ModelFitOptions o = model_fit_test::exactPhotoOptions();
   o.fit_expressions = false;
   o.focal.enabled = true;
   ModelFitOptions fixed = o;
@@ -231,7 +231,7 @@ TEST(ModelFitCamera, SelectionAgainstOrthographic) {
 }
 
 TEST(ModelFitCamera, SelectionOptionsAreChecked) {
-  ModelFitOptions o;
+  ModelFitOptions o = model_fit_test::exactPhotoOptions();
   o.focal.selection_round = o.rounds;
   EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
   o = {};
@@ -263,7 +263,7 @@ TEST(ModelFitCamera, PosePriorsHoldOnAnInconsistentProfile) {
   centre /= float(in.profile.landmarks.size());
   const Eigen::Rotation2Df turn(60.0f * std::numbers::pi_v<float> / 180.0f);
   for (Landmark2D& l : in.profile.landmarks) l.position = centre + turn * (l.position - centre);
-  ModelFitOptions o;
+  ModelFitOptions o = model_fit_test::exactPhotoOptions();
   ModelFitOptions free = o;
   free.camera_prior.enabled = false;
   FitOptions init;
@@ -278,7 +278,7 @@ TEST(ModelFitCamera, PosePriorsHoldOnAnInconsistentProfile) {
 }
 
 TEST(ModelFitCamera, ScaleBoundIsChecked) {
-  ModelFitOptions o;
+  ModelFitOptions o = model_fit_test::exactPhotoOptions();
   o.camera_prior.max_scale_change = 0.9f;
   EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
 }

@@ -77,4 +77,12 @@ inline std::vector<float> randomIdentity(int k, uint64_t seed) {
   return w;
 }
 
+// Options for photos whose landmarks are the template anchors projected (shoot): no detector
+// convention to undo, so no front anchor drop.
+inline ModelFitOptions exactPhotoOptions() {
+  ModelFitOptions o;
+  o.front_anchor_drop_m.clear();
+  return o;
+}
+
 }  // namespace ph::model_fit_test

@@ -65,6 +65,37 @@ TEST(ModelFit, OptionsAreChecked) {
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_jacobian_step = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_translation_step_scale = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_damping = 0; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.front_anchor_drop_m = {{"ibug.30", 0.2f}}; }));
+}
+
+// The front anchor drop is the detector's convention: photos whose nose-bridge points sit that
+// far below the exact anchors fit to the head that exact photos give without the drop, and the
+// same photos without the drop bend the head.
+TEST(ModelFit, FrontAnchorDropAbsorbsAShiftedNoseBridge) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 3));
+  const FitInputs exact = photos(*f, truth);
+  ModelFitOptions with_drop;
+  ModelFitOptions no_drop = with_drop;
+  no_drop.front_anchor_drop_m.clear();
+  ASSERT_FALSE(with_drop.front_anchor_drop_m.empty());
+  FitInputs shifted = exact;
+  const float px_per_m = exact.front.camera.fy;  // orthographic: pixels per metre
+  int moved = 0;
+  for (Landmark2D& l : shifted.front.landmarks)
+    for (const auto& [id, drop] : with_drop.front_anchor_drop_m)
+      if (l.id == id) l.position.y() += drop * px_per_m, ++moved;  // image y points down
+  ASSERT_EQ(moved, int(with_drop.front_anchor_drop_m.size()));
+  auto ref = fitShapeModel(f->tmpl, f->model, exact, no_drop);
+  auto absorbed = fitShapeModel(f->tmpl, f->model, shifted, with_drop);
+  auto bent = fitShapeModel(f->tmpl, f->model, shifted, no_drop);
+  ASSERT_TRUE(ref.ok() && absorbed.ok() && bent.ok());
+  const double d_absorbed = faceRms(*f, absorbed->neutral, ref->neutral);
+  const double d_bent = faceRms(*f, bent->neutral, ref->neutral);
+  EXPECT_LT(d_absorbed, 0.0001) << d_absorbed * 1000 << " mm";
+  // Not zero: fitHead's global fit, which places the cameras first, has no drop.
+  EXPECT_LT(d_absorbed, 0.5 * d_bent) << d_absorbed * 1000 << " mm against " << d_bent * 1000;
 }
 
 TEST(ModelFit, RecoversKnownCoefficientsFromExactLandmarks) {
@@ -72,11 +103,12 @@ TEST(ModelFit, RecoversKnownCoefficientsFromExactLandmarks) {
   ASSERT_NE(f, nullptr) << "template or shape model not installed";
   const std::vector<float> truth_w = randomIdentity(8, 11);
   const std::vector<Vec3f> truth = f->model.evaluate(truth_w);
-  ModelFitOptions o;
+  ModelFitOptions o = model_fit_test::exactPhotoOptions();
   o.identity_modes = 8;
   o.fit_expressions = false;
   o.landmark_sigma = 0.0003f;  // exact data: the prior barely matters
   o.contour_sigma = 0.0005f;
+  o.front_anchor_drop_m.clear();  // the photos are the anchors projected, not a detector's
   o.rounds = 8;
   auto r = fitShapeModel(f->tmpl, f->model, photos(*f, truth), o);
   ASSERT_TRUE(r.ok()) << r.error().toString();
@@ -105,7 +137,7 @@ TEST(ModelFit, OneGrossOutlierDoesNotBendTheHead) {
   ASSERT_NE(nose, nullptr);
   // A gross detector failure: the nose tip's point 0.7 eye-corner distances off (~6 cm).
   nose->position += Vec2f(0.4f, 0.6f) * std::abs(face_px);
-  ModelFitOptions robust;
+  ModelFitOptions robust = model_fit_test::exactPhotoOptions();
   ModelFitOptions plain = robust;
   plain.huber = 1e6f;  // effectively least squares
   auto ref = fitShapeModel(f->tmpl, f->model, clean, robust);
@@ -133,7 +165,8 @@ TEST(ModelFit, SmileAndOpenJawStillGiveAClosedNeutralMouth) {
   const std::vector<float> w = randomIdentity(20, 9);
   const std::vector<Vec3f> neutral_truth = f->model.evaluate(w);
   const std::vector<Vec3f> photo_truth = f->model.evaluate(w, e);
-  auto r = fitShapeModel(f->tmpl, f->model, photos(*f, photo_truth), ModelFitOptions{});
+  auto r = fitShapeModel(f->tmpl, f->model, photos(*f, photo_truth),
+                         model_fit_test::exactPhotoOptions());
   ASSERT_TRUE(r.ok()) << r.error().toString();
   EXPECT_GT(r->expression[size_t(jaw)], 0.2f);
   EXPECT_GT(r->expression[size_t(smile_l)], 0.35f);
@@ -149,7 +182,7 @@ TEST(ModelFit, SmileAndOpenJawStillGiveAClosedNeutralMouth) {
   EXPECT_NEAR(gap(r->neutral), gap(neutral_truth), 0.0015f);
   const double err = faceRms(*f, r->neutral, neutral_truth);
   const double ignore_expression = [&] {
-    ModelFitOptions o;
+    ModelFitOptions o = model_fit_test::exactPhotoOptions();
     o.fit_expressions = false;
     auto n = fitShapeModel(f->tmpl, f->model, photos(*f, photo_truth), o);
     return n ? faceRms(*f, n->neutral, neutral_truth) : 1.0;

@@ -180,14 +180,14 @@ TEST_F(PipelineTest, PhotosLitDifferentlyStillAgree) {
 }
 
 // A fitted head that fails a plausibility check is replaced by the conservative fit, the mean
-// person in cameras of its own: the report says so and the quality is capped. Here no skin
-// crossing beyond the reference's is allowed, which this fitted person has and the mean person
-// (nearly unmoved) has not.
+// person in cameras of its own: the report says so and the quality is capped. Here an eyeball
+// may sit only 0.5 mm from its place in the lids, which this fitted person's (about 1 mm) does
+// not and the mean person's (nearly unmoved, about 0.05 mm) does.
 TEST_F(PipelineTest, ImplausibleFitFallsBackToTheMeanPersonInItsOwnCameras) {
   PipelineOptions o;
   o.texture_size = 1024;
   o.thumbnails = false;
-  o.qa.plausibility.max_intersecting_faces = 0;
+  o.qa.plausibility.max_eye_offset = 0.0005f;
   auto p = Pipeline::create(o);
   ASSERT_TRUE(p.ok()) << p.error().toString();
   nlohmann::json report, plain;
@@ -196,7 +196,7 @@ TEST_F(PipelineTest, ImplausibleFitFallsBackToTheMeanPersonInItsOwnCameras) {
   ASSERT_TRUE(report.contains("fallback")) << report["qa"]["plausibility"];
   const auto& cf = report["fallback"]["conservative_fit"];
   EXPECT_EQ(cf["shape"].get<std::string>(), "model_mean");
-  EXPECT_NE(cf["reasons"][0].get<std::string>().find("self_intersection"), std::string::npos);
+  EXPECT_NE(cf["reasons"][0].get<std::string>().find("eye_socket"), std::string::npos);
   EXPECT_LE(r->quality, o.qa.plausibility.conservative_quality);
   // Nearly the mean person (the fitted one departs far more), in cameras fitted to it: its
   // landmarks land near the photo's, at most a little worse than the fitted head's.
