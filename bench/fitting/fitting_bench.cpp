@@ -37,6 +37,14 @@ using namespace ph;
 
 namespace {
 
+// The photos' landmarks are the true landmark vertices projected: no detector convention
+// (ModelFitOptions::front_anchor_drop_m) to undo.
+ModelFitOptions exactPhotos() {
+  ModelFitOptions o;
+  o.front_anchor_drop_m.clear();
+  return o;
+}
+
 using K = CGAL::Simple_cartesian<double>;
 using Tri = K::Triangle_3;
 using Tree = CGAL::AABB_tree<
@@ -597,7 +605,7 @@ int main(int argc, char** argv) {
           std::fprintf(stderr, "input %d %s %s %.1f %.1f %.2f\n", h, view ? "profile" : "front",
                        l.id.c_str(), l.position.x(), l.position.y(), l.confidence);
     auto fit = prior_both && shape_model
-                   ? fitHeadWithPrior(tmpl, *shape_model, in, options, ModelFitOptions{}, true)
+                   ? fitHeadWithPrior(tmpl, *shape_model, in, options, exactPhotos(), true)
                    : fitHead(tmpl, in, options);
     const auto t1 = std::chrono::steady_clock::now();
     clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
@@ -634,7 +642,7 @@ int main(int argc, char** argv) {
     if (shape_model) {
       // Stage 1 alone, measured as the stages below are.
       const auto p0 = std::chrono::steady_clock::now();
-      auto s1 = fitShapeModel(tmpl, *shape_model, in, ModelFitOptions{}, options);
+      auto s1 = fitShapeModel(tmpl, *shape_model, in, exactPhotos(), options);
       prior_ms.push_back(
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - p0).count());
       if (s1) {
