@@ -748,7 +748,10 @@ bool selectProjection(std::span<const Obs> raw, const ModelColumns& mc, const Vi
   const double rss_p = std::max(1e-9, p.data), rss_o = std::max(rss_p, rss_p + (o.cost - p.cost));
   result.perspective_evidence = float(n * std::log(rss_o / rss_p));
   result.perspective_penalty = float(fo.selection_penalty * std::log(n));
-  const bool perspective = result.perspective_evidence > result.perspective_penalty;
+  bool long_lens = false;
+  for (int view = 0; view < cams.numViews(); ++view)
+    long_lens = long_lens || (focal.free[view] && focal.f35[view] > fo.max_selected_35mm);
+  const bool perspective = result.perspective_evidence > result.perspective_penalty && !long_lens;
   if (perspective && finite(p.cams) && p.w.allFinite()) {
     cams = p.cams;
     w = p.w;
@@ -898,6 +901,7 @@ Status FocalEstimateOptions::check() const {
   if (!(prior_weight >= 0)) return bad("prior_weight must be >= 0");
   if (selection_steps < 1 || selection_steps > 20) return bad("selection_steps must be 1..20");
   if (!(selection_penalty >= 0)) return bad("selection_penalty must be >= 0");
+  if (!(max_selected_35mm > 0)) return bad("max_selected_35mm must be > 0");
   return Status::success();
 }
 

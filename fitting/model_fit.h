@@ -100,6 +100,10 @@ struct FocalEstimateOptions {
   int selection_round = 2;          // 0 .. ModelFitOptions::rounds - 1
   int selection_steps = 3;          // 1..20
   float selection_penalty = 16.0f;  // >= 0
+  // Perspective is kept only for estimates up to this focal length (35 mm equivalent): longer
+  // lenses see a head nearly orthographically, and every misread of an orthographic render
+  // seen read 53-67 mm (e2e in-model heads 1 and 8, out-of-model head 16). > 0
+  float max_selected_35mm = 50.0f;
   Status check() const;
 };
 

@@ -420,8 +420,8 @@ void fromJson(const Json& j, CameraPriorOptions& o) {
   get(j, "max_scale_change", o.max_scale_change);
 }
 
-// FocalEstimateOptions: 16 fields.
-static_assert(fieldCount<FocalEstimateOptions>() == 16,
+// FocalEstimateOptions: 17 fields.
+static_assert(fieldCount<FocalEstimateOptions>() == 17,
               "FocalEstimateOptions: a field is missing below");
 void toJson(Json& j, const FocalEstimateOptions& o) {
   j = Json::object();
@@ -441,6 +441,7 @@ void toJson(Json& j, const FocalEstimateOptions& o) {
   put(j, "selection_round", o.selection_round);
   put(j, "selection_steps", o.selection_steps);
   put(j, "selection_penalty", o.selection_penalty);
+  put(j, "max_selected_35mm", o.max_selected_35mm);
 }
 void fromJson(const Json& j, FocalEstimateOptions& o) {
   get(j, "enabled", o.enabled);
@@ -459,6 +460,7 @@ void fromJson(const Json& j, FocalEstimateOptions& o) {
   get(j, "selection_round", o.selection_round);
   get(j, "selection_steps", o.selection_steps);
   get(j, "selection_penalty", o.selection_penalty);
+  get(j, "max_selected_35mm", o.max_selected_35mm);
 }
 
 // ModelFitOptions: 24 fields.

@@ -230,6 +230,30 @@ TEST(ModelFitCamera, SelectionAgainstOrthographic) {
   }
 }
 
+// FocalEstimateOptions::max_selected_35mm: an estimate longer than it is taken as
+// orthographic even against strong evidence, and the fit then is the one without the estimate.
+// Here the bound is set below the close phone photo's 26 mm to make its estimate "long".
+TEST(ModelFitCamera, EstimatesBeyondTheLensBoundAreTakenAsOrthographic) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 12));
+  Camera true_cams[2];
+  FitInputs in = photos(*f, truth, {0, 0, 0.45f, 26}, {75, 0, 0.45f, 26}, false, true_cams);
+  jitter(in, 1.5f, 12);
+  ModelFitOptions o = model_fit_test::exactPhotoOptions();
+  o.fit_expressions = false;
+  o.focal.enabled = true;
+  o.focal.max_selected_35mm = 20.0f;
+  ModelFitOptions fixed = o;
+  fixed.focal.enabled = false;
+  auto r = fitShapeModel(f->tmpl, f->model, in, o);
+  auto ortho = fitShapeModel(f->tmpl, f->model, in, fixed);
+  ASSERT_TRUE(r.ok() && ortho.ok());
+  EXPECT_GT(r->perspective_evidence, 3 * r->perspective_penalty) << "strong evidence";
+  EXPECT_EQ(r->front_camera.projection, Projection::kOrthographic);
+  EXPECT_EQ(r->identity, ortho->identity);
+}
+
 TEST(ModelFitCamera, SelectionOptionsAreChecked) {
   ModelFitOptions o = model_fit_test::exactPhotoOptions();
   o.focal.selection_round = o.rounds;
@@ -239,6 +263,9 @@ TEST(ModelFitCamera, SelectionOptionsAreChecked) {
   EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
   o = {};
   o.focal.selection_penalty = -1;
+  EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
+  o = {};
+  o.focal.max_selected_35mm = 0;
   EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
 }
 
