@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 #include "core/landmarks.h"
@@ -37,6 +38,14 @@ FitInputs photos(const Fixture& f, const std::vector<Vec3f>& positions) {
     shoot(f, m, cam, view == 1, fv);
   }
   return in;
+}
+
+// How far (face RMS, metres) the fit of `in` with `o` lands from `ref`'s neutral; infinite when
+// the fit fails.
+double movedFrom(const Fixture& f, const ModelFitResult& ref, const FitInputs& in,
+                 const ModelFitOptions& o) {
+  auto r = fitShapeModel(f.tmpl, f.model, in, o);
+  return r ? faceRms(f, r->neutral, ref.neutral) : std::numeric_limits<double>::infinity();
 }
 
 TEST(ModelFit, OptionsAreChecked) {
@@ -88,11 +97,9 @@ TEST(ModelFit, FrontAnchorDropAbsorbsAShiftedNoseBridge) {
       if (l.id == id) l.position.y() += drop * px_per_m, ++moved;  // image y points down
   ASSERT_EQ(moved, int(with_drop.front_anchor_drop_m.size()));
   auto ref = fitShapeModel(f->tmpl, f->model, exact, no_drop);
-  auto absorbed = fitShapeModel(f->tmpl, f->model, shifted, with_drop);
-  auto bent = fitShapeModel(f->tmpl, f->model, shifted, no_drop);
-  ASSERT_TRUE(ref.ok() && absorbed.ok() && bent.ok());
-  const double d_absorbed = faceRms(*f, absorbed->neutral, ref->neutral);
-  const double d_bent = faceRms(*f, bent->neutral, ref->neutral);
+  ASSERT_TRUE(ref.ok()) << ref.error().toString();
+  const double d_absorbed = movedFrom(*f, *ref, shifted, with_drop);
+  const double d_bent = movedFrom(*f, *ref, shifted, no_drop);
   EXPECT_LT(d_absorbed, 0.0001) << d_absorbed * 1000 << " mm";
   // Not zero: fitHead's global fit, which places the cameras first, has no drop.
   EXPECT_LT(d_absorbed, 0.5 * d_bent) << d_absorbed * 1000 << " mm against " << d_bent * 1000;
@@ -141,11 +148,9 @@ TEST(ModelFit, OneGrossOutlierDoesNotBendTheHead) {
   ModelFitOptions plain = robust;
   plain.huber = 1e6f;  // effectively least squares
   auto ref = fitShapeModel(f->tmpl, f->model, clean, robust);
-  auto rb = fitShapeModel(f->tmpl, f->model, bad, robust);
-  auto ls = fitShapeModel(f->tmpl, f->model, bad, plain);
-  ASSERT_TRUE(ref.ok() && rb.ok() && ls.ok());
-  const double moved_robust = faceRms(*f, rb->neutral, ref->neutral);
-  const double moved_plain = faceRms(*f, ls->neutral, ref->neutral);
+  ASSERT_TRUE(ref.ok()) << ref.error().toString();
+  const double moved_robust = movedFrom(*f, *ref, bad, robust);
+  const double moved_plain = movedFrom(*f, *ref, bad, plain);
   EXPECT_LT(moved_robust, 0.4 * moved_plain)
       << moved_robust * 1000 << " mm against " << moved_plain * 1000 << " mm";
   EXPECT_LT(moved_robust, 0.0003) << moved_robust * 1000 << " mm";
