@@ -92,10 +92,10 @@ int featureIndex(const FitTemplate& t, std::string_view id) {
 }
 
 Vec3f pointOf(const Landmark& l, std::span<const Vec3f> pos) {
-  Vec3f p = l.offset;
+  Vec3f p = Vec3f::Zero();
   for (int k = 0; k < 3; ++k)
     if (l.vertices[k] >= 0) p += l.bary[k] * pos[size_t(l.vertices[k])];
-  return p;
+  return p + l.offset;
 }
 
 Mat3X basisOf(const ShapeModel& m, const Vec3i& vertices, const Vec3f& bary, int cols) {
@@ -252,10 +252,7 @@ std::vector<Obs> landmarkObservations(std::span<const Landmark> lms, const Model
     o.weight = l.weight;
     o.sigma = options.landmark_sigma;
     o.B = basisOf(mc.used, l.vertices, l.bary, mc.cols.total());
-    Vec3f p0 = Vec3f::Zero();
-    for (int k = 0; k < 3; ++k)
-      if (l.vertices[k] >= 0) p0 += l.bary[k] * model.neutral[size_t(l.vertices[k])];
-    o.p0 = p0 + l.offset;
+    o.p0 = pointOf(l, model.neutral);
     obs.push_back(std::move(o));
   }
   return obs;

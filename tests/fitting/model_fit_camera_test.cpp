@@ -255,7 +255,7 @@ TEST(ModelFitCamera, EstimatesBeyondTheLensBoundAreTakenAsOrthographic) {
 }
 
 TEST(ModelFitCamera, SelectionOptionsAreChecked) {
-  ModelFitOptions o = model_fit_test::exactPhotoOptions();
+  ModelFitOptions o;
   o.focal.selection_round = o.rounds;
   EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
   o = {};
@@ -305,7 +305,7 @@ TEST(ModelFitCamera, PosePriorsHoldOnAnInconsistentProfile) {
 }
 
 TEST(ModelFitCamera, ScaleBoundIsChecked) {
-  ModelFitOptions o = model_fit_test::exactPhotoOptions();
+  ModelFitOptions o;
   o.camera_prior.max_scale_change = 0.9f;
   EXPECT_EQ(o.check().code(), ErrorCode::kInvalidArgument);
 }

@@ -115,7 +115,6 @@ TEST(ModelFit, RecoversKnownCoefficientsFromExactLandmarks) {
   o.fit_expressions = false;
   o.landmark_sigma = 0.0003f;  // exact data: the prior barely matters
   o.contour_sigma = 0.0005f;
-  o.front_anchor_drop_m.clear();  // the photos are the anchors projected, not a detector's
   o.rounds = 8;
   auto r = fitShapeModel(f->tmpl, f->model, photos(*f, truth), o);
   ASSERT_TRUE(r.ok()) << r.error().toString();
