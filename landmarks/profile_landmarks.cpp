@@ -334,6 +334,26 @@ ProfileResult toPhotoResult(const cv::Mat& rgb, const internal::ProfileSegmentat
 
 namespace {
 
+// The stages after the view check, with the face taken to point the way `view` says.
+Expected<ProfileResult> readFacing(const cv::Mat& rgb, const internal::ProfileSegmentation& seg,
+                                   const internal::ProfileView& view, const ProfileOptions& o) {
+  const internal::ProfileOutline outline = internal::canonicalOutline(rgb, seg, view, o);
+  auto mid = internal::findMidline(outline, view, o);
+  if (!mid) return mid.error();
+  Landmarks2D lm;
+  internal::addMidlinePoints(outline, *mid, seg.confidence, o, lm);
+  internal::addSidePoints(outline, *mid, view.facing_left, seg.confidence, o, lm);
+  const internal::ProfileLabels labels = internal::labelProfile(outline, *mid, o);
+  const int radius = std::max(2, int(o.labels.outline_window * view.hb));
+  // The top and back of the skull on hair are the hair's outline, not the skull's.
+  for (Landmark2D& l : lm)
+    if ((l.id == fdpId(11, 4) || l.id == fdpId(11, 6)) &&
+        internal::labelAt(labels, outline.mask, l.position, radius) == internal::kLabelHair)
+      l.confidence *= o.confidence.on_hair;
+  const internal::ProfileYaw yaw = internal::estimateYaw(outline, *mid, lm, view.facing_left, o);
+  return toPhotoResult(rgb, seg, view, outline, *mid, labels, radius, yaw, std::move(lm));
+}
+
 // One read of the profile photo with the skin bounds of `o`.
 Expected<ProfileResult> readProfile(const cv::Mat& rgb, const ProfileOptions& o) {
   const internal::ScopedRngSeed rng_seed;  // each read as if alone
@@ -341,22 +361,16 @@ Expected<ProfileResult> readProfile(const cv::Mat& rgb, const ProfileOptions& o)
   if (!seg) return seg.error();
   auto view = internal::checkProfileView(rgb, *seg, o);
   if (!view) return view.error();
-  const internal::ProfileOutline outline = internal::canonicalOutline(rgb, *seg, *view, o);
-  auto mid = internal::findMidline(outline, *view, o);
-  if (!mid) return mid.error();
-
-  Landmarks2D lm;
-  internal::addMidlinePoints(outline, *mid, seg->confidence, o, lm);
-  internal::addSidePoints(outline, *mid, view->facing_left, seg->confidence, o, lm);
-  const internal::ProfileLabels labels = internal::labelProfile(outline, *mid, o);
-  const int radius = std::max(2, int(o.labels.outline_window * view->hb));
-  // The top and back of the skull on hair are the hair's outline, not the skull's.
-  for (Landmark2D& l : lm)
-    if ((l.id == fdpId(11, 4) || l.id == fdpId(11, 6)) &&
-        internal::labelAt(labels, outline.mask, l.position, radius) == internal::kLabelHair)
-      l.confidence *= o.confidence.on_hair;
-  const internal::ProfileYaw yaw = internal::estimateYaw(outline, *mid, lm, view->facing_left, o);
-  return toPhotoResult(rgb, *seg, *view, outline, *mid, labels, radius, yaw, std::move(lm));
+  auto read = readFacing(rgb, *seg, *view, o);
+  // The outline's protrusions decide the facing, and an ear, a tuft of hair or a bun behind
+  // the head can out-protrude the nose. The visible eye sits on the face's side only, so a
+  // read that finds no eye is checked against the other facing, which wins if it finds one.
+  if (!o.facing_eye_check || (read && read->yaw_confidence > 0)) return read;
+  internal::ProfileView flipped = *view;
+  flipped.facing_left = !view->facing_left;
+  auto other = readFacing(rgb, *seg, flipped, o);
+  if (other && other->yaw_confidence > 0) return other;
+  return read;
 }
 
 // The second read's options: the wide skin bounds.

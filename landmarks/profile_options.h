@@ -478,6 +478,9 @@ struct ProfileOptions {
   // (ProfileSegmentationOptions::wide_skin_*): the first read's box misses faces under
   // coloured light.
   bool retry_wide_skin = true;
+  // A read that finds no visible eye is read again with the other facing, and that read is
+  // taken when it finds the eye (profile_landmarks.cpp, readProfile).
+  bool facing_eye_check = true;
 
   ProfileSegmentationOptions segmentation;
   ProfileViewOptions view;

@@ -1117,8 +1117,8 @@ void fromJson(const Json& j, ProfileConfidences& o) {
   get(j, "on_hair", o.on_hair);
 }
 
-// ProfileOptions: 19 fields.
-static_assert(fieldCount<ProfileOptions>() == 19, "ProfileOptions: a field is missing below");
+// ProfileOptions: 20 fields.
+static_assert(fieldCount<ProfileOptions>() == 20, "ProfileOptions: a field is missing below");
 void toJson(Json& j, const ProfileOptions& o) {
   j = Json::object();
   put(j, "work_height", o.work_height);
@@ -1132,6 +1132,7 @@ void toJson(Json& j, const ProfileOptions& o) {
   put(j, "min_nose_protrusion", o.min_nose_protrusion);
   put(j, "crop_margin_px", o.crop_margin_px);
   put(j, "retry_wide_skin", o.retry_wide_skin);
+  put(j, "facing_eye_check", o.facing_eye_check);
   put(j, "segmentation", o.segmentation);
   put(j, "view", o.view);
   put(j, "outline", o.outline);
@@ -1153,6 +1154,7 @@ void fromJson(const Json& j, ProfileOptions& o) {
   get(j, "min_nose_protrusion", o.min_nose_protrusion);
   get(j, "crop_margin_px", o.crop_margin_px);
   get(j, "retry_wide_skin", o.retry_wide_skin);
+  get(j, "facing_eye_check", o.facing_eye_check);
   get(j, "segmentation", o.segmentation);
   get(j, "view", o.view);
   get(j, "outline", o.outline);

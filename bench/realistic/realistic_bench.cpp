@@ -207,6 +207,17 @@ Status shoot(const Context& ctx, const synth::SynthHead& dressed, const synth::P
   return synth::writeRealisticPhoto(*photo, dir, stem, p.jpeg_quality);
 }
 
+// Whether the profile stage's facing is the truth's: the true camera (profile.json, rotation
+// row-major cam_from_world) sends the head's forward axis (+z) to the image's -x when the face
+// points left.
+bool profileFacingOk(const nlohmann::json& report, const fs::path& dir) {
+  std::ifstream in(dir / "profile.json");
+  const nlohmann::json truth = nlohmann::json::parse(in, nullptr, false);
+  if (truth.is_discarded() || !truth.contains("camera")) return false;
+  const bool truth_left = truth["camera"]["rotation"][2].get<float>() < 0;
+  return report["profile"].value("facing_left", !truth_left) == truth_left;
+}
+
 // One pair: generate, build, score. Returns its JSON row.
 nlohmann::json runPair(Context& ctx, uint64_t seed, const fs::path& dir) {
   const synth::Scenario sc =
@@ -261,6 +272,8 @@ nlohmann::json runPair(Context& ctx, uint64_t seed, const fs::path& dir) {
   row["quality"] = r->quality;
   row["fitted"] = scoreJson(s);
   row["implausible"] = implausible(s);
+  row["profile_read"] = !report.contains("fallback") && report.contains("profile");
+  if (row["profile_read"]) row["profile_facing_ok"] = profileFacingOk(report, dir);
   return row;
 }
 

@@ -106,6 +106,10 @@ def main():
         "template_median_mm_all": med([r["template"]["median_mm"] for r in rows if "template" in r]),
         "quality_error_spearman": (round(spearman(quality, minus_error), 3)
                                    if spearman(quality, minus_error) is not None else None),
+        # Built pairs whose profile was read (not the front-only fallback), and of those the
+        # ones whose facing is the truth's (rows from before these were recorded have neither).
+        "profile_read": sum(1 for r in built if r.get("profile_read")),
+        "profile_facing_correct": sum(1 for r in built if r.get("profile_facing_ok")),
         "failures_by_code": failures,
         "implausible_by_reason": reasons,
         "generation_failures": sum(1 for r in rows if r["status"] == "generation_failed"),

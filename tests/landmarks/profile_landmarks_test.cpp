@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -155,6 +156,41 @@ TEST(ProfileLandmarksTest, MirroredPhotoFacesRight) {
   EXPECT_NEAR(tb->position.x(), float(img.width) - ta->position.x(), 1.5f);
   EXPECT_NEAR(tb->position.y(), ta->position.y(), 1.5f);
   EXPECT_NE(findLandmark(b->landmarks, "fdp.8.4"), nullptr);  // the person's right side
+}
+
+// A skin-coloured point sticking out of the back of the head at the nose's height (a bun, an
+// ear seen edge-on) out-protrudes the nose; the visible eye, found only on the face's side,
+// puts the facing right.
+TEST(ProfileLandmarksTest, EyeCorrectsAFacingThatABunBehindTheHeadMisleads) {
+  Image img = load("profile_plain.png");
+  const Image mask = load("profile_plain_mask.png", 1);
+  const Truth t = truth("profile_plain.json");
+  const Vec2f tip = findLandmark(t.landmarks, "fdp.9.3")->position;
+  const int row = int(tip.y());
+  int back = 0;  // the head's rearmost pixel on the tip's row
+  for (int x = 0; x < mask.width; ++x)
+    if (*mask.pixel(x, row) >= 128) back = x;
+  ASSERT_GT(back, int(tip.x()));
+  const uint8_t* skin = img.pixel(back - 4, row);
+  const std::array<uint8_t, 3> colour = {skin[0], skin[1], skin[2]};
+  // A triangle: 12% of the head height out, its base 8% high on the outline.
+  const float hh = t.head_height_px, len = 0.12f * hh, half = 0.04f * hh;
+  for (int y = row - int(half); y <= row + int(half); ++y)
+    for (int x = back - 2; x <= back + int(len) && x < img.width; ++x)
+      if (std::abs(y - row) <= half * (1.0f - float(x - back) / len))
+        std::copy(colour.begin(), colour.end(), img.pixel(x, y));
+  ProfileOptions unchecked;
+  unchecked.facing_eye_check = false;
+  auto misled = detectProfile(img, unchecked);
+  ASSERT_TRUE(misled.ok()) << misled.error().toString();
+  EXPECT_FALSE(misled->facing_left) << "the bun did not mislead the protrusion test";
+  auto r = detectProfile(img);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  EXPECT_TRUE(r->facing_left);
+  EXPECT_GT(r->yaw_confidence, 0.0f);
+  const Landmark2D* found = findLandmark(r->landmarks, "fdp.9.3");
+  ASSERT_NE(found, nullptr);
+  EXPECT_LT((found->position - tip).norm(), 0.02f * hh);
 }
 
 // GrabCut's k-means seeding draws from OpenCV's global RNG, which every call advances: without a
