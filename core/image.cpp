@@ -6,9 +6,11 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <numeric>
 
 #include "core/internal/oiio_codec.h"
 
@@ -513,6 +515,30 @@ std::string lowerExtension(const std::filesystem::path& path) {
   return ext;
 }
 }  // namespace
+
+ImageTones measureTones(const Image& image, int samples) {
+  ImageTones t;
+  if (image.empty() || image.channels < 1) return t;
+  const int64_t n = int64_t(image.width) * image.height;
+  const int step = std::max(1, int(std::sqrt(double(n) / std::max(1, samples))));
+  const int c = std::min(image.channels, 3);  // alpha is not a colour
+  double spread = 0, sum = 0, sum2 = 0;
+  int64_t count = 0;
+  for (int y = 0; y < image.height; y += step)
+    for (int x = 0; x < image.width; x += step) {
+      const uint8_t* p = image.pixel(x, y);
+      const auto [lo, hi] = std::minmax_element(p, p + c);
+      const double luma = std::accumulate(p, p + c, 0.0) / c;
+      spread += *hi - *lo;
+      sum += luma;
+      sum2 += luma * luma;
+      ++count;
+    }
+  const double mean = sum / double(count);
+  t.mean_spread = float(spread / double(count));
+  t.luma_sd = float(std::sqrt(std::max(0.0, sum2 / double(count) - mean * mean)));
+  return t;
+}
 
 Status writeImage(const Image& image, const std::filesystem::path& path, int jpeg_quality) {
   if (image.empty()) return makeError(ErrorCode::kInvalidArgument, "cannot write an empty image");

@@ -59,6 +59,13 @@ Expected<Image> readImage(const std::filesystem::path& path, const ImageReadOpti
 Expected<Image> decodeImage(std::span<const uint8_t> bytes, const ImageReadOptions& options = {},
                             ImageInfo* info = nullptr);
 
+// Colour and contrast of a photo, over about `samples` pixels on a regular grid.
+struct ImageTones {
+  float mean_spread = 0;  // mean of max - min channel per pixel, 8-bit units (0: greyscale)
+  float luma_sd = 0;      // standard deviation of the channels' mean, 8-bit units
+};
+ImageTones measureTones(const Image& image, int samples = 100'000);
+
 // Format from the extension: .png, .jpg/.jpeg, .tif, .exr ... quality is for JPEG.
 Status writeImage(const Image& image, const std::filesystem::path& path, int jpeg_quality = 92);
 // In-memory encoding; format is "png" or "jpg".

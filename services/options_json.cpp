@@ -1503,8 +1503,8 @@ void fromJson(const Json& j, QaOptions& o) {
   get(j, "plausibility", o.plausibility);
 }
 
-// PipelineOptions: 23 fields.
-static_assert(fieldCount<PipelineOptions>() == 23, "PipelineOptions: a field is missing below");
+// PipelineOptions: 25 fields.
+static_assert(fieldCount<PipelineOptions>() == 25, "PipelineOptions: a field is missing below");
 void toJson(Json& j, const PipelineOptions& o) {
   j = Json::object();
   put(j, "texture_size", o.texture_size);
@@ -1519,6 +1519,8 @@ void toJson(Json& j, const PipelineOptions& o) {
   put(j, "front_silhouette", o.front_silhouette);
   put(j, "front_mask_min_face_share", o.front_mask_min_face_share);
   put(j, "front_only_fallback", o.front_only_fallback);
+  put(j, "greyscale_max_spread", o.greyscale_max_spread);
+  put(j, "blank_max_luma_sd", o.blank_max_luma_sd);
   put(j, "min_profile_confidence", o.min_profile_confidence);
   put(j, "front_fit_fdp", o.front_fit_fdp);
   put(j, "front", o.front);
@@ -1544,6 +1546,8 @@ void fromJson(const Json& j, PipelineOptions& o) {
   get(j, "front_silhouette", o.front_silhouette);
   get(j, "front_mask_min_face_share", o.front_mask_min_face_share);
   get(j, "front_only_fallback", o.front_only_fallback);
+  get(j, "greyscale_max_spread", o.greyscale_max_spread);
+  get(j, "blank_max_luma_sd", o.blank_max_luma_sd);
   get(j, "min_profile_confidence", o.min_profile_confidence);
   get(j, "front_fit_fdp", o.front_fit_fdp);
   get(j, "front", o.front);

@@ -70,6 +70,10 @@ Status PipelineOptions::check() const {
   if (max_pixels <= 0) return makeError(ErrorCode::kInvalidArgument, "max_pixels must be positive");
   if (!(front_mask_min_face_share >= 0 && front_mask_min_face_share <= 1))
     return makeError(ErrorCode::kInvalidArgument, "front_mask_min_face_share must be in [0, 1]");
+  if (!(greyscale_max_spread >= 0 && greyscale_max_spread < 255))
+    return makeError(ErrorCode::kInvalidArgument, "greyscale_max_spread must be in [0, 255)");
+  if (!(blank_max_luma_sd >= 0 && blank_max_luma_sd < 128))
+    return makeError(ErrorCode::kInvalidArgument, "blank_max_luma_sd must be in [0, 128)");
   if (thumbnail_size < 32 || thumbnail_size > 4096)
     return makeError(ErrorCode::kInvalidArgument, "thumbnail_size must be 32..4096");
   if (jpeg_quality < 1 || jpeg_quality > 100)
@@ -341,12 +345,15 @@ Expected<ProfileStage> frontOnlyFallback(FrontLandmarker& landmarker, const Deco
   if (!options.front_only_fallback ||
       (c != ErrorCode::kNoHead && c != ErrorCode::kHeadCropped && c != ErrorCode::kWrongView))
     return profile_error;
-  // A face turned away (and none frontal) is a head seen from the side that the profile stage
-  // could not read; no face at all, or a frontal one, is not a profile photo.
   auto search = landmarker.findFaces(photos.profile);
-  if (!search || search->status.code() != ErrorCode::kWrongView) return profile_error;
+  if (!search) return profile_error;
+  const ImageTones tones = measureTones(photos.profile);
+  const FrontOnlyReason why = frontOnlyReason(c, search->status.code(), tones, options);
+  if (why == FrontOnlyReason::kNone) return profile_error;
   ProfileStage out;
   out.fallback_error = profile_error.toString();
+  if (why == FrontOnlyReason::kGreyscale)
+    out.fallback_error += " (a greyscale photo: no skin colour to find the head by)";
   return out;
 }
 
@@ -596,6 +603,24 @@ std::optional<Landmark2D> frontHeadTop(const Raster<uint8_t>& mask, float face_x
     return Landmark2D{fdpId(11, 4), Vec2f(float(sx / n), float(y)), o.confidence};
   }
   return std::nullopt;
+}
+
+FrontOnlyReason frontOnlyReason(ErrorCode profile_error, ErrorCode face_search,
+                                const ImageTones& tones, const PipelineOptions& o) {
+  const ErrorCode c = profile_error;
+  if (!o.front_only_fallback ||
+      (c != ErrorCode::kNoHead && c != ErrorCode::kHeadCropped && c != ErrorCode::kWrongView))
+    return FrontOnlyReason::kNone;
+  // A face turned away (and none frontal) is a head seen from the side that the profile stage
+  // could not read; no face at all, or a frontal one, is not a profile photo.
+  if (face_search == ErrorCode::kWrongView) return FrontOnlyReason::kTurnedFace;
+  // Except in a photo without colour: the profile stage finds a head by its skin colour, so
+  // its NO_HEAD there says nothing about the photo, and the face search rarely sees a head at
+  // 90 degrees. A photo of almost one tone (a blank) still holds no head.
+  if (c == ErrorCode::kNoHead && face_search == ErrorCode::kNoFace &&
+      tones.mean_spread <= o.greyscale_max_spread && tones.luma_sd >= o.blank_max_luma_sd)
+    return FrontOnlyReason::kGreyscale;
+  return FrontOnlyReason::kNone;
 }
 
 Camera scaledCamera(Camera c, float scale, int width, int height) {

@@ -150,6 +150,12 @@ struct PipelineOptions {
   // depth from the shape prior; QA's profile component and the report's `fallback` say why. A
   // profile photo without a head, or a second front photo, still fails.
   bool front_only_fallback = true;
+  // A greyscale profile photo (measureTones' mean channel spread at most this, 8-bit units)
+  // whose profile stage finds no head and whose face search finds no face falls back too,
+  // unless it is nearly blank (luma sd below blank_max_luma_sd). Real greyscale JPEGs have
+  // no spread; a colour photo's is tens of units.
+  float greyscale_max_spread = 3.0f;
+  float blank_max_luma_sd = 8.0f;
   float min_profile_confidence = 0.5f;  // profile landmarks below this do not constrain the fit
   // Front FDP points that constrain the whole fit besides the 68: those measured in the photo
   // (the pupils, by their dark-blob search); the head top (11.4, from the front head mask)

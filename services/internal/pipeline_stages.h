@@ -85,6 +85,13 @@ struct BuildRecord {
 std::optional<Landmark2D> frontHeadTop(const Raster<uint8_t>& mask, float face_x0, float face_x1,
                                        float eye_y, float chin_y, const HeadTopOptions& options);
 
+// Why a failed profile stage (its error `profile_error`) gives way to a head from the front
+// photo alone, given the face search's status on the profile photo and its tones; kNone: the
+// error stands (PipelineOptions::front_only_fallback, greyscale_max_spread, blank_max_luma_sd).
+enum class FrontOnlyReason { kNone, kTurnedFace, kGreyscale };
+FrontOnlyReason frontOnlyReason(ErrorCode profile_error, ErrorCode face_search,
+                                const ImageTones& tones, const PipelineOptions& options);
+
 // The camera of a copy of the photo resized by `scale` to width x height.
 Camera scaledCamera(Camera c, float scale, int width, int height);
 

@@ -199,6 +199,29 @@ TEST(Image, ExifFocalLengthIsRead) {
   EXPECT_FLOAT_EQ(broken_info.focal_length_35mm, 0.0f);
 }
 
+// Channel spread is 0 on grey pixels in any layout and the mean max-min otherwise; the luma
+// sd is that of the channel means (half the pixels at 100, half at 200: sd 50).
+TEST(Image, MeasureTonesGivesSpreadAndContrast) {
+  Image grey(40, 40, 1, 0), rgb(40, 40, 3, 0);
+  for (int y = 0; y < 40; ++y)
+    for (int x = 0; x < 40; ++x) {
+      *grey.pixel(x, y) = x < 20 ? 100 : 200;
+      uint8_t* p = rgb.pixel(x, y);
+      p[0] = x < 20 ? 110 : 210;  // red 20 above blue, green between
+      p[1] = x < 20 ? 100 : 200;
+      p[2] = x < 20 ? 90 : 190;
+    }
+  const ImageTones g = measureTones(grey), c = measureTones(rgb);
+  EXPECT_FLOAT_EQ(g.mean_spread, 0.0f);
+  EXPECT_NEAR(g.luma_sd, 50.0f, 1e-3f);
+  EXPECT_NEAR(c.mean_spread, 20.0f, 1e-3f);
+  EXPECT_NEAR(c.luma_sd, 50.0f, 1e-3f);
+  const ImageTones blank = measureTones(Image(4000, 3000, 3, 77));  // sampled, not every pixel
+  EXPECT_FLOAT_EQ(blank.mean_spread, 0.0f);
+  EXPECT_FLOAT_EQ(blank.luma_sd, 0.0f);
+  EXPECT_FLOAT_EQ(measureTones(Image()).luma_sd, 0.0f);
+}
+
 TEST(Image, PngChannelLayoutsRoundTrip) {
   Image rgba(70, 66, 4);
   Image gray(70, 66, 1);

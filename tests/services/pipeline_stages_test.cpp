@@ -58,5 +58,28 @@ TEST(ScaledCamera, ScalesIntrinsicsOnly) {
   EXPECT_LT((s.project(p).head<2>() - 0.25f * c.project(p).head<2>()).norm(), 1e-3f);
 }
 
+// The fallback's rule: a face turned away admits any of the three profile errors; a greyscale
+// photo in which the face search finds no face admits NO_HEAD (the skin-seeded stage had
+// nothing to go by), unless it is blank; a frontal face, a colour photo or another error does
+// not; nor does anything with the fallback off.
+TEST(FrontOnlyFallback, AdmitsTurnedFacesAndUnreadableGreyscaleOnly) {
+  using R = FrontOnlyReason;
+  const PipelineOptions o;
+  const ImageTones grey{0.0f, 40.0f}, colour{30.0f, 40.0f}, blank{0.0f, 2.0f};
+  for (ErrorCode e : {ErrorCode::kNoHead, ErrorCode::kHeadCropped, ErrorCode::kWrongView})
+    EXPECT_EQ(frontOnlyReason(e, ErrorCode::kWrongView, colour, o), R::kTurnedFace);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, grey, o), R::kGreyscale);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, colour, o), R::kNone);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, blank, o), R::kNone);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kHeadCropped, ErrorCode::kNoFace, grey, o), R::kNone);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kOk, grey, o), R::kNone);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kMultipleFaces, grey, o), R::kNone);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNotAnImage, ErrorCode::kWrongView, grey, o), R::kNone);
+  PipelineOptions off;
+  off.front_only_fallback = false;
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kWrongView, grey, off), R::kNone);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, grey, off), R::kNone);
+}
+
 }  // namespace
 }  // namespace ph::services_internal

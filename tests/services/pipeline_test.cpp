@@ -266,6 +266,30 @@ TEST_F(PipelineTest, UnreadableProfileFallsBackToTheFrontAlone) {
   EXPECT_EQ(e.error().code, ErrorCode::kHeadCropped);
 }
 
+// A greyscale profile photo builds (from the front alone if the profile stage cannot read it);
+// a greyscale blank, or a greyscale front photo given as the profile, still fails.
+TEST_F(PipelineTest, GreyscaleProfileBuildsAndGreyscaleNonProfilesFail) {
+  ImageReadOptions grey;
+  grey.channels = 1;
+  auto profile = readImage(dir_ / "profile.jpg", grey);
+  auto front = readImage(dir_ / "front.jpg", grey);
+  ASSERT_TRUE(profile.ok() && front.ok());
+  ASSERT_TRUE(writeImage(*profile, dir_ / "profile_grey.jpg").ok());
+  ASSERT_TRUE(writeImage(*front, dir_ / "front_grey.jpg").ok());
+  ASSERT_TRUE(writeImage(Image(600, 750, 1, 128), dir_ / "blank_grey.jpg").ok());
+  nlohmann::json report;
+  Mesh fitted;
+  auto r = pipeline_->build(dir_ / "front.jpg", dir_ / "profile_grey.jpg",
+                            {dir_ / "grey.glb", {}, {}}, &report, &fitted);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  EXPECT_TRUE(report["qa"]["plausibility"]["ok"].get<bool>()) << report["qa"]["plausibility"];
+  const Eigen::AlignedBox3f box = fitted.bounds();
+  EXPECT_GT(box.sizes().y(), 0.15f);
+  EXPECT_LT(box.sizes().y(), 0.40f);
+  EXPECT_EQ(buildCode("front.jpg", "blank_grey.jpg"), ErrorCode::kNoHead);
+  EXPECT_NE(buildCode("front.jpg", "front_grey.jpg"), ErrorCode::kOk);
+}
+
 // A reviewer's corrected chin is honoured: the report shows it, the FDPs follow, and the
 // refitted head's chin moves by the correction (in the front camera's scale).
 TEST_F(PipelineTest, LandmarkCorrectionsMoveTheRefittedHead) {
