@@ -213,6 +213,16 @@ Status ProfileSideOptions::check() const {
   return {};
 }
 
+Status ProfileSmallHeadOptions::check() const {
+  if (search_rows < 100 || search_rows > 4000)
+    return makeError(ErrorCode::kInvalidArgument, "small_head.search_rows must be 100..4000");
+  if (min_core_rows < 4)
+    return makeError(ErrorCode::kInvalidArgument, "small_head.min_core_rows must be >= 4");
+  if (!(crop_sides >= 1.5f && crop_sides <= 10.0f))
+    return makeError(ErrorCode::kInvalidArgument, "small_head.crop_sides must be in [1.5, 10]");
+  return {};
+}
+
 Status ProfileEyeOptions::check() const {
   PH_CHECK_FIELD(min_face_height_px, 1, 10000);
   PH_RETURN_IF_ERROR(checkWindow("skin_window", skin_window));
@@ -282,6 +292,7 @@ Status ProfileOptions::check() const {
   if (crop_margin_px < 0 || crop_margin_px > 64)
     return makeError(ErrorCode::kInvalidArgument, "crop_margin_px must be 0..64");
   PH_RETURN_IF_ERROR(segmentation.check());
+  PH_RETURN_IF_ERROR(small_head.check());
   PH_RETURN_IF_ERROR(view.check());
   PH_RETURN_IF_ERROR(outline.check());
   PH_RETURN_IF_ERROR(side.check());
@@ -382,6 +393,38 @@ ProfileOptions wideSkin(const ProfileOptions& o) {
   return wide;
 }
 
+// A read of a crop around the skin part that smallHeadCandidate finds, mapped back to the
+// photo; only a crop smaller than the photo is worth it.
+Expected<ProfileResult> readSmallHead(const cv::Mat& rgb, const ProfileOptions& o) {
+  const internal::ScopedRngSeed rng_seed;
+  const std::optional<cv::Rect> core = internal::smallHeadCandidate(rgb, o);
+  if (!core) return makeError(ErrorCode::kNoHead, "no small head-like skin region");
+  const int side = int(o.small_head.crop_sides * float(std::max(core->width, core->height)));
+  const cv::Point centre(core->x + core->width / 2, core->y + core->height / 2);
+  const cv::Rect crop = cv::Rect(centre.x - side / 2, centre.y - side / 2, side, side) &
+                        cv::Rect(0, 0, rgb.cols, rgb.rows);
+  if (crop.height >= rgb.rows * 9 / 10 || crop.width < 32 || crop.height < 32)
+    return makeError(ErrorCode::kNoHead, "no small head-like skin region");
+  auto r = readProfile(rgb(crop).clone(), o);
+  if (!r) return r.error();
+  // A crop read whose face side shows no eye took skin-coloured clothes or background for a
+  // face in half the realistic photos where it ran; with the eye seen, none did.
+  if (!(r->yaw_confidence > 0))
+    return makeError(ErrorCode::kNoHead, "a small head-like region without a visible eye");
+  const Vec2f offset(float(crop.x), float(crop.y));
+  for (Landmark2D& l : r->landmarks) l.position += offset;
+  for (Vec2f& p : r->outline) p += offset;
+  auto paste = [&](const Raster<uint8_t>& part) {
+    Raster<uint8_t> full(rgb.cols, rgb.rows, 0);
+    for (int y = 0; y < part.height; ++y)
+      for (int x = 0; x < part.width; ++x) full.at(x + crop.x, y + crop.y) = part.at(x, y);
+    return full;
+  };
+  r->mask = paste(r->mask);
+  r->skin_mask = paste(r->skin_mask);
+  return r;
+}
+
 }  // namespace
 
 Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& o) {
@@ -395,9 +438,10 @@ Expected<ProfileResult> detectProfile(const Image& image, const ProfileOptions& 
   // Only a read that found no head is retried: a cropped head or a front view read again with
   // wider bounds took skin-coloured background (leaves, stripes) for the head.
   if (first || first.error().code != ErrorCode::kNoHead) return first;
-  if (!o.retry_wide_skin) return first;
-  auto second = readProfile(rgb, wideSkin(o));
-  if (second) return second;
+  if (o.retry_wide_skin)
+    if (auto second = readProfile(rgb, wideSkin(o))) return second;
+  if (o.small_head.enabled)
+    if (auto small = readSmallHead(rgb, o)) return small;
   return first;  // the first read's error is the one to explain
 }
 

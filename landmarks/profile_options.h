@@ -460,6 +460,18 @@ struct ProfileConfidences {
   Status check() const;
 };
 
+// A head too small in the photo for the coarse segmentation (under about a fifth of its
+// height: a side photo taken from a distance) is read again on a crop around its skin, found at
+// a finer scale than the coarse segmentation's. The crop's read counts only when it finds the
+// visible eye (profile_landmarks.cpp, readSmallHead).
+struct ProfileSmallHeadOptions {
+  bool enabled = true;
+  int search_rows = 600;    // rows of the image the skin part is sought on
+  int min_core_rows = 12;   // a skin part fewer rows high (at search_rows) is no head
+  float crop_sides = 3.0f;  // the crop's side, x the skin part's larger side
+  Status check() const;
+};
+
 struct ProfileOptions {
   int work_height = 200;           // rows of the coarse segmentation image (aspect kept)
   int grabcut_iterations = 4;      // coarse GrabCut iterations
@@ -483,6 +495,7 @@ struct ProfileOptions {
   bool facing_eye_check = true;
 
   ProfileSegmentationOptions segmentation;
+  ProfileSmallHeadOptions small_head;
   ProfileViewOptions view;
   ProfileOutlineOptions outline;
   ProfileSideOptions side;

@@ -508,6 +508,21 @@ cv::Mat workImage(const cv::Mat& rgb, const ProfileOptions& o) {
   return small;
 }
 
+std::optional<cv::Rect> smallHeadCandidate(const cv::Mat& rgb, const ProfileOptions& o) {
+  ProfileOptions fine = o;
+  fine.work_height = o.small_head.search_rows;
+  const cv::Mat small = workImage(rgb, fine);
+  cv::Mat frame_parts;
+  const cv::Mat core =
+      headSkinCore(small, skinMask(small, o.segmentation), {}, o.segmentation, frame_parts);
+  const cv::Rect box = cv::boundingRect(core);
+  if (box.height < o.small_head.min_core_rows) return std::nullopt;
+  const double s = double(rgb.rows) / small.rows;
+  return cv::Rect(int(box.x * s), int(box.y * s), int(std::ceil(box.width * s)),
+                  int(std::ceil(box.height * s))) &
+         cv::Rect(0, 0, rgb.cols, rgb.rows);
+}
+
 cv::Mat segmentMask(const cv::Mat& rgb, const cv::Mat& small, const ProfileOptions& o,
                     const std::function<std::vector<cv::Rect>()>& seeds, bool seeds_known) {
   cv::Mat coarse = segmentCoarse(small, o, seeds, seeds_known);

@@ -68,6 +68,8 @@ void toJson(Json& j, const FaceWindow& o);
 void fromJson(const Json& j, FaceWindow& o);
 void toJson(Json& j, const ProfileEyeOptions& o);
 void fromJson(const Json& j, ProfileEyeOptions& o);
+void toJson(Json& j, const ProfileSmallHeadOptions& o);
+void fromJson(const Json& j, ProfileSmallHeadOptions& o);
 void toJson(Json& j, const ProfileLabelOptions& o);
 void fromJson(const Json& j, ProfileLabelOptions& o);
 void toJson(Json& j, const ProfileConfidences& o);
@@ -987,6 +989,23 @@ void fromJson(const Json& j, FaceWindow& o) {
   get(j, "d1", o.d1);
 }
 
+// ProfileSmallHeadOptions: 4 fields.
+static_assert(fieldCount<ProfileSmallHeadOptions>() == 4,
+              "ProfileSmallHeadOptions: a field is missing below");
+void toJson(Json& j, const ProfileSmallHeadOptions& o) {
+  j = Json::object();
+  put(j, "enabled", o.enabled);
+  put(j, "search_rows", o.search_rows);
+  put(j, "min_core_rows", o.min_core_rows);
+  put(j, "crop_sides", o.crop_sides);
+}
+void fromJson(const Json& j, ProfileSmallHeadOptions& o) {
+  get(j, "enabled", o.enabled);
+  get(j, "search_rows", o.search_rows);
+  get(j, "min_core_rows", o.min_core_rows);
+  get(j, "crop_sides", o.crop_sides);
+}
+
 // ProfileEyeOptions: 22 fields.
 static_assert(fieldCount<ProfileEyeOptions>() == 22, "ProfileEyeOptions: a field is missing below");
 void toJson(Json& j, const ProfileEyeOptions& o) {
@@ -1117,8 +1136,8 @@ void fromJson(const Json& j, ProfileConfidences& o) {
   get(j, "on_hair", o.on_hair);
 }
 
-// ProfileOptions: 20 fields.
-static_assert(fieldCount<ProfileOptions>() == 20, "ProfileOptions: a field is missing below");
+// ProfileOptions: 21 fields.
+static_assert(fieldCount<ProfileOptions>() == 21, "ProfileOptions: a field is missing below");
 void toJson(Json& j, const ProfileOptions& o) {
   j = Json::object();
   put(j, "work_height", o.work_height);
@@ -1134,6 +1153,7 @@ void toJson(Json& j, const ProfileOptions& o) {
   put(j, "retry_wide_skin", o.retry_wide_skin);
   put(j, "facing_eye_check", o.facing_eye_check);
   put(j, "segmentation", o.segmentation);
+  put(j, "small_head", o.small_head);
   put(j, "view", o.view);
   put(j, "outline", o.outline);
   put(j, "side", o.side);
@@ -1156,6 +1176,7 @@ void fromJson(const Json& j, ProfileOptions& o) {
   get(j, "retry_wide_skin", o.retry_wide_skin);
   get(j, "facing_eye_check", o.facing_eye_check);
   get(j, "segmentation", o.segmentation);
+  get(j, "small_head", o.small_head);
   get(j, "view", o.view);
   get(j, "outline", o.outline);
   get(j, "side", o.side);

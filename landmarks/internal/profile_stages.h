@@ -9,6 +9,7 @@
 
 #include <functional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "core/error.h"
@@ -48,6 +49,10 @@ cv::Mat workImage(const cv::Mat& rgb, const ProfileOptions& o);
 // always, and only skin overlapping them can be the head.
 cv::Mat segmentMask(const cv::Mat& rgb, const cv::Mat& small, const ProfileOptions& o,
                     const std::function<std::vector<cv::Rect>()>& seeds, bool seeds_known = false);
+
+// The bounding box (photo pixels) of the head-like skin part at ProfileSmallHeadOptions::
+// search_rows, however small: where a head too small for the coarse segmentation may be.
+std::optional<cv::Rect> smallHeadCandidate(const cv::Mat& rgb, const ProfileOptions& o);
 
 struct ProfileSegmentation {
   cv::Mat mask;                    // CV_8U, photo size, 255 on head, hair and neck

@@ -193,6 +193,42 @@ TEST(ProfileLandmarksTest, EyeCorrectsAFacingThatABunBehindTheHeadMisleads) {
   EXPECT_LT((found->position - tip).norm(), 0.02f * hh);
 }
 
+// The same render in the middle of a photo four times its height (a side photo taken from
+// further away): too small for the coarse segmentation, read on a crop around its skin, with
+// every point, the mask and the facing where the render's truth puts them.
+TEST(ProfileLandmarksTest, SmallHeadIsReadOnACropAroundItsSkin) {
+  const Image img = load("profile_plain.png");
+  const Image mask = load("profile_plain_mask.png", 1);
+  Truth t = truth("profile_plain.json");
+  double border[3] = {0, 0, 0};
+  int n = 0;
+  for (int x = 0; x < img.width; ++x, ++n)
+    for (int c = 0; c < 3; ++c) border[c] += img.pixel(x, 0)[c];
+  Image big(4 * img.width, 4 * img.height, 3);
+  Image big_mask(big.width, big.height, 1, 0);
+  for (int y = 0; y < big.height; ++y)
+    for (int x = 0; x < big.width; ++x)
+      for (int c = 0; c < 3; ++c) big.pixel(x, y)[c] = uint8_t(border[c] / n + 0.5);
+  const int ox = 3 * img.width / 2, oy = 3 * img.height / 2;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      std::copy_n(img.pixel(x, y), 3, big.pixel(x + ox, y + oy));
+      *big_mask.pixel(x + ox, y + oy) = *mask.pixel(x, y);
+    }
+  for (Landmark2D& l : t.landmarks) l.position += Vec2f(float(ox), float(oy));
+  ProfileOptions whole_photo;
+  whole_photo.small_head.enabled = false;
+  EXPECT_EQ(detectProfile(big, whole_photo).code(), ErrorCode::kNoHead);
+  auto r = detectProfile(big);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  EXPECT_TRUE(r->facing_left);
+  EXPECT_GT(r->yaw_confidence, 0.0f);
+  EXPECT_LT(median(errors(*r, t)), 2.5f);
+  ASSERT_EQ(r->mask.width, big.width);
+  EXPECT_GT(iou(r->mask, big_mask), 0.9f);
+  EXPECT_NEAR(r->head_height_px, t.head_height_px, 0.05f * t.head_height_px);
+}
+
 // GrabCut's k-means seeding draws from OpenCV's global RNG, which every call advances: without a
 // local seed, two calls on the same photo start from different states and differ slightly.
 TEST(ProfileLandmarksTest, RepeatedCallsGiveIdenticalResults) {
