@@ -214,12 +214,9 @@ Status ProfileSideOptions::check() const {
 }
 
 Status ProfileSmallHeadOptions::check() const {
-  if (search_rows < 100 || search_rows > 4000)
-    return makeError(ErrorCode::kInvalidArgument, "small_head.search_rows must be 100..4000");
-  if (min_core_rows < 4)
-    return makeError(ErrorCode::kInvalidArgument, "small_head.min_core_rows must be >= 4");
-  if (!(crop_sides >= 1.5f && crop_sides <= 10.0f))
-    return makeError(ErrorCode::kInvalidArgument, "small_head.crop_sides must be in [1.5, 10]");
+  PH_CHECK_FIELD(search_rows, 100, 4000);
+  PH_CHECK_FIELD(min_core_rows, 4, 4000);
+  PH_CHECK_FIELD(crop_sides, 1.5f, 10.0f);
   return {};
 }
 
@@ -396,7 +393,6 @@ ProfileOptions wideSkin(const ProfileOptions& o) {
 // A read of a crop around the skin part that smallHeadCandidate finds, mapped back to the
 // photo; only a crop smaller than the photo is worth it.
 Expected<ProfileResult> readSmallHead(const cv::Mat& rgb, const ProfileOptions& o) {
-  const internal::ScopedRngSeed rng_seed;
   const std::optional<cv::Rect> core = internal::smallHeadCandidate(rgb, o);
   if (!core) return makeError(ErrorCode::kNoHead, "no small head-like skin region");
   const int side = int(o.small_head.crop_sides * float(std::max(core->width, core->height)));

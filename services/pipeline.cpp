@@ -342,8 +342,9 @@ Expected<ProfileStage> frontOnlyFallback(FrontLandmarker& landmarker, const Deco
                                          const Error& profile_error,
                                          const PipelineOptions& options) {
   const ErrorCode c = profile_error.code;
-  if (!options.front_only_fallback ||
-      (c != ErrorCode::kNoHead && c != ErrorCode::kHeadCropped && c != ErrorCode::kWrongView))
+  // The face search is skipped when even its most admitting outcome, a face turned away,
+  // would not let this error fall back.
+  if (frontOnlyReason(c, ErrorCode::kWrongView, {}, options) == FrontOnlyReason::kNone)
     return profile_error;
   auto search = landmarker.findFaces(photos.profile);
   if (!search) return profile_error;
