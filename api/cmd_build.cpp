@@ -42,6 +42,9 @@ int runBuild(const Args& args) {
   auto result = pipeline->build(*parsed->get("--front"), *parsed->get("--profile"), out, nullptr,
                                 nullptr, &corrections);
   if (!result) return reportError(result.error());
+  if (!result->profile_fallback.empty())
+    std::cerr << "photohead: warning: the profile photo could not be read ("
+              << result->profile_fallback << "); the head was built from the front photo alone\n";
   std::cout << "wrote " << out.glb.string() << " (" << result->glb_bytes / 1024 << " KiB) in "
             << int(result->wall_ms) << " ms, quality " << result->quality << "\n";
   return 0;

@@ -355,6 +355,8 @@ Expected<ProfileStage> frontOnlyFallback(FrontLandmarker& landmarker, const Deco
   out.fallback_error = profile_error.toString();
   if (why == FrontOnlyReason::kGreyscale)
     out.fallback_error += " (a greyscale photo: no skin colour to find the head by)";
+  else if (why == FrontOnlyReason::kUnreadProfile)
+    out.fallback_error += " (no face seen in the photo either: the outline could not be read)";
   return out;
 }
 
@@ -613,14 +615,19 @@ FrontOnlyReason frontOnlyReason(ErrorCode profile_error, ErrorCode face_search,
       (c != ErrorCode::kNoHead && c != ErrorCode::kHeadCropped && c != ErrorCode::kWrongView))
     return FrontOnlyReason::kNone;
   // A face turned away (and none frontal) is a head seen from the side that the profile stage
-  // could not read; no face at all, or a frontal one, is not a profile photo.
+  // could not read; a frontal face (or several) is not a profile photo, and a photo of almost
+  // one tone (a blank) holds no head.
   if (face_search == ErrorCode::kWrongView) return FrontOnlyReason::kTurnedFace;
-  // Except in a photo without colour: the profile stage finds a head by its skin colour, so
-  // its NO_HEAD there says nothing about the photo, and the face search rarely sees a head at
-  // 90 degrees. A photo of almost one tone (a blank) still holds no head.
-  if (c == ErrorCode::kNoHead && face_search == ErrorCode::kNoFace &&
-      tones.mean_spread <= o.greyscale_max_spread && tones.luma_sd >= o.blank_max_luma_sd)
+  // With no face seen: a NO_HEAD in a photo without colour says nothing, since the profile
+  // stage finds a head by its skin colour and the face search rarely sees one at 90 degrees.
+  if (face_search != ErrorCode::kNoFace || tones.luma_sd < o.blank_max_luma_sd)
+    return FrontOnlyReason::kNone;
+  if (c == ErrorCode::kNoHead && tones.mean_spread <= o.greyscale_max_spread)
     return FrontOnlyReason::kGreyscale;
+  // A head-like region was found but not read, and no frontal face is there: a side photo
+  // whose outline clutter spoilt, not a second front photo (that one shows a frontal face).
+  if (c != ErrorCode::kNoHead && o.front_only_on_unread_profile)
+    return FrontOnlyReason::kUnreadProfile;
   return FrontOnlyReason::kNone;
 }
 
@@ -706,6 +713,7 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   BuildSummary summary;
   summary.quality = qa.quality;
   summary.glb_bytes = glb->bytes.size();
+  summary.profile_fallback = profile->fallback_error;
   summary.wall_ms = msSince(t_start);
   report["timings_ms"]["total"] = summary.wall_ms;
   if (!outputs.report.empty()) {

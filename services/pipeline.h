@@ -148,7 +148,8 @@ struct PipelineOptions {
   // When the profile stage fails (NO_HEAD, HEAD_CROPPED, WRONG_VIEW) on a photo in which the
   // face search sees a face turned away and no frontal one, build from the front photo alone:
   // depth from the shape prior; QA's profile component and the report's `fallback` say why. A
-  // profile photo without a head, or a second front photo, still fails.
+  // profile photo without a head, a blank, or a second front photo still fails (and see
+  // greyscale_max_spread, front_only_on_unread_profile).
   bool front_only_fallback = true;
   // A greyscale profile photo (measureTones' mean channel spread at most this, 8-bit units)
   // whose profile stage finds no head and whose face search finds no face falls back too,
@@ -156,6 +157,11 @@ struct PipelineOptions {
   // no spread; a colour photo's is tens of units.
   float greyscale_max_spread = 3.0f;
   float blank_max_luma_sd = 8.0f;
+  // A profile stage that found a head-like region but could not read it (HEAD_CROPPED,
+  // WRONG_VIEW) falls back too when the face search sees no face in the photo and it is not
+  // blank: skin-coloured clutter (leaves, wood) merged with the head or hid its nose, and
+  // the realistic bench's front-only heads are as accurate as those with a profile.
+  bool front_only_on_unread_profile = true;
   float min_profile_confidence = 0.5f;  // profile landmarks below this do not constrain the fit
   // Front FDP points that constrain the whole fit besides the 68: those measured in the photo
   // (the pupils, by their dark-blob search); the head top (11.4, from the front head mask)
@@ -205,6 +211,9 @@ struct BuildSummary {
   double quality = 0.0;  // overall QA score, 0..1
   double wall_ms = 0.0;
   size_t glb_bytes = 0;
+  // Empty, or the unread profile photo's error when the head was built from the front photo
+  // alone (PipelineOptions::front_only_fallback; the report's `fallback`).
+  std::string profile_fallback;
 };
 
 class Pipeline {

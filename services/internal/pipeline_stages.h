@@ -87,8 +87,9 @@ std::optional<Landmark2D> frontHeadTop(const Raster<uint8_t>& mask, float face_x
 
 // Why a failed profile stage (its error `profile_error`) gives way to a head from the front
 // photo alone, given the face search's status on the profile photo and its tones; kNone: the
-// error stands (PipelineOptions::front_only_fallback, greyscale_max_spread, blank_max_luma_sd).
-enum class FrontOnlyReason { kNone, kTurnedFace, kGreyscale };
+// error stands (PipelineOptions::front_only_fallback, greyscale_max_spread, blank_max_luma_sd,
+// front_only_on_unread_profile).
+enum class FrontOnlyReason { kNone, kTurnedFace, kGreyscale, kUnreadProfile };
 FrontOnlyReason frontOnlyReason(ErrorCode profile_error, ErrorCode face_search,
                                 const ImageTones& tones, const PipelineOptions& options);
 

@@ -62,7 +62,7 @@ TEST(ScaledCamera, ScalesIntrinsicsOnly) {
 // photo in which the face search finds no face admits NO_HEAD (the skin-seeded stage had
 // nothing to go by), unless it is blank; a frontal face, a colour photo or another error does
 // not; nor does anything with the fallback off.
-TEST(FrontOnlyFallback, AdmitsTurnedFacesAndUnreadableGreyscaleOnly) {
+TEST(FrontOnlyFallback, AdmitsTurnedFacesUnreadableGreyscaleAndUnreadOutlinesOnly) {
   using R = FrontOnlyReason;
   const PipelineOptions o;
   const ImageTones grey{0.0f, 40.0f}, colour{30.0f, 40.0f}, blank{0.0f, 2.0f};
@@ -71,7 +71,20 @@ TEST(FrontOnlyFallback, AdmitsTurnedFacesAndUnreadableGreyscaleOnly) {
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, grey, o), R::kGreyscale);
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, colour, o), R::kNone);
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, blank, o), R::kNone);
-  EXPECT_EQ(frontOnlyReason(ErrorCode::kHeadCropped, ErrorCode::kNoFace, grey, o), R::kNone);
+  // A region found but not read, with no face of any kind: clutter, not a second front photo.
+  for (ErrorCode e : {ErrorCode::kHeadCropped, ErrorCode::kWrongView}) {
+    EXPECT_EQ(frontOnlyReason(e, ErrorCode::kNoFace, grey, o), R::kUnreadProfile);
+    EXPECT_EQ(frontOnlyReason(e, ErrorCode::kNoFace, colour, o), R::kUnreadProfile);
+    EXPECT_EQ(frontOnlyReason(e, ErrorCode::kNoFace, blank, o), R::kNone);
+    EXPECT_EQ(frontOnlyReason(e, ErrorCode::kOk, colour, o), R::kNone);
+    EXPECT_EQ(frontOnlyReason(e, ErrorCode::kMultipleFaces, colour, o), R::kNone);
+  }
+  PipelineOptions read_only;
+  read_only.front_only_on_unread_profile = false;
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kHeadCropped, ErrorCode::kNoFace, colour, read_only),
+            R::kNone);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, grey, read_only),
+            R::kGreyscale);
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kOk, grey, o), R::kNone);
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kMultipleFaces, grey, o), R::kNone);
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNotAnImage, ErrorCode::kWrongView, grey, o), R::kNone);
@@ -79,6 +92,7 @@ TEST(FrontOnlyFallback, AdmitsTurnedFacesAndUnreadableGreyscaleOnly) {
   off.front_only_fallback = false;
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kWrongView, grey, off), R::kNone);
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, grey, off), R::kNone);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kWrongView, ErrorCode::kNoFace, colour, off), R::kNone);
 }
 
 }  // namespace

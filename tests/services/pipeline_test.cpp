@@ -67,6 +67,16 @@ class PipelineTest : public ::testing::Test {
       ASSERT_TRUE(photo.ok());
       ASSERT_TRUE(synth::writePhoto(*photo, dir_, "profile_cropped", "jpg", "template").ok());
     }
+    {
+      // The head from behind: a head-like region the profile stage cannot read, and no face.
+      synth::PhotoOptions po;
+      po.yaw_deg = 180.0f;
+      po.width = 600;
+      po.height = 750;
+      auto photo = synth::renderPhoto(*synth_head, po);
+      ASSERT_TRUE(photo.ok());
+      ASSERT_TRUE(synth::writePhoto(*photo, dir_, "profile_back", "jpg", "template").ok());
+    }
     synth::PhotoOptions empty;
     auto bg = synth::renderBackground(empty);
     ASSERT_TRUE(bg.ok());
@@ -111,6 +121,7 @@ TEST_F(PipelineTest, BuildsAValidRiggedGlbWithAReport) {
   ASSERT_TRUE(r.ok()) << r.error().toString();
   EXPECT_GT(r->quality, 0.0);
   EXPECT_LE(r->quality, 1.0);
+  EXPECT_TRUE(r->profile_fallback.empty()) << r->profile_fallback;
 
   // The fitted head keeps the template's topology and sits where the landmarks say.
   auto head = loadTemplateHead();
@@ -239,6 +250,7 @@ TEST_F(PipelineTest, UnreadableProfileFallsBackToTheFrontAlone) {
   EXPECT_TRUE(report["fallback"]["front_only"].get<bool>());
   EXPECT_NE(report["fallback"]["profile_error"].get<std::string>().find("HEAD_CROPPED"),
             std::string::npos);
+  EXPECT_EQ(r->profile_fallback, report["fallback"]["profile_error"].get<std::string>());
   EXPECT_DOUBLE_EQ(report["qa"]["scores"]["profile"].get<double>(),
                    PipelineOptions{}.qa.unregistered_profile);
   // Not capped for the missing profile: the quality follows the predicted error alone.
@@ -264,6 +276,30 @@ TEST_F(PipelineTest, UnreadableProfileFallsBackToTheFrontAlone) {
   auto e = p->build(dir_ / "front.jpg", dir_ / "profile_cropped.jpg", {dir_ / "fb2.glb", {}, {}});
   ASSERT_FALSE(e.ok());
   EXPECT_EQ(e.error().code, ErrorCode::kHeadCropped);
+}
+
+// A profile photo in which the profile stage finds a head-like region it cannot read and the
+// face search sees no face (here the head from behind) gives a head from the front alone; the
+// profile stage's code stands without front_only_on_unread_profile.
+TEST_F(PipelineTest, UnreadProfileOutlineWithoutAFaceFallsBackToTheFrontAlone) {
+  nlohmann::json report;
+  auto r = pipeline_->build(dir_ / "front.jpg", dir_ / "profile_back.jpg",
+                            {dir_ / "back.glb", {}, {}}, &report);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  ASSERT_TRUE(report.contains("fallback"));
+  EXPECT_NE(r->profile_fallback.find("no face seen in the photo either"), std::string::npos)
+      << r->profile_fallback;
+  EXPECT_TRUE(report["qa"]["plausibility"]["ok"].get<bool>()) << report["qa"]["plausibility"];
+
+  PipelineOptions strict;
+  strict.texture_size = 1024;
+  strict.front_only_on_unread_profile = false;
+  auto p = Pipeline::create(strict);
+  ASSERT_TRUE(p.ok());
+  auto e = p->build(dir_ / "front.jpg", dir_ / "profile_back.jpg", {dir_ / "back2.glb", {}, {}});
+  ASSERT_FALSE(e.ok());
+  EXPECT_EQ(e.error().code, ErrorCode::kWrongView) << e.error().toString();
+  EXPECT_FALSE(fs::exists(dir_ / "back2.glb"));
 }
 
 // A greyscale profile photo builds (from the front alone if the profile stage cannot read it);
