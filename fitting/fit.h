@@ -16,6 +16,7 @@
 //     surroundings; left/right symmetry is a soft prior.
 // Everything is deterministic: the same inputs give bit-identical outputs.
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -31,6 +32,10 @@
 #include "head/template_head.h"
 
 namespace ph {
+
+namespace fitting_internal {
+struct ContourTarget;
+}
 
 // One photo's measurements.
 struct FitView {
@@ -56,6 +61,9 @@ struct FitView {
   // by the shape-prior fit's camera priors (CameraPriorOptions).
   float yaw_deg = 0.0f;
   float yaw_confidence = 0.0f;
+  // The silhouette's boundary lookup, derived from `mask` (withContourTargets); null: each
+  // fit builds its own. One build fits the same masks up to four times.
+  std::shared_ptr<const fitting_internal::ContourTarget> contour;
 };
 
 struct FitInputs {
@@ -63,6 +71,10 @@ struct FitInputs {
   FitView profile;  // either side; the side is detected from the nose direction.
                     // May be empty.
 };
+
+// `inputs` with each view's FitView::contour built from its mask (fits given the result share
+// them instead of building their own).
+FitInputs withContourTargets(FitInputs inputs);
 
 // What the fitter needs from a template (makeFitTemplate builds it from a
 // TemplateHead; tests and benchmarks can build it for any mesh).

@@ -173,8 +173,8 @@ Expected<FitContext> setupFit(const FitTemplate& tmpl, const FitInputs& inputs,
   ctx.has_profile = count[kProfile] >= options.min_profile_landmarks;
   if (!ctx.has_profile)
     std::erase_if(ctx.matches, [](const FeatureMatch& m) { return m.view == kProfile; });
-  ctx.contour[kFront] = buildContourTarget(inputs.front.mask);
-  if (ctx.has_profile) ctx.contour[kProfile] = buildContourTarget(inputs.profile.mask);
+  ctx.contour[kFront] = contourTargetOf(inputs.front);
+  if (ctx.has_profile) ctx.contour[kProfile] = contourTargetOf(inputs.profile);
 
   const Eigen::AlignedBox3f box = tmpl.mesh.bounds();
   const float depth =

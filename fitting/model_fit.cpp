@@ -213,7 +213,10 @@ Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const Fi
 // What the silhouette term needs, fixed over the rounds.
 struct ContourSetup {
   bool use = false;
-  fitting_internal::ContourTarget target[2];  // per view (empty: no silhouette)
+  // Per view, never null (empty: no silhouette).
+  std::shared_ptr<const fitting_internal::ContourTarget> target[2] = {
+      std::make_shared<const fitting_internal::ContourTarget>(),
+      std::make_shared<const fitting_internal::ContourTarget>()};
   fitting_internal::VertexFaces adjacency;
   std::vector<char> eligible;  // per vertex: may be a silhouette vertex
   int chin = -1;               // feature index of the chin (ibug.8), -1: none
@@ -229,7 +232,7 @@ ContourSetup prepareContours(const FitTemplate& tmpl, const FitInputs& inputs,
   cs.use = options.contour_weight > 0 && options.max_contour_points > 0;
   if (cs.use)
     for (int view = 0; view < num_views; ++view)
-      cs.target[view] = fitting_internal::buildContourTarget(fv[view]->mask);
+      cs.target[view] = fitting_internal::contourTargetOf(*fv[view]);
   cs.adjacency = fitting_internal::buildVertexFaces(nv, tmpl.mesh.triangles());
   cs.eligible.assign(size_t(nv), 1);
   for (int v : tmpl.rigid) cs.eligible[size_t(v)] = 0;
@@ -301,7 +304,7 @@ int contourObservations(const FitTemplate& tmpl, const ShapeModel& model, const 
     const int v = verts[i];
     const Vec3f& x = pos[size_t(v)];
     const Vec2f p = cam.project(x).head<2>();
-    const Vec2f* q = cs.target[view].nearestTo(p);
+    const Vec2f* q = cs.target[view]->nearestTo(p);
     const float ppu = pixelsPerUnit(cam, x);
     if (q == nullptr || (*q - p).norm() > options.contour_max_distance * fe.face_h * ppu) continue;
     const Vec3f ray = cam.projection == Projection::kOrthographic
@@ -344,7 +347,7 @@ std::vector<Obs> roundObservations(const FitTemplate& tmpl, const ShapeModel& mo
     return m.vertexNormals();
   }();
   for (int view = 0; view < cameras.numViews(); ++view) {
-    if (cs.target[view].empty()) continue;
+    if (cs.target[view]->empty()) continue;
     matches[view] = contourObservations(tmpl, model, mc, cs, options, view, cameras.cams[view], pos,
                                         normals, fe, obs);
   }
@@ -1001,11 +1004,14 @@ Expected<FitResult> fitHeadWithPrior(const FitTemplate& tmpl, const ShapeModel& 
                                      const FitInputs& inputs, const FitOptions& fit_options,
                                      const ModelFitOptions& model_options, bool refine,
                                      ModelFitResult* stage1) {
-  auto s1 = fitShapeModel(tmpl, model, inputs, model_options, fit_options);
+  // Stage 1 fits the photos' masks up to three times (global fit, its restart, the rounds) and
+  // the measuring or refining pass once more: their boundary lookups are built once.
+  const FitInputs shared = withContourTargets(inputs);
+  auto s1 = fitShapeModel(tmpl, model, shared, model_options, fit_options);
   if (!s1) return s1.error();
   if (stage1) *stage1 = *s1;
   if (refine) {
-    FitInputs known = inputs;  // with the focal lengths stage 1 estimated
+    FitInputs known = shared;  // with the focal lengths stage 1 estimated
     FitView* views[2] = {&known.front, &known.profile};
     const Camera* cams[2] = {&s1->front_camera, &s1->profile_camera};
     for (int view = 0; view < 2; ++view)
@@ -1023,7 +1029,7 @@ Expected<FitResult> fitHeadWithPrior(const FitTemplate& tmpl, const ShapeModel& 
   FitOptions measure = fit_options;
   measure.icp_rounds = 0;
   measure.soft_rounds = 0;
-  auto r = refineHead(withRestShape(tmpl, s1->expressive), inputs, measure, s1->front_camera,
+  auto r = refineHead(withRestShape(tmpl, s1->expressive), shared, measure, s1->front_camera,
                       s1->profile_camera);
   if (!r) return r.error();
   std::vector<Vec3f> x(r->mesh.positions().begin(), r->mesh.positions().end());

@@ -64,6 +64,11 @@ ContourTarget buildContourTarget(const Raster<uint8_t>& mask) {
   return out;
 }
 
+std::shared_ptr<const ContourTarget> contourTargetOf(const FitView& view) {
+  if (view.contour) return view.contour;
+  return std::make_shared<const ContourTarget>(buildContourTarget(view.mask));
+}
+
 VertexFaces buildVertexFaces(int num_vertices, std::span<const Vec3i> triangles) {
   VertexFaces vf;
   vf.offsets.assign(size_t(num_vertices) + 1, 0);
@@ -134,3 +139,14 @@ std::vector<int> outerContourVertices(std::span<const Vec3f> positions,
 }
 
 }  // namespace ph::fitting_internal
+
+namespace ph {
+
+FitInputs withContourTargets(FitInputs inputs) {
+  for (FitView* v : {&inputs.front, &inputs.profile})
+    v->contour = std::make_shared<const fitting_internal::ContourTarget>(
+        fitting_internal::buildContourTarget(v->mask));
+  return inputs;
+}
+
+}  // namespace ph

@@ -1,11 +1,13 @@
 #pragma once
 // Internal to photohead_fitting: silhouette contours of photos and of the mesh being fitted.
 
+#include <memory>
 #include <span>
 #include <vector>
 
 #include "core/camera.h"
 #include "core/types.h"
+#include "fitting/fit.h"
 
 namespace ph::fitting_internal {
 
@@ -20,6 +22,9 @@ struct ContourTarget {
   const Vec2f* nearestTo(const Vec2f& pixel) const;
 };
 ContourTarget buildContourTarget(const Raster<uint8_t>& mask);
+// The view's shared target (FitView::contour) when it has one, else one built from its mask;
+// never null (an empty mask gives an empty target).
+std::shared_ptr<const ContourTarget> contourTargetOf(const FitView& view);
 
 // Vertex-to-face adjacency, built once per topology.
 struct VertexFaces {

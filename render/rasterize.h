@@ -30,10 +30,12 @@ void forEachPixelInTriangle(const Vec2f& a, const Vec2f& b, const Vec2f& c, int 
   const float area = (b - a).x() * (c - a).y() - (b - a).y() * (c - a).x();
   if (area == 0.0f) return;
   const float s = area > 0 ? 1.0f : -1.0f;
-  const int x0 = std::max(0, int(std::floor(std::min({a.x(), b.x(), c.x()}))));
-  const int x1 = std::min(width - 1, int(std::ceil(std::max({a.x(), b.x(), c.x()}))));
-  const int y0 = std::max(0, int(std::floor(std::min({a.y(), b.y(), c.y()}))));
-  const int y1 = std::min(height - 1, int(std::ceil(std::max({a.y(), b.y(), c.y()}))));
+  // Only centres within the triangle's box can be covered: a triangle smaller than a pixel
+  // (the fit's silhouette raster) then tests one centre or none instead of four.
+  const int x0 = std::max(0, int(std::ceil(std::min({a.x(), b.x(), c.x()}) - 0.5f)));
+  const int x1 = std::min(width - 1, int(std::floor(std::max({a.x(), b.x(), c.x()}) - 0.5f)));
+  const int y0 = std::max(0, int(std::ceil(std::min({a.y(), b.y(), c.y()}) - 0.5f)));
+  const int y1 = std::min(height - 1, int(std::floor(std::max({a.y(), b.y(), c.y()}) - 0.5f)));
   for (int y = y0; y <= y1; ++y) {
     for (int x = x0; x <= x1; ++x) {
       const Vec2f p(x + 0.5f, y + 0.5f);

@@ -68,7 +68,9 @@ struct FitContext {
   std::span<const Vec3f> tmpl_pos;
   std::span<const Vec3i> tris;
   VertexFaces adjacency;
-  ContourTarget contour[2];
+  // Per view, never null (FitView::contour or built from the mask; empty without a profile).
+  std::shared_ptr<const ContourTarget> contour[2] = {std::make_shared<const ContourTarget>(),
+                                                     std::make_shared<const ContourTarget>()};
   ViewSetup views[2];
   FaceFrame frame;
   std::vector<char> rigid;       // #V: FitTemplate::rigid

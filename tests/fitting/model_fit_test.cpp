@@ -195,5 +195,30 @@ TEST(ModelFit, SmileAndOpenJawStillGiveAClosedNeutralMouth) {
   EXPECT_LT(err, ignore_expression) << "explaining the expression beats ignoring it";
 }
 
+// The shared boundary lookups (withContourTargets) give the fit built without them to the bit,
+// and are what a fit reads: a view's target taken from another mask moves the head.
+TEST(ModelFit, SharedContourTargetsAreTheMasksOwn) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(8, 5));
+  ModelFitOptions o = model_fit_test::exactPhotoOptions();
+  o.identity_modes = 8;
+  o.rounds = 4;
+  const FitInputs in = photos(*f, truth);
+  auto own = fitShapeModel(f->tmpl, f->model, in, o);
+  auto shared = fitShapeModel(f->tmpl, f->model, withContourTargets(in), o);
+  ASSERT_TRUE(own.ok()) << own.error().toString();
+  ASSERT_TRUE(shared.ok()) << shared.error().toString();
+  EXPECT_EQ(own->identity, shared->identity);
+  EXPECT_EQ(own->neutral, shared->neutral);
+  ASSERT_NE(withContourTargets(in).front.contour, nullptr);
+
+  FitInputs swapped = withContourTargets(in);
+  swapped.front.contour = swapped.profile.contour;  // the profile's outline in the front view
+  auto wrong = fitShapeModel(f->tmpl, f->model, swapped, o);
+  ASSERT_TRUE(wrong.ok()) << wrong.error().toString();
+  EXPECT_GT(faceRms(*f, wrong->neutral, own->neutral), 1e-4);
+}
+
 }  // namespace
 }  // namespace ph
