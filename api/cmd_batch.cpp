@@ -10,13 +10,13 @@ namespace ph::cli {
 namespace {
 
 int runBatchCommand(const Args& args) {
-  auto parsed =
-      ParsedArgs::parse(args, {"--largest-face", "--help", "--no-thumbnails", "--no-progress"});
+  auto parsed = ParsedArgs::parse(
+      args, {"--largest-face", "--help", "--no-thumbnails", "--no-progress", "--require-profile"});
   if (!parsed) return reportError(parsed.error());
   if (parsed->has("--help") || parsed->positionals().size() != 1 || !parsed->get("--out")) {
     std::cerr << "usage: photohead batch MANIFEST.csv --out DIR [--jobs N] [--texture-size "
                  "1024|2048|4096]\n"
-                 "       [--largest-face] [--no-thumbnails] [--no-progress]\n"
+                 "       [--largest-face] [--no-thumbnails] [--no-progress] [--require-profile]\n"
                  "MANIFEST.csv has a header naming the columns id, front, profile, and optionally\n"
                  "landmarks (a reviewer's corrections file per row).\n";
     return parsed->has("--help") ? 0 : 2;

@@ -11,7 +11,8 @@ namespace ph::cli {
 namespace {
 
 int runBuild(const Args& args) {
-  auto parsed = ParsedArgs::parse(args, {"--largest-face", "--help", "--no-thumbnails"});
+  auto parsed =
+      ParsedArgs::parse(args, {"--largest-face", "--help", "--no-thumbnails", "--require-profile"});
   if (!parsed) return reportError(parsed.error());
   if (parsed->has("--help") || !parsed->get("--front") || !parsed->get("--profile") ||
       !parsed->get("-o")) {
@@ -20,6 +21,8 @@ int runBuild(const Args& args) {
            "report.json]\n"
            "       [--texture-size 1024|2048|4096] [--threads N] [--thumbnails DIR] "
            "[--largest-face]\n"
+           "       [--require-profile]   fail when the profile photo cannot be read (default:\n"
+           "                             a warning, and a head from the front photo alone)\n"
            "       [--landmarks corrections.json]   reviewer's landmarks over the detected ones\n"
            "                                         (format: docs/report.md, \"Landmark "
            "corrections\")\n";

@@ -16,6 +16,9 @@ inline Expected<PipelineOptions> pipelineOptionsFrom(const ParsedArgs& args) {
   o.threads = *threads;
   o.pick_largest_face = args.has("--largest-face");
   o.thumbnails = !args.has("--no-thumbnails");
+  // A profile photo the profile stage cannot read then fails with its code instead of giving
+  // a head from the front photo alone (PipelineOptions::front_only_fallback).
+  if (args.has("--require-profile")) o.front_only_fallback = false;
   PH_RETURN_IF_ERROR(o.check());
   return o;
 }

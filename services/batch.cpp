@@ -118,9 +118,12 @@ struct Worker {
       if (outcome.ok()) {
         msg["code"] = "OK";
         msg["quality"] = outcome->quality;
+        msg["front_only"] = outcome->front_only;
         std::ofstream(dir / kDoneFile) << Json{
             {"fingerprint", fingerprint(job, options.options_fingerprint)},
-            {"quality", outcome->quality}}.dump();
+            {"quality", outcome->quality},
+            {"front_only",
+             outcome->front_only}}.dump();
       } else {
         msg["code"] = std::string(errorCodeName(outcome.error().code));
         msg["message"] = outcome.error().message;
@@ -264,6 +267,8 @@ std::deque<int> resumeFinished(const std::vector<BatchJob>& jobs, const BatchOpt
         if (j.value("fingerprint", "") == fingerprint(jobs[i], options.options_fingerprint)) {
           r.skipped = true;
           r.quality = j.value("quality", 0.0);
+          r.front_only = j.value("front_only", false);
+          summary->front_only += r.front_only;
           summary->skipped++;
           addQuality(r.quality, summary);
           continue;
@@ -338,6 +343,8 @@ class BatchRun {
     if (code == "OK") {
       r.code = ErrorCode::kOk;
       r.quality = msg.value("quality", 0.0);
+      r.front_only = msg.value("front_only", false);
+      summary_.front_only += r.front_only;
       summary_.built++;
       addQuality(r.quality, &summary_);
     } else {
@@ -415,6 +422,7 @@ void writeSummaryJson(const BatchSummary& summary, const fs::path& path) {
               {"built", summary.built},
               {"skipped", summary.skipped},
               {"failed", summary.failed},
+              {"front_only", summary.front_only},
               {"failed_by_code", summary.failed_by_code},
               {"quality_histogram", summary.quality_histogram},
               {"wall_seconds", summary.wall_seconds}};
@@ -424,6 +432,7 @@ void writeSummaryJson(const BatchSummary& summary, const fs::path& path) {
               {"seconds", r.seconds},
               {"quality", r.quality},
               {"skipped", r.skipped}};
+    if (r.front_only) j["front_only"] = true;
     if (!r.message.empty()) j["message"] = r.message;
     out["heads"].push_back(j);
   }
@@ -468,6 +477,8 @@ std::string BatchSummary::table() const {
     << "built      " << built << "\n"
     << "skipped    " << skipped << " (already built with the same inputs and options)\n"
     << "failed     " << failed << "\n";
+  if (front_only > 0)
+    s << "front only " << front_only << " (the profile photo could not be read: see report.json)\n";
   for (const auto& [code, n] : failed_by_code)
     s << "  " << std::left << std::setw(18) << code << n << "\n";
   s << "quality    ";

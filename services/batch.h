@@ -30,7 +30,8 @@ Expected<std::vector<BatchJob>> readManifest(const std::filesystem::path& manife
 
 // What one built head reports back to the batch.
 struct BatchHeadOutcome {
-  double quality = 0.0;  // 0..1 overall QA score
+  double quality = 0.0;     // 0..1 overall QA score
+  bool front_only = false;  // built from the front photo alone (the profile could not be read)
 };
 
 // Builds one head into `job_dir` (created by the caller). Runs inside a worker process.
@@ -54,7 +55,8 @@ struct BatchJobResult {
   std::string message;
   double seconds = 0.0;
   double quality = 0.0;
-  bool skipped = false;  // already built with the same inputs and options
+  bool skipped = false;     // already built with the same inputs and options
+  bool front_only = false;  // BatchHeadOutcome::front_only
 };
 
 struct BatchSummary {
@@ -62,6 +64,7 @@ struct BatchSummary {
   int built = 0;
   int skipped = 0;
   int failed = 0;
+  int front_only = 0;  // built or skipped heads whose profile photo could not be read
   std::map<std::string, int> failed_by_code;  // error name -> count
   std::vector<int> quality_histogram;         // 10 bins over [0,1], built and skipped heads
   double wall_seconds = 0.0;

@@ -742,7 +742,7 @@ HeadBuilder pipelineHeadBuilder(Pipeline* pipeline) {
     }
     auto r = pipeline->build(job.front, job.profile, out, nullptr, nullptr, &corrections);
     if (!r) return r.error();
-    return BatchHeadOutcome{r->quality};
+    return BatchHeadOutcome{r->quality, !r->profile_fallback.empty()};
   };
 }
 

@@ -104,11 +104,11 @@ struct QaOptions {
   // the true error on bench/run realistic --seed 2 --pairs 150, the bounds its predictions' 5th and
   // 95th percentiles; the Spearman figures, calibration and held out, are in bench/RESULTS.md.
   double error_intercept_mm = 0.75;
-  double error_per_face_departure_mm = 0.94;
-  double error_per_landmark_rel = 3.4;
-  double error_per_eye_offset_mm = 0.06;
-  double error_per_mouth_gap = 2.5;
-  double quality_full_mm = 1.1, quality_span_mm = 0.8;
+  double error_per_face_departure_mm = 0.48;
+  double error_per_landmark_rel = 8.1;
+  double error_per_eye_offset_mm = 0.15;
+  double error_per_mouth_gap = 6.3;
+  double quality_full_mm = 1.16, quality_span_mm = 0.63;
   double reason_below = 0.6;  // components scoring below this give a reason in the report
   // Front landmark RMS / face width: full marks up to landmark_full, none landmark_span above
   // (the realistic bench's 5th and 95th percentiles, bench/RESULTS.md).

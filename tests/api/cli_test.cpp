@@ -160,6 +160,36 @@ TEST_F(CliTest, EachInputErrorHasItsExitCode) {
   }
 }
 
+// A profile photo the profile stage cannot read (a skin-coloured shape running into the top
+// edge, no face in it) gives a head from the front photo alone and a warning that says so;
+// --require-profile makes it the profile's error instead.
+TEST_F(CliTest, UnreadProfileWarnsOrFailsWithRequireProfile) {
+  synthPair(dir_ / "pair");
+  ph::Image img(480, 600, 3, 0);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) {
+      const float dx = (x - 240.0f) / 110.0f, dy = (y - 120.0f) / 190.0f;
+      const bool skin = dx * dx + dy * dy <= 1.0f;
+      const uint8_t rgb[3] = {uint8_t(skin ? 205 : 40), uint8_t(skin ? 150 : 70),
+                              uint8_t(skin ? 125 : 160)};
+      std::copy_n(rgb, 3, img.pixel(x, y));
+    }
+  const fs::path shape = writeImage("shape.png", img);
+  const CliRun warned = build(dir_ / "pair" / "front.png", shape);
+  ASSERT_EQ(warned.exit_code, 0) << warned.output;
+  EXPECT_NE(warned.output.find("warning: the profile photo could not be read"), std::string::npos)
+      << warned.output;
+  EXPECT_TRUE(fs::exists(dir_ / "head.glb"));
+  fs::remove(dir_ / "head.glb");
+  const CliRun strict =
+      photohead({"build", "--front", (dir_ / "pair" / "front.png").string(), "--profile",
+                 shape.string(), "-o", (dir_ / "head.glb").string(), "--texture-size", "1024",
+                 "--no-thumbnails", "--require-profile"});
+  EXPECT_TRUE(strict.exit_code == 23 || strict.exit_code == 25) << strict.output;
+  EXPECT_EQ(strict.output.find("warning"), std::string::npos) << strict.output;
+  EXPECT_FALSE(fs::exists(dir_ / "head.glb"));
+}
+
 // PNG's chunk CRC (ISO 3309, as in the PNG specification's annex).
 uint32_t crc32(const std::string& bytes) {
   uint32_t c = 0xffffffffu;

@@ -5,6 +5,7 @@
 
 #include <csignal>
 #include <fstream>
+#include <nlohmann/json.hpp>
 
 namespace ph {
 namespace {
@@ -71,7 +72,8 @@ Expected<BatchHeadOutcome> scriptedBuilder(const BatchJob& job, const fs::path& 
   if (what == "crash") std::raise(SIGSEGV);
   if (what == "throw") throw std::runtime_error("boom");
   std::ofstream(out / "head.glb") << "glb";
-  return BatchHeadOutcome{what == "good" ? 0.95 : 0.35};
+  // "meh": a head built from the front photo alone.
+  return BatchHeadOutcome{what == "good" ? 0.95 : 0.35, what == "meh"};
 }
 
 TEST_F(BatchTest, FailuresAndCrashesAreRecordedAndResumeSkipsFinishedHeads) {
@@ -99,13 +101,25 @@ TEST_F(BatchTest, FailuresAndCrashesAreRecordedAndResumeSkipsFinishedHeads) {
   EXPECT_EQ(first->results[1].code, ErrorCode::kNoFace);
   EXPECT_EQ(first->quality_histogram[9], 3);
   EXPECT_EQ(first->quality_histogram[3], 1);
+  EXPECT_EQ(first->front_only, 1);
+  EXPECT_TRUE(first->results[4].front_only);
+  EXPECT_FALSE(first->results[0].front_only);
+  EXPECT_NE(first->table().find("front only 1"), std::string::npos);
   EXPECT_TRUE(fs::exists(opt.out_dir / "summary.json"));
+  {
+    std::ifstream f(opt.out_dir / "summary.json");
+    const auto summary = nlohmann::json::parse(f);
+    EXPECT_EQ(summary["front_only"], 1);
+    EXPECT_TRUE(summary["heads"][4]["front_only"].get<bool>());
+    EXPECT_FALSE(summary["heads"][0].contains("front_only"));
+  }
   EXPECT_TRUE(fs::exists(opt.out_dir / "h0" / "head.glb"));
 
   // Second run: built heads are skipped, failed ones are tried again.
   auto second = runBatch(jobs, opt, scriptedBuilder);
   ASSERT_TRUE(second.ok());
   EXPECT_EQ(second->skipped, 4);
+  EXPECT_EQ(second->front_only, 1);  // remembered by the skipped head's done-file
   EXPECT_EQ(second->built, 0);
   EXPECT_EQ(second->failed, 4);
 
