@@ -108,6 +108,20 @@ class PipelineTest : public ::testing::Test {
     return r.ok() ? ErrorCode::kOk : r.error().code;
   }
 
+  // The code of a build with `options` (texture 1024) on a pipeline of its own; no GLB is left
+  // behind by a failed build.
+  static ErrorCode buildCodeWith(PipelineOptions options, const std::string& front,
+                                 const std::string& profile) {
+    options.texture_size = 1024;
+    auto p = Pipeline::create(options);
+    if (!p) return p.error().code;
+    const fs::path glb = dir_ / "with_options.glb";
+    fs::remove(glb);
+    auto r = p->build(dir_ / front, dir_ / profile, {glb, {}, {}});
+    EXPECT_EQ(fs::exists(glb), r.ok()) << "a failed build left a GLB, or a good one none";
+    return r.ok() ? ErrorCode::kOk : r.error().code;
+  }
+
   static inline std::string skip_;
   static inline fs::path dir_;
   static inline Pipeline* pipeline_ = nullptr;
@@ -269,13 +283,8 @@ TEST_F(PipelineTest, UnreadableProfileFallsBackToTheFrontAlone) {
   EXPECT_EQ(buildCode("front.jpg", "empty.jpg"), ErrorCode::kNoHead);
 
   PipelineOptions strict;
-  strict.texture_size = 1024;
   strict.front_only_fallback = false;
-  auto p = Pipeline::create(strict);
-  ASSERT_TRUE(p.ok());
-  auto e = p->build(dir_ / "front.jpg", dir_ / "profile_cropped.jpg", {dir_ / "fb2.glb", {}, {}});
-  ASSERT_FALSE(e.ok());
-  EXPECT_EQ(e.error().code, ErrorCode::kHeadCropped);
+  EXPECT_EQ(buildCodeWith(strict, "front.jpg", "profile_cropped.jpg"), ErrorCode::kHeadCropped);
 }
 
 // A profile photo in which the profile stage finds a head-like region it cannot read and the
@@ -292,14 +301,8 @@ TEST_F(PipelineTest, UnreadProfileOutlineWithoutAFaceFallsBackToTheFrontAlone) {
   EXPECT_TRUE(report["qa"]["plausibility"]["ok"].get<bool>()) << report["qa"]["plausibility"];
 
   PipelineOptions strict;
-  strict.texture_size = 1024;
   strict.front_only_on_unread_profile = false;
-  auto p = Pipeline::create(strict);
-  ASSERT_TRUE(p.ok());
-  auto e = p->build(dir_ / "front.jpg", dir_ / "profile_back.jpg", {dir_ / "back2.glb", {}, {}});
-  ASSERT_FALSE(e.ok());
-  EXPECT_EQ(e.error().code, ErrorCode::kWrongView) << e.error().toString();
-  EXPECT_FALSE(fs::exists(dir_ / "back2.glb"));
+  EXPECT_EQ(buildCodeWith(strict, "front.jpg", "profile_back.jpg"), ErrorCode::kWrongView);
 }
 
 // A greyscale profile photo builds (from the front alone if the profile stage cannot read it);
