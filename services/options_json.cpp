@@ -1524,8 +1524,8 @@ void fromJson(const Json& j, QaOptions& o) {
   get(j, "plausibility", o.plausibility);
 }
 
-// PipelineOptions: 26 fields.
-static_assert(fieldCount<PipelineOptions>() == 26, "PipelineOptions: a field is missing below");
+// PipelineOptions: 27 fields.
+static_assert(fieldCount<PipelineOptions>() == 27, "PipelineOptions: a field is missing below");
 void toJson(Json& j, const PipelineOptions& o) {
   j = Json::object();
   put(j, "texture_size", o.texture_size);
@@ -1542,6 +1542,7 @@ void toJson(Json& j, const PipelineOptions& o) {
   put(j, "front_only_fallback", o.front_only_fallback);
   put(j, "greyscale_max_spread", o.greyscale_max_spread);
   put(j, "front_only_on_unread_profile", o.front_only_on_unread_profile);
+  put(j, "front_only_on_greyscale", o.front_only_on_greyscale);
   put(j, "blank_max_luma_sd", o.blank_max_luma_sd);
   put(j, "min_profile_confidence", o.min_profile_confidence);
   put(j, "front_fit_fdp", o.front_fit_fdp);
@@ -1570,6 +1571,7 @@ void fromJson(const Json& j, PipelineOptions& o) {
   get(j, "front_only_fallback", o.front_only_fallback);
   get(j, "greyscale_max_spread", o.greyscale_max_spread);
   get(j, "front_only_on_unread_profile", o.front_only_on_unread_profile);
+  get(j, "front_only_on_greyscale", o.front_only_on_greyscale);
   get(j, "blank_max_luma_sd", o.blank_max_luma_sd);
   get(j, "min_profile_confidence", o.min_profile_confidence);
   get(j, "front_fit_fdp", o.front_fit_fdp);

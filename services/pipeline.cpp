@@ -622,7 +622,8 @@ FrontOnlyReason frontOnlyReason(ErrorCode profile_error, ErrorCode face_search,
   // stage finds a head by its skin colour and the face search rarely sees one at 90 degrees.
   if (face_search != ErrorCode::kNoFace || tones.luma_sd < o.blank_max_luma_sd)
     return FrontOnlyReason::kNone;
-  if (c == ErrorCode::kNoHead && tones.mean_spread <= o.greyscale_max_spread)
+  if (c == ErrorCode::kNoHead && o.front_only_on_greyscale &&
+      tones.mean_spread <= o.greyscale_max_spread)
     return FrontOnlyReason::kGreyscale;
   // A head-like region was found but not read, and no frontal face is there: a side photo
   // whose outline clutter spoilt, not a second front photo (that one shows a frontal face).

@@ -157,6 +157,7 @@ struct PipelineOptions {
   // no spread; a colour photo's is tens of units.
   float greyscale_max_spread = 3.0f;
   float blank_max_luma_sd = 8.0f;
+  bool front_only_on_greyscale = true;  // false: the greyscale case's NO_HEAD stands
   // A profile stage that found a head-like region but could not read it (HEAD_CROPPED,
   // WRONG_VIEW) falls back too when the face search sees no face in the photo and it is not
   // blank: skin-coloured clutter (leaves, wood) merged with the head or hid its nose, and

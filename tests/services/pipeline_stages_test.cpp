@@ -85,6 +85,13 @@ TEST(FrontOnlyFallback, AdmitsTurnedFacesUnreadableGreyscaleAndUnreadOutlinesOnl
             R::kNone);
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, grey, read_only),
             R::kGreyscale);
+  PipelineOptions colour_only;
+  colour_only.front_only_on_greyscale = false;
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kNoFace, grey, colour_only), R::kNone);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kHeadCropped, ErrorCode::kNoFace, grey, colour_only),
+            R::kUnreadProfile);
+  EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kWrongView, grey, colour_only),
+            R::kTurnedFace);
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kOk, grey, o), R::kNone);
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNoHead, ErrorCode::kMultipleFaces, grey, o), R::kNone);
   EXPECT_EQ(frontOnlyReason(ErrorCode::kNotAnImage, ErrorCode::kWrongView, grey, o), R::kNone);
