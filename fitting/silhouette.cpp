@@ -144,8 +144,7 @@ namespace ph {
 
 FitInputs withContourTargets(FitInputs inputs) {
   for (FitView* v : {&inputs.front, &inputs.profile})
-    v->contour = std::make_shared<const fitting_internal::ContourTarget>(
-        fitting_internal::buildContourTarget(v->mask));
+    v->contour = fitting_internal::contourTargetOf(*v);
   return inputs;
 }
 

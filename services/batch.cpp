@@ -248,8 +248,11 @@ namespace {
 
 constexpr int kHistogramBins = 10;  // quality histogram bins over [0, 1]
 
-void addQuality(double q, BatchSummary* summary) {
-  summary->quality_histogram[size_t(std::clamp(int(q * kHistogramBins), 0, kHistogramBins - 1))]++;
+// A built or skipped head's share of the summary's quality histogram and front-only count.
+void addHead(const BatchJobResult& r, BatchSummary* summary) {
+  const int bin = std::clamp(int(r.quality * kHistogramBins), 0, kHistogramBins - 1);
+  summary->quality_histogram[size_t(bin)]++;
+  summary->front_only += r.front_only;
 }
 
 // Resumption: a head whose done-file carries the same fingerprint is not rebuilt. Fills the
@@ -268,9 +271,8 @@ std::deque<int> resumeFinished(const std::vector<BatchJob>& jobs, const BatchOpt
           r.skipped = true;
           r.quality = j.value("quality", 0.0);
           r.front_only = j.value("front_only", false);
-          summary->front_only += r.front_only;
           summary->skipped++;
-          addQuality(r.quality, summary);
+          addHead(r, summary);
           continue;
         }
       } catch (const Json::exception&) {
@@ -344,9 +346,8 @@ class BatchRun {
       r.code = ErrorCode::kOk;
       r.quality = msg.value("quality", 0.0);
       r.front_only = msg.value("front_only", false);
-      summary_.front_only += r.front_only;
       summary_.built++;
-      addQuality(r.quality, &summary_);
+      addHead(r, &summary_);
     } else {
       r.code = ErrorCode::kInternal;
       for (int c = 0; c < 100; ++c)
