@@ -73,6 +73,44 @@ inline void faceDistances(const synth::IctModel& model, std::span<const Vec3f> p
   }
 }
 
+// Face regions of the benches' per-region figures: forehead above the brows, else the iBUG group
+// of the nearest true landmark (the jaw line's group is cheek and jaw).
+enum FaceRegion { kForehead, kBrows, kEyes, kNose, kMouth, kCheekJaw, kFaceRegions };
+inline constexpr const char* kFaceRegionNames[kFaceRegions] = {"forehead", "brows", "eyes",
+                                                               "nose",     "mouth", "cheek_jaw"};
+
+// The region of each of the person's narrow-face points within 100 mm of the nose tip, in the
+// order faceDistances writes them.
+inline std::vector<int> faceRegions(const synth::IctModel& model, std::span<const Vec3f> person) {
+  const Vec3f nose = person[size_t(model.ibug_vertices[30])];
+  float brow_y = 0;  // mean height of the true brows
+  for (int i = 17; i <= 26; ++i) brow_y += person[size_t(model.ibug_vertices[size_t(i)])].y() / 10;
+  std::vector<int> out;
+  for (int v = 0; v <= kNarrowFaceLast; ++v) {
+    const Vec3f p = person[size_t(v)];
+    if ((p - nose).norm() > 0.1f) continue;
+    int region = kCheekJaw;
+    if (p.y() > brow_y + 0.01f) {
+      region = kForehead;
+    } else {
+      float nearest = 1e30f;
+      for (int i = 0; i < 68; ++i) {
+        const float d = (person[size_t(model.ibug_vertices[size_t(i)])] - p).squaredNorm();
+        if (d < nearest) {
+          nearest = d;
+          region = i <= 16   ? kCheekJaw
+                   : i <= 26 ? kBrows
+                   : i <= 35 ? kNose
+                   : i <= 47 ? kEyes
+                             : kMouth;
+        }
+      }
+    }
+    out.push_back(region);
+  }
+  return out;
+}
+
 // Distances (mm) from the person's narrow-face points within 100 mm of the nose tip to ICT's
 // generic neutral (same topology), after a similarity on the iBUG points 17..67, as the bench
 // aligns a fitted head.

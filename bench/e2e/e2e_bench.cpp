@@ -299,7 +299,7 @@ int main(int argc, char** argv) {
   std::vector<double> neutral100;  // ICT's own generic neutral, unfitted, against the truth
   // The shape model's neutral on the template's topology, unfitted: all points, seen ones.
   std::vector<double> template_neutral100, template_neutral_seen100, ict_neutral_seen100;
-  std::vector<double> region_neutral_mm[6];
+  std::vector<double> region_neutral_mm[e2e::kFaceRegions];
   Mesh model_neutral = tmpl->mesh;
   {
     auto shape_model = loadShapeModel();
@@ -309,7 +309,7 @@ int main(int argc, char** argv) {
     }
     model_neutral.setPositions(shape_model->neutral);
   }
-  std::vector<double> region_mm[6];
+  std::vector<double> region_mm[e2e::kFaceRegions];
   std::vector<double> icp100, icp60;
   std::vector<double> seen100,
       seen60;  // true points seen from outside only  // after a rigid ICP refinement of the
@@ -470,8 +470,7 @@ int main(int argc, char** argv) {
     const AlignedHead neutral_aligned =
         alignOnto(*tmpl, tmpl_ibug, skin_faces, model_neutral, *model, tpos);
     const Vec3f nose = tpos[size_t(model->ibug_vertices[30])];
-    float brow_y = 0;  // mean height of the true brows, for the forehead region
-    for (int i = 17; i <= 26; ++i) brow_y += tpos[size_t(model->ibug_vertices[size_t(i)])].y() / 10;
+    const std::vector<int> regions = e2e::faceRegions(*model, tpos);
     std::vector<double> d100;
     const size_t neutral_first = neutral100.size();  // this person's points, in the loop's order
     e2e::unfittedNeutralDistances(ict_neutral, *model, head->mesh, &neutral100);
@@ -490,20 +489,7 @@ int main(int argc, char** argv) {
         seen100.push_back(mm);
         if (r_nose <= 0.06f) seen60.push_back(mm);
       }
-      // Region: forehead above the brows, else the nearest iBUG group (as bench/fitting).
-      int region = 5;
-      if (p.y() > brow_y + 0.01f) {
-        region = 0;
-      } else {
-        float nearest = 1e30f;
-        for (int i = 0; i < 68; ++i) {
-          const float d = (tpos[size_t(model->ibug_vertices[size_t(i)])] - p).squaredNorm();
-          if (d < nearest) {
-            nearest = d;
-            region = i <= 16 ? 5 : i <= 26 ? 1 : i <= 35 ? 3 : i <= 47 ? 2 : 4;
-          }
-        }
-      }
+      const int region = regions[d100.size() - 1];
       region_mm[size_t(region)].push_back(mm);
       const double neutral_mm = 1000.0 * std::sqrt(neutral_aligned.skin.distance2(p));
       template_neutral100.push_back(neutral_mm);
@@ -584,12 +570,11 @@ int main(int argc, char** argv) {
   }
   std::error_code ec;
   if (!std::getenv("E2E_KEEP")) fs::remove_all(work, ec);  // E2E_KEEP=1 keeps the photos
-  const char* kRegionNames[6] = {"forehead", "brows", "eyes", "nose", "mouth", "cheek_jaw"};
-  for (int r = 0; r < 6; ++r)
+  for (int r = 0; r < e2e::kFaceRegions; ++r)
     std::fprintf(stderr,
                  "region %-9s n %6zu median %.3f mm (within 100 mm of the nose tip), the "
                  "template's unfitted neutral %.3f\n",
-                 kRegionNames[r], region_mm[r].size(), median(region_mm[r]),
+                 e2e::kFaceRegionNames[r], region_mm[r].size(), median(region_mm[r]),
                  median(region_neutral_mm[r]));
   nlohmann::json out = {
       {"e2e_heads", heads},

@@ -9,6 +9,7 @@
 //                 [--backgrounds DIR]
 #include <unistd.h>
 
+#include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -65,6 +66,7 @@ struct Score {
   double median_mm = -1, p95_60_mm = -1;
   Vec3f dims_ratio = Vec3f::Ones();  // width, height, depth above the menton, head / truth
   float eye_offset_mm = -1;          // larger of the two eyeball centres' displacements
+  std::array<double, e2e::kFaceRegions> region_mm{};  // median per e2e::FaceRegion
 };
 
 // Least-squares sphere centre of points (|p|^2 = 2 c.p + k): the eyeball's centre.
@@ -113,6 +115,13 @@ Score scoreTemplateTopology(const Mesh& head, const TemplateHead& tmpl,
   std::vector<double> d100, d60;
   e2e::faceDistances(model, tp, tris, &d100, &d60);
   s.median_mm = bench::median(d100);
+  const std::vector<int> regions = e2e::faceRegions(model, tp);
+  for (int r = 0; r < e2e::kFaceRegions; ++r) {
+    std::vector<double> in_region;
+    for (size_t i = 0; i < d100.size(); ++i)
+      if (regions[i] == r) in_region.push_back(d100[i]);
+    s.region_mm[size_t(r)] = bench::median(in_region);
+  }
   s.p95_60_mm = bench::percentile(d60, 0.95);
   const float menton_y = tp[size_t(model.ibug_vertices[8])].y();
   std::vector<Vec3f> true_skin;
@@ -136,7 +145,8 @@ nlohmann::json scoreJson(const Score& s) {
   return {{"median_mm", s.median_mm},
           {"p95_60_mm", s.p95_60_mm},
           {"dims_ratio", {s.dims_ratio.x(), s.dims_ratio.y(), s.dims_ratio.z()}},
-          {"eye_offset_mm", s.eye_offset_mm}};
+          {"eye_offset_mm", s.eye_offset_mm},
+          {"region_mm", s.region_mm}};
 }
 
 // The implausible-head rule (documented in bench/realistic.sh): each bound is well past what
