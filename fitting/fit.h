@@ -43,6 +43,11 @@ struct FitView {
                           // template feature ids
   Raster<uint8_t> mask;   // head silhouette (>= 128 inside), photo size; empty:
                           // no silhouette term
+  // Optional, mask size: >= 128 where the mask shows the head's own skin (face, ears, neck).
+  // Where the silhouette's inside is something else (hair, a collar), its boundary is not the
+  // head's outline: a head point inside the mask is not drawn to it, only one outside is
+  // pulled in. Empty: every boundary is the head's.
+  Raster<uint8_t> skin;
   // Intrinsics only: `projection`, and for kPinhole fx, fy, cx, cy (see
   // Camera::focalPixelsFrom35mm). Pose, and the scale of an orthographic
   // camera, are estimated.

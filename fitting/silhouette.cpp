@@ -16,7 +16,39 @@ const Vec2f* ContourTarget::nearestTo(const Vec2f& pixel) const {
   return i < 0 ? nullptr : &points[size_t(i)];
 }
 
-ContourTarget buildContourTarget(const Raster<uint8_t>& mask) {
+const Vec2f* ContourTarget::targetFor(const Vec2f& pixel) const {
+  const Vec2f* q = nearestTo(pixel);
+  if (q == nullptr || own.empty()) return q;
+  const int x = int(std::floor(pixel.x())), y = int(std::floor(pixel.y()));
+  const bool in = inside[size_t(y) * size_t(width) + size_t(x)] != 0;
+  return !in || own[size_t(q - points.data())] ? q : nullptr;
+}
+
+namespace {
+
+// Per boundary point of `t` (built from `mask`): whether a skin pixel lies within `reach` px.
+void labelOwnOutline(const Raster<uint8_t>& mask, const Raster<uint8_t>& skin, int reach,
+                     ContourTarget& t) {
+  if (skin.empty() || skin.width != mask.width || skin.height != mask.height) return;
+  t.own.assign(t.points.size(), 0);
+  for (size_t i = 0; i < t.points.size(); ++i) {
+    const int cx = int(std::floor(t.points[i].x())), cy = int(std::floor(t.points[i].y()));
+    for (int dy = -reach; dy <= reach && !t.own[i]; ++dy)
+      for (int dx = -reach; dx <= reach; ++dx)
+        if (dx * dx + dy * dy <= reach * reach && skin.contains(cx + dx, cy + dy) &&
+            skin.at(cx + dx, cy + dy) >= 128) {
+          t.own[i] = 1;
+          break;
+        }
+  }
+  t.inside.resize(mask.data.size());
+  for (size_t k = 0; k < mask.data.size(); ++k) t.inside[k] = mask.data[k] >= 128;
+}
+
+}  // namespace
+
+ContourTarget buildContourTarget(const Raster<uint8_t>& mask, const Raster<uint8_t>& skin,
+                                 int skin_reach_px) {
   ContourTarget out;
   if (mask.empty()) return out;
   const int w = mask.width, h = mask.height;
@@ -61,12 +93,13 @@ ContourTarget buildContourTarget(const Raster<uint8_t>& mask) {
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       out.nearest[size_t(y) * size_t(w) + size_t(x)] = label_to_point[size_t(labels.at<int>(y, x))];
+  labelOwnOutline(mask, skin, skin_reach_px, out);
   return out;
 }
 
 std::shared_ptr<const ContourTarget> contourTargetOf(const FitView& view) {
   if (view.contour) return view.contour;
-  return std::make_shared<const ContourTarget>(buildContourTarget(view.mask));
+  return std::make_shared<const ContourTarget>(buildContourTarget(view.mask, view.skin));
 }
 
 VertexFaces buildVertexFaces(int num_vertices, std::span<const Vec3i> triangles) {

@@ -17,11 +17,23 @@ struct ContourTarget {
   int height = 0;
   std::vector<Vec2f> points;     // boundary points, pixels, on the inside/outside edge
   std::vector<int32_t> nearest;  // width*height: index into points of the nearest boundary point
+  // Per point: 1 on the head's own outline (skin inside), 0 on hair or clothing. Empty: all own.
+  std::vector<uint8_t> own;
+  std::vector<uint8_t> inside;  // width*height, 1 inside the mask (only with `own`)
   bool empty() const { return points.empty(); }
   // Nearest boundary point to a pixel position; nullptr outside the image or without contour.
   const Vec2f* nearestTo(const Vec2f& pixel) const;
+  // The silhouette term's target for a head point projected at `pixel`: the nearest boundary
+  // point, except for a point inside the mask whose nearest boundary is not the head's own
+  // (the skull under hair is somewhere inside the hair's outline): nullptr then.
+  const Vec2f* targetFor(const Vec2f& pixel) const;
 };
-ContourTarget buildContourTarget(const Raster<uint8_t>& mask);
+// `skin` (optional, mask size): FitView::skin. A boundary point is the head's own when a skin
+// pixel lies within `skin_reach_px` of it. Chosen on the realistic bench (bench/RESULTS.md): a
+// wider reach or a skin majority keeps more of a bald head's edge (its pixels blend with the
+// background), but lets thin hair at the temples pull the skull again.
+ContourTarget buildContourTarget(const Raster<uint8_t>& mask, const Raster<uint8_t>& skin = {},
+                                 int skin_reach_px = 2);
 // The view's shared target (FitView::contour) when it has one, else one built from its mask;
 // never null (an empty mask gives an empty target).
 std::shared_ptr<const ContourTarget> contourTargetOf(const FitView& view);

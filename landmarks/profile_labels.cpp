@@ -7,54 +7,11 @@
 #include <optional>
 
 #include "landmarks/internal/profile_stages.h"
+#include "landmarks/internal/skin_labels.h"
 
 namespace ph::internal {
 
 namespace {
-
-// Intensity and chromaticity (r, g over their sum): shading scales a surface's colour, which
-// keeps its chromaticity but not its Lab chroma.
-struct Colour {
-  float i = 0, r = 0, g = 0;
-};
-
-Colour colourOf(const cv::Vec3b& p) {
-  const float s = float(p[0]) + float(p[1]) + float(p[2]);
-  return s > 0 ? Colour{s / 3, float(p[0]) / s, float(p[1]) / s} : Colour{};
-}
-
-struct SkinModel {
-  Colour median;
-  float sr = 1, sg = 1;  // robust spreads of r and g
-};
-
-float medianOf(std::vector<float> v) {
-  std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-
-// The skin colour of this photo: medians and spreads (1.4826 median absolute deviations) of the
-// masked pixels in the cheek window below and behind the eye (the eye stage's reference skin).
-std::optional<SkinModel> learnSkin(const cv::Mat& rgb, const cv::Mat& mask, const cv::Rect& r,
-                                   const ProfileLabelOptions& o) {
-  std::vector<float> in, rr, gg;
-  for (int y = r.y; y < r.y + r.height; ++y)
-    for (int x = r.x; x < r.x + r.width; ++x)
-      if (mask.at<uint8_t>(y, x)) {
-        const Colour c = colourOf(rgb.at<cv::Vec3b>(y, x));
-        in.push_back(c.i);
-        rr.push_back(c.r);
-        gg.push_back(c.g);
-      }
-  if (in.size() < size_t(o.min_reference_pixels)) return std::nullopt;
-  SkinModel m;
-  m.median = Colour{medianOf(in), medianOf(rr), medianOf(gg)};
-  for (float& v : rr) v = std::abs(v - m.median.r);
-  for (float& v : gg) v = std::abs(v - m.median.g);
-  m.sr = std::max(o.min_chroma_spread, 1.4826f * medianOf(rr));
-  m.sg = std::max(o.min_chroma_spread, 1.4826f * medianOf(gg));
-  return m;
-}
 
 // The cheek window in canonical pixels (the eye options' skin window in the face frame).
 cv::Rect cheekWindow(const ProfileOutline& c, const ProfileMidline& m, const FaceWindow& w,
@@ -84,8 +41,8 @@ ProfileLabels labelProfile(const ProfileOutline& c, const ProfileMidline& m,
   const Vec2f n0 = c.front[size_t(m.nasion)], menp = c.front[size_t(m.menton)];
   const float F = m.down.dot(menp - n0);
   if (!(F > po.eye.min_face_height_px)) return out;
-  const std::optional<SkinModel> skin =
-      learnSkin(c.rgb, c.mask, cheekWindow(c, m, po.eye.skin_window, F), o);
+  const cv::Rect cheek = cheekWindow(c, m, po.eye.skin_window, F);
+  const std::optional<SkinModel> skin = learnSkin(c.rgb, c.mask, {&cheek, 1}, o);
   if (!skin) return out;
   out.skin_found = true;
   // Below the neck's row nothing but skin is head: a collar, a hood or a shirt is clothing.
@@ -99,41 +56,17 @@ ProfileLabels labelProfile(const ProfileOutline& c, const ProfileMidline& m,
     uint8_t* lb = out.labels.ptr<uint8_t>(y);
     for (int x = box.x; x < box.x + box.width; ++x) {
       if (!mk[x]) continue;
-      const Colour q = colourOf(px[x]);
-      const float dr = q.r - skin->median.r, dg = q.g - skin->median.g;
-      const bool chroma_ok = std::hypot(dr / skin->sr, dg / skin->sg) < o.skin_max_spreads &&
-                             std::hypot(dr, dg) < o.skin_max_chroma;
-      if (chroma_ok && q.i >= o.skin_min_lightness * skin->median.i) sk[x] = 255;
+      const SkinColour q = colourOf(px[x]);
+      if (isSkin(q, *skin, o)) sk[x] = 255;
       const bool dark = q.i < o.hair_max_lightness * skin->median.i;
       lb[x] = dark && float(y) < neck_y ? kLabelHair : kLabelOther;
     }
   }
-  // Skin-like clutter joined to the head apart from the face is not skin: skin parts count
-  // when they are large or near the largest (the scalp seen between hair strands).
+  // Skin parts count when they are large or near the largest (the scalp seen between hair
+  // strands).
   cv::medianBlur(skin_px, skin_px, 3);
   skin_px &= c.mask;
-  cv::Mat cc, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(skin_px, cc, stats, centroids, 8);
-  int largest = 0;
-  for (int i = 1; i < n; ++i)
-    if (largest == 0 ||
-        stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(largest, cv::CC_STAT_AREA))
-      largest = i;
-  if (largest == 0) return out;
-  cv::Mat near;
-  const int reach = 2 * std::max(1, int(o.skin_part_reach * m.hv)) + 1;
-  cv::dilate(cc == largest, near, cv::getStructuringElement(cv::MORPH_ELLIPSE, {reach, reach}));
-  std::vector<uint8_t> keep(size_t(n), 0);
-  for (int y = 0; y < cc.rows; ++y) {
-    const int* l = cc.ptr<int>(y);
-    const uint8_t* q = near.ptr<uint8_t>(y);
-    for (int x = 0; x < cc.cols; ++x)
-      if (q[x]) keep[size_t(l[x])] = 1;
-  }
-  const int big = stats.at<int>(largest, cv::CC_STAT_AREA);
-  for (int i = 1; i < n; ++i)
-    if (keep[size_t(i)] || stats.at<int>(i, cv::CC_STAT_AREA) >= o.min_skin_part * big)
-      out.labels.setTo(kLabelSkin, cc == i);
+  out.labels.setTo(kLabelSkin, faceSkinParts(skin_px, int(o.skin_part_reach * m.hv), o));
   return out;
 }
 

@@ -1524,8 +1524,8 @@ void fromJson(const Json& j, QaOptions& o) {
   get(j, "plausibility", o.plausibility);
 }
 
-// PipelineOptions: 27 fields.
-static_assert(fieldCount<PipelineOptions>() == 27, "PipelineOptions: a field is missing below");
+// PipelineOptions: 29 fields.
+static_assert(fieldCount<PipelineOptions>() == 29, "PipelineOptions: a field is missing below");
 void toJson(Json& j, const PipelineOptions& o) {
   j = Json::object();
   put(j, "texture_size", o.texture_size);
@@ -1539,6 +1539,8 @@ void toJson(Json& j, const PipelineOptions& o) {
   put(j, "segmentation_rows", o.segmentation_rows);
   put(j, "front_silhouette", o.front_silhouette);
   put(j, "front_mask_min_face_share", o.front_mask_min_face_share);
+  put(j, "front_silhouette_skin", o.front_silhouette_skin);
+  put(j, "profile_silhouette_skin", o.profile_silhouette_skin);
   put(j, "front_only_fallback", o.front_only_fallback);
   put(j, "greyscale_max_spread", o.greyscale_max_spread);
   put(j, "front_only_on_unread_profile", o.front_only_on_unread_profile);
@@ -1568,6 +1570,8 @@ void fromJson(const Json& j, PipelineOptions& o) {
   get(j, "segmentation_rows", o.segmentation_rows);
   get(j, "front_silhouette", o.front_silhouette);
   get(j, "front_mask_min_face_share", o.front_mask_min_face_share);
+  get(j, "front_silhouette_skin", o.front_silhouette_skin);
+  get(j, "profile_silhouette_skin", o.profile_silhouette_skin);
   get(j, "front_only_fallback", o.front_only_fallback);
   get(j, "greyscale_max_spread", o.greyscale_max_spread);
   get(j, "front_only_on_unread_profile", o.front_only_on_unread_profile);

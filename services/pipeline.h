@@ -100,15 +100,16 @@ struct QaOptions {
   // (qa.plausibility.figures.face_departure_mm: a fit that moved far has more often moved the
   // wrong way), the front landmark RMS / face width, the eyeballs' offset in their lids against
   // the mean person (mm, the larger of the two), and the inner-lip gap / mouth width of the
-  // rest shape (an expression the fit took for identity). The weights are a least-squares fit of
-  // the true error on bench/run realistic --seed 2 --pairs 150, the bounds its predictions' 5th and
-  // 95th percentiles; the Spearman figures, calibration and held out, are in bench/RESULTS.md.
-  double error_intercept_mm = 0.75;
-  double error_per_face_departure_mm = 0.48;
-  double error_per_landmark_rel = 8.1;
-  double error_per_eye_offset_mm = 0.15;
-  double error_per_mouth_gap = 6.3;
-  double quality_full_mm = 1.16, quality_span_mm = 0.63;
+  // rest shape (an expression the fit took for identity). The weights are a non-negative
+  // least-squares fit of the true error on bench/run realistic --seed 2 --pairs 150, the bounds
+  // its predictions' 5th and 95th percentiles; the Spearman figures, calibration and held out,
+  // are in bench/RESULTS.md.
+  double error_intercept_mm = 0.81;
+  double error_per_face_departure_mm = 0.44;
+  double error_per_landmark_rel = 6.4;
+  double error_per_eye_offset_mm = 0.29;
+  double error_per_mouth_gap = 0.0;
+  double quality_full_mm = 1.17, quality_span_mm = 0.54;
   double reason_below = 0.6;  // components scoring below this give a reason in the report
   // Front landmark RMS / face width: full marks up to landmark_full, none landmark_span above
   // (the realistic bench's 5th and 95th percentiles, bench/RESULTS.md).
@@ -145,6 +146,10 @@ struct PipelineOptions {
   // the head (skin-coloured clothes or wall taken instead) and is dropped: a wrong silhouette
   // misleads the fit and hides the face from the texture; without one the build goes on.
   float front_mask_min_face_share = 0.9f;
+  // Label each view's head mask as skin or not (the face's own colour) so that the fit's
+  // silhouette term is not drawn to hair or clothing over the head's outline (FitView::skin).
+  bool front_silhouette_skin = true;
+  bool profile_silhouette_skin = true;
   // When the profile stage fails (NO_HEAD, HEAD_CROPPED, WRONG_VIEW) on a photo in which the
   // face search sees a face turned away and no frontal one, build from the front photo alone:
   // depth from the shape prior; QA's profile component and the report's `fallback` say why. A

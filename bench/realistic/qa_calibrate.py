@@ -1,4 +1,4 @@
-"""Least-squares calibration of the QA's predicted error (QaOptions in services/pipeline.h) on
+"""Non-negative least-squares calibration of the QA's predicted error (QaOptions in services/pipeline.h) on
 one seed's kept run: error ~ intercept + a * face departure mm + b * landmark RMS / face width
 + c * eyeball offset mm + d * mouth gap, and the quality's full / span as the predictions' 5th
 and 95th percentiles. Prints the coefficients and the Spearman of the prediction against minus
@@ -8,6 +8,7 @@ import os
 import sys
 
 import numpy as np
+from scipy.optimize import nnls
 
 sys.path.insert(0, os.path.dirname(__file__))
 from qa_signals import load  # noqa: E402
@@ -25,7 +26,9 @@ def main():
     calib = load(sys.argv[1])
     X = np.array([features(r["report"]) for r in calib])
     y = np.array([r["fitted"]["median_mm"] for r in calib])
-    coef, *_ = np.linalg.lstsq(X, y, rcond=None)
+    # Non-negative: each observable can only raise the predicted error (a negative weight is the
+    # calibration set's noise, not a property of heads).
+    coef, _ = nnls(X, y)
     pred = X @ coef
     lo, hi = np.percentile(pred, [5, 95])
     print("intercept %.2f departure %.2f landmark_rel %.2f eye %.3f mouth %.2f" % tuple(coef))

@@ -48,7 +48,8 @@ struct ProfileStage {
 // The front photo's head mask; empty where the photo could not be segmented.
 struct FrontMask {
   Raster<uint8_t> full, small;
-  float small_scale = 1.0f;  // segmentation copy / photo pixels
+  Raster<uint8_t> skin_small;  // the skin in `small` (frontSkinMask); empty: not labelled
+  float small_scale = 1.0f;    // segmentation copy / photo pixels
 };
 
 // The GLB as written, and the mesh in it (the atlas UVs, the eyes' stock UVs).

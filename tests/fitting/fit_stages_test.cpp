@@ -1,4 +1,5 @@
-// The fit's stages on their own (fitting/internal/): parameter mapping, global fit, rigid groups.
+// The fit's stages on their own (fitting/internal/): parameter mapping, global fit, rigid groups,
+// silhouette targets.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,6 +10,7 @@
 #include "fitting/internal/global_fit.h"
 #include "fitting/internal/global_params.h"
 #include "fitting/internal/rigid_groups.h"
+#include "fitting/silhouette.h"
 #include "tests/fitting/synthetic.h"
 
 namespace ph {
@@ -269,6 +271,34 @@ TEST(FitOptions, NewFieldsAreChecked) {
   FitOptions o;
   o.profile_pitch_min_points = 4, o.rigid_min_anchors = o.rigid_anchor_count;
   EXPECT_TRUE(o.check().ok());
+}
+
+// A disc whose upper half is hair: points inside the disc are drawn only to the skin half's
+// boundary, points outside to any boundary; without labels every boundary is a target.
+TEST(ContourTarget, HairBoundaryOnlyHoldsPointsOutsideTheMask) {
+  Raster<uint8_t> mask(100, 100), skin(100, 100);
+  for (int y = 0; y < 100; ++y)
+    for (int x = 0; x < 100; ++x) {
+      const bool in = (x - 50) * (x - 50) + (y - 50) * (y - 50) <= 40 * 40;
+      mask.at(x, y) = in ? 255 : 0;
+      skin.at(x, y) = in && y >= 50 ? 255 : 0;
+    }
+  const ContourTarget plain = buildContourTarget(mask);
+  const ContourTarget labelled = buildContourTarget(mask, skin);
+  ASSERT_FALSE(plain.empty());
+  EXPECT_EQ(plain.points.size(), labelled.points.size());
+  const Vec2f under_hair(50.5f, 14.5f), above_hair(50.5f, 5.5f), above_chin(50.5f, 86.5f);
+  ASSERT_NE(plain.targetFor(under_hair), nullptr);
+  EXPECT_EQ(labelled.targetFor(under_hair), nullptr) << "the skull under the hair is free";
+  const Vec2f* pulled = labelled.targetFor(above_hair);
+  ASSERT_NE(pulled, nullptr) << "a point outside the hair's outline is pulled in";
+  EXPECT_NEAR(pulled->y(), 10.0f, 1.0f);
+  const Vec2f* chin = labelled.targetFor(above_chin);
+  ASSERT_NE(chin, nullptr) << "the skin's outline is the head's";
+  EXPECT_NEAR(chin->y(), 90.0f, 1.0f);
+  EXPECT_EQ(*chin, *plain.targetFor(above_chin));
+  // A skin raster of another size is ignored rather than misread.
+  EXPECT_NE(buildContourTarget(mask, Raster<uint8_t>(50, 50)).targetFor(under_hair), nullptr);
 }
 
 }  // namespace

@@ -220,5 +220,60 @@ TEST(ModelFit, SharedContourTargetsAreTheMasksOwn) {
   EXPECT_GT(faceRms(*f, wrong->neutral, own->neutral), 1e-4);
 }
 
+// `mask` with a hair volume: `px` pixels grown around the head in the rows above `hair_row`.
+Raster<uint8_t> withHair(const Raster<uint8_t>& mask, int hair_row, int px) {
+  Raster<uint8_t> rows = mask, out = mask;
+  for (int y = 0; y < hair_row; ++y)  // square dilation, rows then columns
+    for (int x = 0; x < mask.width; ++x)
+      for (int d = -px; d <= px; ++d)
+        if (mask.contains(x + d, y) && mask.at(x + d, y) >= 128) {
+          rows.at(x, y) = 255;
+          break;
+        }
+  for (int y = 0; y < hair_row; ++y)
+    for (int x = 0; x < mask.width; ++x)
+      for (int d = -px; d <= px; ++d)
+        if (y + d >= 0 && y + d < mask.height && rows.at(x, y + d) >= 128) {
+          out.at(x, y) = 255;
+          break;
+        }
+  return out;
+}
+
+// Hair over the cranium (a 12 mm volume above the brows in both photos) pulls the silhouette
+// fit outward; labelled as not skin (FitView::skin), the skull under it is left to the model
+// and the landmarks, and the head lands near the hairless photos' fit.
+TEST(ModelFit, LabelledHairDoesNotPullTheSkull) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(12, 9));
+  ModelFitOptions o = model_fit_test::exactPhotoOptions();
+  o.identity_modes = 12;
+  o.rounds = 4;
+  const FitInputs bald = photos(*f, truth);
+  FitInputs hairy = bald, labelled = bald;
+  for (FitView* v : {&hairy.front, &hairy.profile}) {
+    const Landmark2D* brow = findLandmark(v->landmarks, "ibug.24");
+    ASSERT_NE(brow, nullptr);
+    v->mask = withHair(v->mask, int(brow->position.y()), 24);  // 2000 px/m: 12 mm
+  }
+  labelled = hairy;
+  for (int view = 0; view < 2; ++view) {
+    FitView& v = view == 0 ? labelled.front : labelled.profile;
+    const Raster<uint8_t>& own = view == 0 ? bald.front.mask : bald.profile.mask;
+    const int hair_row = int(findLandmark(v.landmarks, "ibug.24")->position.y());
+    v.skin = own;
+    for (int y = 0; y < hair_row; ++y)
+      for (int x = 0; x < own.width; ++x) v.skin.at(x, y) = 0;
+  }
+  const auto fit = [&](const FitInputs& in) {
+    auto r = fitShapeModel(f->tmpl, f->model, in, o);
+    return r ? faceRms(*f, r->neutral, truth) : std::numeric_limits<double>::infinity();
+  };
+  const double e_bald = fit(bald), e_hairy = fit(hairy), e_labelled = fit(labelled);
+  EXPECT_GT(e_hairy, e_bald + 2e-4) << "unlabelled hair pulls the fit";
+  EXPECT_LT(e_labelled, e_bald + 0.3 * (e_hairy - e_bald)) << e_bald << " " << e_hairy;
+}
+
 }  // namespace
 }  // namespace ph

@@ -14,6 +14,8 @@ photohead_add_test(profile_stages_test SOURCES profile_stages_test.cpp
 if(TARGET photohead_synth)
   photohead_add_test(profile_realistic_test SOURCES profile_realistic_test.cpp
     LIBS photohead_landmarks photohead_synth)
+  photohead_add_test(front_skin_test SOURCES front_skin_test.cpp
+    LIBS photohead_landmarks photohead_synth)
 endif()
 # The head-pose tests and the skin-tone profile test render the template head.
 if(TARGET photohead_synth AND TARGET photohead_head)
