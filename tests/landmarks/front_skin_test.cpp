@@ -4,34 +4,21 @@
 
 #include <gtest/gtest.h>
 
-#include <cstdlib>
-#include <filesystem>
-
 #include "synth/realistic.h"
+#include "tests/landmarks/ict_people.h"
 
 namespace ph {
 namespace {
 
-const std::filesystem::path kIctDir =
-    std::filesystem::path(std::getenv("PHOTOHEAD_SHARED_DIR") ? std::getenv("PHOTOHEAD_SHARED_DIR")
-                                                              : PHOTOHEAD_SHARED_DIR) /
-    "datasets/ict-facekit";
-
-const synth::IctModel* ictModel() {
-  static const Expected<synth::IctModel> model = [] {
-    if (!std::filesystem::exists(kIctDir / "generic_neutral_mesh.obj"))
-      return Expected<synth::IctModel>(makeError(ErrorCode::kNotFound, "no ICT-FaceKit"));
-    return synth::loadIctModel(kIctDir, 30);
-  }();
-  return model.ok() ? &*model : nullptr;
-}
+using landmarks_test::ictModel;
+using landmarks_test::kIctDir;
 
 // The truth's head mask (every label but background and clothing) and the share of its skin,
 // hair and beard pixels that frontSkinMask calls skin.
 struct SkinScore {
   double skin = 0, hair = 0, beard = 0;
 };
-SkinScore score(const synth::RealisticPhoto& p, Raster<uint8_t>* skin_out = nullptr) {
+SkinScore score(const synth::RealisticPhoto& p) {
   Raster<uint8_t> mask(p.labels.width, p.labels.height);
   for (size_t i = 0; i < mask.data.size(); ++i)
     mask.data[i] =
@@ -44,7 +31,6 @@ SkinScore score(const synth::RealisticPhoto& p, Raster<uint8_t>* skin_out = null
     ibug.push_back(l ? *l : Landmark2D{ibugId(i), {0, 0}, 0});
   }
   const Raster<uint8_t> skin = frontSkinMask(p.photo.image, mask, ibug);
-  if (skin_out) *skin_out = skin;
   SkinScore s;
   if (skin.empty()) return s;
   double n[3] = {0, 0, 0}, hit[3] = {0, 0, 0};

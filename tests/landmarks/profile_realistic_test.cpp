@@ -11,24 +11,13 @@
 
 #include "landmarks/profile_landmarks.h"
 #include "synth/synth.h"
+#include "tests/landmarks/ict_people.h"
 
 namespace ph {
 namespace {
 
-// ../shared, or $PHOTOHEAD_SHARED_DIR (a worktree beside the lead's checkout has no ../shared).
-const std::filesystem::path kIctDir =
-    std::filesystem::path(std::getenv("PHOTOHEAD_SHARED_DIR") ? std::getenv("PHOTOHEAD_SHARED_DIR")
-                                                              : PHOTOHEAD_SHARED_DIR) /
-    "datasets/ict-facekit";
-
-const synth::IctModel* ictModel() {
-  static const Expected<synth::IctModel> model = [] {
-    if (!std::filesystem::exists(kIctDir / "generic_neutral_mesh.obj"))
-      return Expected<synth::IctModel>(makeError(ErrorCode::kNotFound, "no ICT-FaceKit"));
-    return synth::loadIctModel(kIctDir, 30);
-  }();
-  return model.ok() ? &*model : nullptr;
-}
+using landmarks_test::ictModel;
+using landmarks_test::kIctDir;
 
 struct Scene {
   synth::SynthPhoto photo, bald;  // with strands, and the same render without
