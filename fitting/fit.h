@@ -46,7 +46,7 @@ struct FitView {
   // Optional, mask size: >= 128 where the mask shows the head's own skin (face, ears, neck).
   // Where the silhouette's inside is something else (hair, a collar), its boundary is not the
   // head's outline: a head point inside the mask is not drawn to it, only one outside is
-  // pulled in. Empty: every boundary is the head's.
+  // pulled in. Empty, of another size or without any skin: every boundary is the head's.
   Raster<uint8_t> skin;
   // Intrinsics only: `projection`, and for kPinhole fx, fy, cx, cy (see
   // Camera::focalPixelsFrom35mm). Pose, and the scale of an orthographic

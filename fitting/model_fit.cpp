@@ -304,7 +304,7 @@ int contourObservations(const FitTemplate& tmpl, const ShapeModel& model, const 
     const int v = verts[i];
     const Vec3f& x = pos[size_t(v)];
     const Vec2f p = cam.project(x).head<2>();
-    const Vec2f* q = cs.target[view]->targetFor(p);
+    const Vec2f* q = cs.target[view]->nearestTo(p);
     const float ppu = pixelsPerUnit(cam, x);
     if (q == nullptr || (*q - p).norm() > options.contour_max_distance * fe.face_h * ppu) continue;
     const Vec3f ray = cam.projection == Projection::kOrthographic

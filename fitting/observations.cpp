@@ -49,7 +49,7 @@ std::vector<Obs> contourObservations(const FitContext& ctx, std::span<const Vec3
   for (size_t i = 0; i < verts.size(); i += size_t(opt.contour_stride)) {
     const int v = verts[i];
     const Vec2f p = cam.project(pos[size_t(v)]).head<2>();
-    const Vec2f* q = ctx.contour[view]->targetFor(p);
+    const Vec2f* q = ctx.contour[view]->nearestTo(p);
     if (q == nullptr || (*q - p).norm() > max_px) continue;
     if (!vn.empty()) {
       // A true occluding-contour vertex has its normal across the view ray.

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
+#include <span>
 
 #include "render/rasterize.h"
 
@@ -16,33 +17,27 @@ const Vec2f* ContourTarget::nearestTo(const Vec2f& pixel) const {
   return i < 0 ? nullptr : &points[size_t(i)];
 }
 
-const Vec2f* ContourTarget::targetFor(const Vec2f& pixel) const {
-  const Vec2f* q = nearestTo(pixel);
-  if (q == nullptr || own.empty()) return q;
-  const int x = int(std::floor(pixel.x())), y = int(std::floor(pixel.y()));
-  const bool in = inside[size_t(y) * size_t(width) + size_t(x)] != 0;
-  return !in || own[size_t(q - points.data())] ? q : nullptr;
-}
-
 namespace {
 
-// Per boundary point of `t` (built from `mask`): whether a skin pixel lies within `reach` px.
-void labelOwnOutline(const Raster<uint8_t>& mask, const Raster<uint8_t>& skin, int reach,
-                     ContourTarget& t) {
-  if (skin.empty() || skin.width != mask.width || skin.height != mask.height) return;
-  t.own.assign(t.points.size(), 0);
-  for (size_t i = 0; i < t.points.size(); ++i) {
-    const int cx = int(std::floor(t.points[i].x())), cy = int(std::floor(t.points[i].y()));
-    for (int dy = -reach; dy <= reach && !t.own[i]; ++dy)
+// Per boundary point of a target built from a mask: whether a skin pixel lies within `reach`
+// px. Empty when `skin` is unusable (empty, another size, or without any skin).
+std::vector<char> ownOutline(std::span<const Vec2f> points, const Raster<uint8_t>& mask,
+                             const Raster<uint8_t>& skin, int reach) {
+  if (skin.empty() || skin.width != mask.width || skin.height != mask.height ||
+      std::none_of(skin.data.begin(), skin.data.end(), [](uint8_t v) { return v >= 128; }))
+    return {};
+  std::vector<char> own(points.size(), 0);
+  for (size_t i = 0; i < points.size(); ++i) {
+    const int cx = int(std::floor(points[i].x())), cy = int(std::floor(points[i].y()));
+    for (int dy = -reach; dy <= reach && !own[i]; ++dy)
       for (int dx = -reach; dx <= reach; ++dx)
         if (dx * dx + dy * dy <= reach * reach && skin.contains(cx + dx, cy + dy) &&
             skin.at(cx + dx, cy + dy) >= 128) {
-          t.own[i] = 1;
+          own[i] = 1;
           break;
         }
   }
-  t.inside.resize(mask.data.size());
-  for (size_t k = 0; k < mask.data.size(); ++k) t.inside[k] = mask.data[k] >= 128;
+  return own;
 }
 
 }  // namespace
@@ -88,12 +83,15 @@ ContourTarget buildContourTarget(const Raster<uint8_t>& mask, const Raster<uint8
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       if (src.at<uint8_t>(y, x) == 0) label_to_point[size_t(labels.at<int>(y, x))] = k++;
+  const std::vector<char> own = ownOutline(pixel_points, mask, skin, skin_reach_px);
   out.points = std::move(pixel_points);
   out.nearest.resize(size_t(w) * size_t(h));
   for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      out.nearest[size_t(y) * size_t(w) + size_t(x)] = label_to_point[size_t(labels.at<int>(y, x))];
-  labelOwnOutline(mask, skin, skin_reach_px, out);
+    for (int x = 0; x < w; ++x) {
+      int32_t i = label_to_point[size_t(labels.at<int>(y, x))];
+      if (i >= 0 && !own.empty() && !own[size_t(i)] && inside(x, y)) i = -1;
+      out.nearest[size_t(y) * size_t(w) + size_t(x)] = i;
+    }
   return out;
 }
 

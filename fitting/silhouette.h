@@ -15,21 +15,20 @@ namespace ph::fitting_internal {
 struct ContourTarget {
   int width = 0;
   int height = 0;
-  std::vector<Vec2f> points;     // boundary points, pixels, on the inside/outside edge
-  std::vector<int32_t> nearest;  // width*height: index into points of the nearest boundary point
-  // Per point: 1 on the head's own outline (skin inside), 0 on hair or clothing. Empty: all own.
-  std::vector<uint8_t> own;
-  std::vector<uint8_t> inside;  // width*height, 1 inside the mask (only with `own`)
+  std::vector<Vec2f> points;  // boundary points, pixels, on the inside/outside edge
+  // width*height: index into points of the nearest boundary point; -1 for a pixel inside the
+  // mask whose nearest boundary is not the head's own (buildContourTarget's `skin`): the skull
+  // under hair is somewhere inside the hair's outline, so a head point there has no target,
+  // while one outside the mask is still pulled in.
+  std::vector<int32_t> nearest;
   bool empty() const { return points.empty(); }
-  // Nearest boundary point to a pixel position; nullptr outside the image or without contour.
+  // The silhouette term's target for a head point projected at `pixel`: its nearest boundary
+  // point; nullptr outside the image, without contour, or under hair (above).
   const Vec2f* nearestTo(const Vec2f& pixel) const;
-  // The silhouette term's target for a head point projected at `pixel`: the nearest boundary
-  // point, except for a point inside the mask whose nearest boundary is not the head's own
-  // (the skull under hair is somewhere inside the hair's outline): nullptr then.
-  const Vec2f* targetFor(const Vec2f& pixel) const;
 };
-// `skin` (optional, mask size): FitView::skin. A boundary point is the head's own when a skin
-// pixel lies within `skin_reach_px` of it. Chosen on the realistic bench (bench/RESULTS.md): a
+// `skin` (optional, mask size; ignored without any skin pixel, since a labelling that found no
+// skin says nothing): FitView::skin. A boundary point is the head's own when a skin pixel lies
+// within `skin_reach_px` of it. Chosen on the realistic bench (bench/RESULTS.md): a
 // wider reach or a skin majority keeps more of a bald head's edge (its pixels blend with the
 // background), but lets thin hair at the temples pull the skull again.
 ContourTarget buildContourTarget(const Raster<uint8_t>& mask, const Raster<uint8_t>& skin = {},

@@ -38,7 +38,8 @@ Raster<uint8_t> frontSkinMask(const Image& image, const Raster<uint8_t>& mask,
   const cv::Mat inside = m >= 128;
   const cv::Rect cheeks[2] = {cheekBelow(ibug, 36, 48, inside.size()),
                               cheekBelow(ibug, 42, 54, inside.size())};
-  const auto skin = internal::learnSkin(rgb, inside, cheeks, o);
+  const auto skin =
+      internal::learnSkin(rgb, inside, cheeks, o.min_reference_pixels, o.min_chroma_spread);
   if (!skin) return {};
   cv::Mat candidates = cv::Mat::zeros(inside.size(), CV_8U);
   for (int y = 0; y < inside.rows; ++y) {

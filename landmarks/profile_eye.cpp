@@ -7,26 +7,14 @@
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
+#include "landmarks/internal/skin_labels.h"
+
 namespace ph::internal {
 
 namespace {
 
 // A pixel's colour as intensity and chromaticity (r, g of r+g+b), which shading scales alike.
-struct Colour {
-  float intensity = 0;  // (R + G + B) / 3, 0..255
-  float r = 1.0f / 3, g = 1.0f / 3;
-};
-
-Colour colourAt(const cv::Vec3b& p) {
-  const float s = float(p[0]) + float(p[1]) + float(p[2]);
-  Colour c;
-  c.intensity = s / 3.0f;
-  if (s > 0) {
-    c.r = float(p[0]) / s;
-    c.g = float(p[1]) / s;
-  }
-  return c;
-}
+using Colour = SkinColour;
 
 // Distance of a chromaticity from grey.
 float chroma(const Colour& c) { return std::hypot(c.r - 1.0f / 3, c.g - 1.0f / 3); }
@@ -64,25 +52,9 @@ struct FaceFrame {
 std::optional<Colour> referenceSkin(const cv::Mat& rgb, const cv::Mat& mask, const FaceFrame& f,
                                     const ProfileEyeOptions& o) {
   const cv::Rect r = f.box(o.skin_window);
-  std::vector<float> in, rr, gg;
-  for (int y = r.y; y < r.y + r.height; ++y)
-    for (int x = r.x; x < r.x + r.width; ++x)
-      if (mask.at<uint8_t>(y, x)) {
-        const Colour c = colourAt(rgb.at<cv::Vec3b>(y, x));
-        in.push_back(c.intensity);
-        rr.push_back(c.r);
-        gg.push_back(c.g);
-      }
-  if (in.size() < size_t(o.skin_min_pixels)) return std::nullopt;
-  const auto med = [](std::vector<float> v) {
-    std::nth_element(v.begin(), v.begin() + long(v.size() / 2), v.end());
-    return v[v.size() / 2];
-  };
-  Colour skin;
-  skin.intensity = med(in);
-  skin.r = med(rr);
-  skin.g = med(gg);
-  return skin;
+  const std::optional<SkinModel> skin = learnSkin(rgb, mask, {&r, 1}, o.skin_min_pixels, 0.0f);
+  if (!skin) return std::nullopt;
+  return skin->median;
 }
 
 // A face-frame window as a pixel box with the head pixels in it that `keep` accepts.
@@ -101,7 +73,7 @@ Window classify(const cv::Mat& rgb, const cv::Mat& inside, const FaceFrame& f, c
       if (!inside.at<uint8_t>(y, x)) continue;
       const Vec2f q = f.toFace(x + 0.5f, y + 0.5f);
       if (q.x() < fw.a0 || q.x() > fw.a1 || q.y() < fw.d0 || q.y() > fw.d1) continue;
-      if (keep(colourAt(rgb.at<cv::Vec3b>(y, x))))
+      if (keep(colourOf(rgb.at<cv::Vec3b>(y, x))))
         w.hits.at<uint8_t>(y - w.box.y, x - w.box.x) = 255;
     }
   return w;
@@ -151,8 +123,7 @@ float findEyeWhite(const cv::Mat& rgb, const cv::Mat& inside, const FaceFrame& f
                    const Colour& skin, const ProfileEyeOptions& o, ProfileEyeBrow& out) {
   const float skin_chroma = chroma(skin);
   const Window w = classify(rgb, inside, f, o.eye_window, [&](const Colour& c) {
-    return c.intensity > o.white_min_intensity * skin.intensity &&
-           chroma(c) < o.white_max_chroma * skin_chroma;
+    return c.i > o.white_min_intensity * skin.i && chroma(c) < o.white_max_chroma * skin_chroma;
   });
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(w.hits, labels, stats, centroids, 8);
@@ -185,9 +156,8 @@ void findBrow(const cv::Mat& rgb, const cv::Mat& inside, const FaceFrame& f, con
   FaceWindow fw = o.brow_window;
   fw.d1 = std::min(fw.d1, eye_top_d - o.brow_eye_gap);
   if (!(fw.d1 > fw.d0)) return;
-  Window w = classify(rgb, inside, f, fw, [&](const Colour& c) {
-    return c.intensity < o.brow_max_intensity * skin.intensity;
-  });
+  Window w = classify(rgb, inside, f, fw,
+                      [&](const Colour& c) { return c.i < o.brow_max_intensity * skin.i; });
   // Bridges hairs' gaps along the brow.
   cv::morphologyEx(
       w.hits, w.hits, cv::MORPH_CLOSE,
@@ -224,7 +194,7 @@ ProfileEyeBrow findProfileEyeAndBrow(const cv::Mat& rgb, const cv::Mat& mask, co
   const std::optional<Colour> skin = referenceSkin(rgb, mask, f, o);
   if (!skin) return out;
   // Not a usable reference: grey-lit or desaturated skin leaves no chroma to tell the eye by.
-  if (skin->intensity < o.skin_min_intensity || chroma(*skin) < o.skin_min_chroma) return out;
+  if (skin->i < o.skin_min_intensity || chroma(*skin) < o.skin_min_chroma) return out;
   cv::Mat inside;
   cv::erode(mask, inside,
             cv::getStructuringElement(cv::MORPH_ELLIPSE, {o.inside_erode_px, o.inside_erode_px}));

@@ -42,7 +42,8 @@ ProfileLabels labelProfile(const ProfileOutline& c, const ProfileMidline& m,
   const float F = m.down.dot(menp - n0);
   if (!(F > po.eye.min_face_height_px)) return out;
   const cv::Rect cheek = cheekWindow(c, m, po.eye.skin_window, F);
-  const std::optional<SkinModel> skin = learnSkin(c.rgb, c.mask, {&cheek, 1}, o);
+  const std::optional<SkinModel> skin =
+      learnSkin(c.rgb, c.mask, {&cheek, 1}, o.min_reference_pixels, o.min_chroma_spread);
   if (!skin) return out;
   out.skin_found = true;
   // Below the neck's row nothing but skin is head: a collar, a hood or a shirt is clothing.

@@ -22,8 +22,8 @@ SkinColour colourOf(const cv::Vec3b& p) {
 }
 
 std::optional<SkinModel> learnSkin(const cv::Mat& rgb, const cv::Mat& mask,
-                                   std::span<const cv::Rect> windows,
-                                   const ProfileLabelOptions& o) {
+                                   std::span<const cv::Rect> windows, int min_pixels,
+                                   float min_spread) {
   std::vector<float> in, rr, gg;
   for (const cv::Rect& r : windows)
     for (int y = r.y; y < r.y + r.height; ++y)
@@ -34,13 +34,13 @@ std::optional<SkinModel> learnSkin(const cv::Mat& rgb, const cv::Mat& mask,
           rr.push_back(c.r);
           gg.push_back(c.g);
         }
-  if (in.size() < size_t(o.min_reference_pixels)) return std::nullopt;
+  if (in.size() < size_t(std::max(1, min_pixels))) return std::nullopt;
   SkinModel m;
   m.median = SkinColour{medianOf(in), medianOf(rr), medianOf(gg)};
   for (float& v : rr) v = std::abs(v - m.median.r);
   for (float& v : gg) v = std::abs(v - m.median.g);
-  m.sr = std::max(o.min_chroma_spread, 1.4826f * medianOf(rr));
-  m.sg = std::max(o.min_chroma_spread, 1.4826f * medianOf(gg));
+  m.sr = std::max(min_spread, 1.4826f * medianOf(rr));
+  m.sg = std::max(min_spread, 1.4826f * medianOf(gg));
   return m;
 }
 

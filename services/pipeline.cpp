@@ -371,11 +371,6 @@ float faceShareInMask(const Raster<uint8_t>& mask, const Landmarks2D& ibug, floa
   return n > 0 ? float(in) / float(n) : 0.0f;
 }
 
-// A skin labelling that found no skin at all says nothing: every boundary stays the head's.
-bool hasSkin(const Raster<uint8_t>& skin) {
-  return std::any_of(skin.data.begin(), skin.data.end(), [](uint8_t x) { return x >= 128; });
-}
-
 // Front head mask: silhouette term for the fit, texture mask and QA. Optional: a photo whose
 // head cannot be segmented, or whose mask misses the face, is still built, without it.
 FrontMask segmentFront(const Image& front, const FrontLandmarks& lm,
@@ -406,7 +401,7 @@ FitView frontFitView(const DecodedPhotos& photos, FrontStage& front, const Front
   FrontLandmarks& lm = front.landmarks;
   FitView v;
   v.mask = mask.small;
-  if (hasSkin(mask.skin_small)) v.skin = mask.skin_small;  // FitView::skin
+  v.skin = mask.skin_small;  // FitView::skin
   v.camera = scaledCamera(intrinsicsFor(photos.front, photos.front_info), s,
                           int(std::lround(photos.front.width * s)),
                           int(std::lround(photos.front.height * s)));
@@ -464,10 +459,7 @@ FitView profileFitView(const DecodedPhotos& photos, const ProfileStage& profile,
     }
   v.mask = profile.mask_small;
   // Hair and clothing inside the silhouette are not the skull's outline (FitView::skin).
-  const Raster<uint8_t>& skin = profile.result.skin_mask;
-  if (options.profile_silhouette_skin && skin.width == v.mask.width &&
-      skin.height == v.mask.height && hasSkin(skin))
-    v.skin = skin;
+  if (options.profile_silhouette_skin) v.skin = profile.result.skin_mask;
   v.yaw_deg = profile.result.yaw_deg;  // the fit's camera prior (CameraPriorOptions)
   v.yaw_confidence = profile.result.yaw_confidence;
   for (const std::string& id : profile.corrected) v.pinned.push_back(id);

@@ -1,6 +1,6 @@
 #pragma once
 // Internal to photohead_landmarks: skin pixels of a head mask by a colour model learnt from the
-// face's own cheek, shared by the profile's labels and the front's skin mask.
+// face's own cheek, shared by the profile's labels and eye search and the front's skin mask.
 
 #include <opencv2/core.hpp>
 #include <optional>
@@ -13,7 +13,8 @@ namespace ph::internal {
 // Intensity and chromaticity (r, g over their sum): shading scales a surface's colour, which
 // keeps its chromaticity but not its Lab chroma.
 struct SkinColour {
-  float i = 0, r = 0, g = 0;
+  float i = 0;                       // (R + G + B) / 3, 0..255
+  float r = 1.0f / 3, g = 1.0f / 3;  // grey's for black, which has no chromaticity
 };
 SkinColour colourOf(const cv::Vec3b& p);
 
@@ -22,11 +23,12 @@ struct SkinModel {
   float sr = 1, sg = 1;  // robust spreads of r and g
 };
 
-// The skin colour of this photo: medians and spreads (1.4826 median absolute deviations) of the
-// masked pixels (mask CV_8U, non-zero inside) in the reference windows; none with fewer than
-// ProfileLabelOptions::min_reference_pixels of them.
+// The skin colour of this photo: medians and spreads (1.4826 median absolute deviations, at
+// least `min_spread`) of the masked pixels (mask CV_8U, non-zero inside) in the reference
+// windows; none with fewer than `min_pixels` of them.
 std::optional<SkinModel> learnSkin(const cv::Mat& rgb, const cv::Mat& mask,
-                                   std::span<const cv::Rect> windows, const ProfileLabelOptions& o);
+                                   std::span<const cv::Rect> windows, int min_pixels,
+                                   float min_spread);
 
 // Whether a pixel's colour is the model's skin (ProfileLabelOptions' chromaticity and lightness
 // bounds).

@@ -288,17 +288,19 @@ TEST(ContourTarget, HairBoundaryOnlyHoldsPointsOutsideTheMask) {
   ASSERT_FALSE(plain.empty());
   EXPECT_EQ(plain.points.size(), labelled.points.size());
   const Vec2f under_hair(50.5f, 14.5f), above_hair(50.5f, 5.5f), above_chin(50.5f, 86.5f);
-  ASSERT_NE(plain.targetFor(under_hair), nullptr);
-  EXPECT_EQ(labelled.targetFor(under_hair), nullptr) << "the skull under the hair is free";
-  const Vec2f* pulled = labelled.targetFor(above_hair);
+  ASSERT_NE(plain.nearestTo(under_hair), nullptr);
+  EXPECT_EQ(labelled.nearestTo(under_hair), nullptr) << "the skull under the hair is free";
+  const Vec2f* pulled = labelled.nearestTo(above_hair);
   ASSERT_NE(pulled, nullptr) << "a point outside the hair's outline is pulled in";
   EXPECT_NEAR(pulled->y(), 10.0f, 1.0f);
-  const Vec2f* chin = labelled.targetFor(above_chin);
+  const Vec2f* chin = labelled.nearestTo(above_chin);
   ASSERT_NE(chin, nullptr) << "the skin's outline is the head's";
   EXPECT_NEAR(chin->y(), 90.0f, 1.0f);
-  EXPECT_EQ(*chin, *plain.targetFor(above_chin));
+  EXPECT_EQ(*chin, *plain.nearestTo(above_chin));
   // A skin raster of another size is ignored rather than misread.
-  EXPECT_NE(buildContourTarget(mask, Raster<uint8_t>(50, 50)).targetFor(under_hair), nullptr);
+  EXPECT_NE(buildContourTarget(mask, Raster<uint8_t>(50, 50)).nearestTo(under_hair), nullptr);
+  // So is one without any skin: a labelling that found none says nothing.
+  EXPECT_NE(buildContourTarget(mask, Raster<uint8_t>(100, 100)).nearestTo(under_hair), nullptr);
 }
 
 }  // namespace

@@ -195,16 +195,21 @@ TEST(ModelFit, SmileAndOpenJawStillGiveAClosedNeutralMouth) {
   EXPECT_LT(err, ignore_expression) << "explaining the expression beats ignoring it";
 }
 
+// Exact-photo options for a person drawn from the first `modes` identity modes, in 4 rounds.
+ModelFitOptions fewModeOptions(int modes) {
+  ModelFitOptions o = model_fit_test::exactPhotoOptions();
+  o.identity_modes = modes;
+  o.rounds = 4;
+  return o;
+}
+
 // The shared boundary lookups (withContourTargets) give the fit built without them to the bit,
 // and are what a fit reads: a view's target taken from another mask moves the head.
 TEST(ModelFit, SharedContourTargetsAreTheMasksOwn) {
   const Fixture* f = fixture();
   ASSERT_NE(f, nullptr) << "template or shape model not installed";
-  const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(8, 5));
-  ModelFitOptions o = model_fit_test::exactPhotoOptions();
-  o.identity_modes = 8;
-  o.rounds = 4;
-  const FitInputs in = photos(*f, truth);
+  const ModelFitOptions o = fewModeOptions(8);
+  const FitInputs in = photos(*f, f->model.evaluate(randomIdentity(8, 5)));
   auto own = fitShapeModel(f->tmpl, f->model, in, o);
   auto shared = fitShapeModel(f->tmpl, f->model, withContourTargets(in), o);
   ASSERT_TRUE(own.ok()) << own.error().toString();
@@ -247,24 +252,20 @@ TEST(ModelFit, LabelledHairDoesNotPullTheSkull) {
   const Fixture* f = fixture();
   ASSERT_NE(f, nullptr) << "template or shape model not installed";
   const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(12, 9));
-  ModelFitOptions o = model_fit_test::exactPhotoOptions();
-  o.identity_modes = 12;
-  o.rounds = 4;
+  const ModelFitOptions o = fewModeOptions(12);
   const FitInputs bald = photos(*f, truth);
   FitInputs hairy = bald, labelled = bald;
-  for (FitView* v : {&hairy.front, &hairy.profile}) {
-    const Landmark2D* brow = findLandmark(v->landmarks, "ibug.24");
-    ASSERT_NE(brow, nullptr);
-    v->mask = withHair(v->mask, int(brow->position.y()), 24);  // 2000 px/m: 12 mm
-  }
-  labelled = hairy;
   for (int view = 0; view < 2; ++view) {
-    FitView& v = view == 0 ? labelled.front : labelled.profile;
-    const Raster<uint8_t>& own = view == 0 ? bald.front.mask : bald.profile.mask;
-    const int hair_row = int(findLandmark(v.landmarks, "ibug.24")->position.y());
-    v.skin = own;
+    const FitView& b = view == 0 ? bald.front : bald.profile;
+    const Landmark2D* brow = findLandmark(b.landmarks, "ibug.24");
+    ASSERT_NE(brow, nullptr);
+    const int hair_row = int(brow->position.y());
+    const Raster<uint8_t> hair_mask = withHair(b.mask, hair_row, 24);  // 2000 px/m: 12 mm
+    FitView& l = view == 0 ? labelled.front : labelled.profile;
+    (view == 0 ? hairy.front : hairy.profile).mask = l.mask = hair_mask;
+    l.skin = b.mask;  // the bald head's skin, without the hair's rows
     for (int y = 0; y < hair_row; ++y)
-      for (int x = 0; x < own.width; ++x) v.skin.at(x, y) = 0;
+      for (int x = 0; x < l.skin.width; ++x) l.skin.at(x, y) = 0;
   }
   const auto fit = [&](const FitInputs& in) {
     auto r = fitShapeModel(f->tmpl, f->model, in, o);
