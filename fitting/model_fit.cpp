@@ -35,6 +35,7 @@ struct Landmark {
   Vec3i vertices;
   Vec3f bary;
   Vec3f offset = Vec3f::Zero();  // model frame, added to the anchor (front_anchor_drop_m)
+  float sigma_scale = 1;         // the view's factor on landmark_sigma (profile_sigma_scale)
 };
 
 float pixelsPerUnit(const Camera& c, const Vec3f& x) {
@@ -202,8 +203,9 @@ Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const Fi
       if (view == kFront)
         for (const auto& [id, drop] : options.front_anchor_drop_m)
           if (id == l.id) offset.y() = -drop;
-      lms.push_back(
-          {view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights, offset});
+      const float sigma_scale = view == kProfile ? options.profile_sigma_scale : 1.0f;
+      lms.push_back({view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights,
+                     offset, sigma_scale});
     }
   if (std::count_if(lms.begin(), lms.end(), [](const Landmark& l) { return l.view == 0; }) < 4)
     return makeError(ErrorCode::kInvalidArgument, "fitShapeModel: fewer than 4 front landmarks");
@@ -253,7 +255,7 @@ std::vector<Obs> landmarkObservations(std::span<const Landmark> lms, const Model
     o.view = l.view;
     o.pixel = l.pixel;
     o.weight = l.weight;
-    o.sigma = options.landmark_sigma;
+    o.sigma = options.landmark_sigma * l.sigma_scale;
     o.B = basisOf(mc.used, l.vertices, l.bary, mc.cols.total());
     o.p0 = pointOf(l, model.neutral);
     obs.push_back(std::move(o));
@@ -320,7 +322,7 @@ int contourObservations(const FitTemplate& tmpl, const ShapeModel& model, const 
     o.view = view;
     o.pixel = *q;
     o.weight = options.contour_weight;
-    o.sigma = options.contour_sigma;
+    o.sigma = options.contour_sigma * (view == kProfile ? options.profile_sigma_scale : 1.0f);
     o.along = true;
     o.dir = dir;
     o.B = mc.used.basis.block(3 * long(v), 0, 3, mc.cols.total());
@@ -853,6 +855,10 @@ Status ModelFitOptions::check() const {
   if (!(contour_max_distance > 0)) return bad("contour_max_distance must be > 0");
   for (const auto& [id, drop] : front_anchor_drop_m)
     if (!(std::abs(drop) <= 0.05f)) return bad("front_anchor_drop_m must be within 0.05 m");
+  if (!(profile_sigma_scale >= 0.1f && profile_sigma_scale <= 100))
+    return bad("profile_sigma_scale must be within [0.1, 100]");
+  if (!(unconfirmed_profile_sigma_scale >= 1 && unconfirmed_profile_sigma_scale <= 100))
+    return bad("unconfirmed_profile_sigma_scale must be within [1, 100]");
   if (max_raster_size < 64 || max_raster_size > 4096)
     return bad("max_raster_size must be in 64..4096");
   if (!(profile_contour_below_chin >= 0)) return bad("profile_contour_below_chin must be >= 0");
@@ -915,9 +921,12 @@ FitTemplate withRestShape(const FitTemplate& tmpl, std::span<const Vec3f> rest) 
 }
 
 Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel& model,
-                                       const FitInputs& inputs, const ModelFitOptions& options,
+                                       const FitInputs& inputs, const ModelFitOptions& given,
                                        const FitOptions& camera_init) {
-  PH_RETURN_IF_ERROR(options.check());
+  PH_RETURN_IF_ERROR(given.check());
+  ModelFitOptions options = given;
+  if (!(inputs.profile.yaw_confidence > 0))
+    options.profile_sigma_scale *= options.unconfirmed_profile_sigma_scale;
   if (model.numVertices() != tmpl.mesh.numVertices())
     return makeError(ErrorCode::kInvalidArgument,
                      "fitShapeModel: the shape model's vertex count differs from the template's");
@@ -929,6 +938,7 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
   const ContourSetup contours = prepareContours(tmpl, inputs, options, cameras->numViews());
 
   ModelFitResult result;
+  result.profile_unconfirmed = options.profile_sigma_scale > given.profile_sigma_scale;
   Eigen::VectorXf w = Eigen::VectorXf::Zero(mc.cols.total());
   ViewPrior priors[2];
   FocalState focal;

@@ -135,6 +135,12 @@ struct ModelFitOptions {
   // photo); the nose is drawn by its geometry's shading, not by a texture of the renderer's.
   std::vector<std::pair<std::string, float>> front_anchor_drop_m = {
       {"ibug.27", 0.0048f}, {"ibug.28", 0.0060f}, {"ibug.29", 0.0071f}, {"ibug.30", 0.0058f}};
+  // The profile photo's landmark and silhouette noise against the front's: a factor on both
+  // sigmas for the profile view, [0.1, 100].
+  float profile_sigma_scale = 1.0f;
+  // A further factor for a profile read without the eye found on the face side
+  // (FitView::yaw_confidence 0), [1, 100]: such reads can be the outline misread.
+  float unconfirmed_profile_sigma_scale = 1.0f;
   int max_raster_size = 256;  // cells along the mesh silhouette raster over the head, 64..4096
   // Below the chin (x face height) the profile's silhouette may still match: the profile's
   // jaw line runs down to the neck past the chin's height. >= 0
@@ -178,6 +184,8 @@ struct ModelFitResult {
   // FocalEstimateOptions::select's statistic (the likelihood ratio of perspective over
   // orthographic) and the penalty it had to beat; 0 / 0 when no selection ran.
   float perspective_evidence = 0, perspective_penalty = 0;
+  // The profile read had no eye found and unconfirmed_profile_sigma_scale discounted it.
+  bool profile_unconfirmed = false;
 };
 
 // tmpl: the template (features, contour eligibility); model: on tmpl's topology.

@@ -465,8 +465,8 @@ void fromJson(const Json& j, FocalEstimateOptions& o) {
   get(j, "max_selected_35mm", o.max_selected_35mm);
 }
 
-// ModelFitOptions: 24 fields.
-static_assert(fieldCount<ModelFitOptions>() == 24, "ModelFitOptions: a field is missing below");
+// ModelFitOptions: 26 fields.
+static_assert(fieldCount<ModelFitOptions>() == 26, "ModelFitOptions: a field is missing below");
 void toJson(Json& j, const ModelFitOptions& o) {
   j = Json::object();
   put(j, "identity_modes", o.identity_modes);
@@ -482,6 +482,8 @@ void toJson(Json& j, const ModelFitOptions& o) {
   put(j, "use_outline_features", o.use_outline_features);
   put(j, "excluded_features", o.excluded_features);
   put(j, "front_anchor_drop_m", o.front_anchor_drop_m);
+  put(j, "profile_sigma_scale", o.profile_sigma_scale);
+  put(j, "unconfirmed_profile_sigma_scale", o.unconfirmed_profile_sigma_scale);
   put(j, "max_raster_size", o.max_raster_size);
   put(j, "profile_contour_below_chin", o.profile_contour_below_chin);
   put(j, "contour_max_facing", o.contour_max_facing);
@@ -508,6 +510,8 @@ void fromJson(const Json& j, ModelFitOptions& o) {
   get(j, "use_outline_features", o.use_outline_features);
   get(j, "excluded_features", o.excluded_features);
   get(j, "front_anchor_drop_m", o.front_anchor_drop_m);
+  get(j, "profile_sigma_scale", o.profile_sigma_scale);
+  get(j, "unconfirmed_profile_sigma_scale", o.unconfirmed_profile_sigma_scale);
   get(j, "max_raster_size", o.max_raster_size);
   get(j, "profile_contour_below_chin", o.profile_contour_below_chin);
   get(j, "contour_max_facing", o.contour_max_facing);
@@ -1478,8 +1482,8 @@ void fromJson(const Json& j, PlausibilityOptions& o) {
   get(j, "max_height_ratio", o.max_height_ratio);
 }
 
-// QaOptions: 19 fields.
-static_assert(fieldCount<QaOptions>() == 19, "QaOptions: a field is missing below");
+// QaOptions: 20 fields.
+static_assert(fieldCount<QaOptions>() == 20, "QaOptions: a field is missing below");
 void toJson(Json& j, const QaOptions& o) {
   j = Json::object();
   put(j, "error_intercept_mm", o.error_intercept_mm);
@@ -1499,6 +1503,7 @@ void toJson(Json& j, const QaOptions& o) {
   put(j, "silhouette_zero", o.silhouette_zero);
   put(j, "silhouette_span", o.silhouette_span);
   put(j, "unregistered_profile", o.unregistered_profile);
+  put(j, "unconfirmed_profile", o.unconfirmed_profile);
   put(j, "eyes", o.eyes);
   put(j, "plausibility", o.plausibility);
 }
@@ -1520,6 +1525,7 @@ void fromJson(const Json& j, QaOptions& o) {
   get(j, "silhouette_zero", o.silhouette_zero);
   get(j, "silhouette_span", o.silhouette_span);
   get(j, "unregistered_profile", o.unregistered_profile);
+  get(j, "unconfirmed_profile", o.unconfirmed_profile);
   get(j, "eyes", o.eyes);
   get(j, "plausibility", o.plausibility);
 }

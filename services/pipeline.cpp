@@ -43,9 +43,12 @@ Status HeadTopOptions::check() const {
 
 Status QaOptions::check() const {
   if (!(reason_below >= 0 && reason_below <= 1) ||
-      !(unregistered_profile >= 0 && unregistered_profile <= 1))
-    return makeError(ErrorCode::kInvalidArgument,
-                     "qa.reason_below and qa.unregistered_profile must be in [0, 1]");
+      !(unregistered_profile >= 0 && unregistered_profile <= 1) ||
+      !(unconfirmed_profile >= 0 && unconfirmed_profile <= 1))
+    return makeError(
+        ErrorCode::kInvalidArgument,
+        "qa.reason_below, qa.unregistered_profile and qa.unconfirmed_profile must be in "
+        "[0, 1]");
   for (double span :
        {landmark_span, seam_span, photo_agreement_span, silhouette_span, quality_span_mm})
     if (!(span > 0) || !std::isfinite(span))

@@ -35,6 +35,16 @@ inline FitOptions detectedLandmarkFitOptions() {
   return o;
 }
 
+// Stage 1's settings for the profile stage's reads: a read whose eye was not found on the face
+// side is often the outline misread (the nose tip found at the brow or the back of the head;
+// bench/RESULTS.md), so it is discounted (ModelFitOptions::unconfirmed_profile_sigma_scale) and
+// the front photo and the prior shape the head.
+inline ModelFitOptions detectedProfileModelFitOptions() {
+  ModelFitOptions o;
+  o.unconfirmed_profile_sigma_scale = 3.0f;
+  return o;
+}
+
 // The top of the head (fdp.11.4) in the front photo, from its head mask: the highest mask
 // pixel over the middle of the face box.
 struct HeadTopOptions {
@@ -123,7 +133,9 @@ struct QaOptions {
   // silhouette_zero + silhouette_span is already good): 0 at silhouette_zero.
   double silhouette_zero = 0.5, silhouette_span = 0.25;
   double unregistered_profile = 0.3;  // the score when the profile was not registered
-  EyeStateOptions eyes;               // closed eyes in the front photo (landmarks/front_eyes.h)
+  // The score when the profile's read was unconfirmed (ModelFitResult::profile_unconfirmed).
+  double unconfirmed_profile = 0.5;
+  EyeStateOptions eyes;  // closed eyes in the front photo (landmarks/front_eyes.h)
   PlausibilityOptions plausibility;
 
   Status check() const;
@@ -186,7 +198,7 @@ struct PipelineOptions {
   // a refit with a reviewer's corrected landmarks refines, to follow them.
   enum class ShapePrior { kOff, kModelOnly, kModelThenRefine };
   ShapePrior shape_prior = ShapePrior::kModelOnly;
-  ModelFitOptions model_fit;
+  ModelFitOptions model_fit = detectedProfileModelFitOptions();
   rig::RigOptions rig;
   // The texture stage; its atlas size is always `texture_size`.
   TextureBuilderOptions texture;

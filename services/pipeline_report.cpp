@@ -202,6 +202,11 @@ QaResult assessBuild(const BuildRecord& r, const FrontMask& front_mask, const Qa
   else if (!fit.has_profile)
     component("profile", o.unregistered_profile,
               "the profile photo was not registered: depth comes from the shape prior");
+  else if (r.stage1 && r.stage1->profile_unconfirmed)
+    component("profile", o.unconfirmed_profile,
+              "the profile photo's outline was read without finding the eye, so the read may be "
+              "wrong: it counted for little in the fit, and depth comes mostly from the shape "
+              "prior");
   if (const PlausibilityCheck* pc = r.plausibility) {
     qa["plausibility"] = {{"ok", pc->ok && pc->fallback.empty()}, {"figures", pc->figures}};
     if (!pc->fallback.empty()) {
@@ -291,6 +296,7 @@ void addBuildReport(const BuildRecord& r, const QaResult& qa, const std::string&
                                           r.stage1->estimated_focal_35mm[1]};
     report["fit"]["perspective_evidence"] = r.stage1->perspective_evidence;
     report["fit"]["perspective_penalty"] = r.stage1->perspective_penalty;
+    report["fit"]["profile_unconfirmed"] = r.stage1->profile_unconfirmed;
   }
   report["output"] = Json{{"glb", glb_path},
                           {"glb_bytes", r.glb.bytes.size()},

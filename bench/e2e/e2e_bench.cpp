@@ -36,6 +36,7 @@
 #include "head/shape_model.h"
 #include "head/template_head.h"
 #include "render/renderer.h"
+#include "services/options_json.h"
 #include "services/pipeline.h"
 #include "synth/synth.h"
 
@@ -131,6 +132,15 @@ int main(int argc, char** argv) {
   // Diagnostics: --no-outline (jaw points not as outline constraints), --min-profile-conf X.
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]) == "--no-outline") options.fit.use_outline_features = false;
+  // --options JSON: pipeline options over the defaults (services/options_json.h), first.
+  for (int i = 1; i + 1 < argc; ++i)
+    if (std::string(argv[i]) == "--options") {
+      const nlohmann::json j = nlohmann::json::parse(argv[i + 1], nullptr, false);
+      if (j.is_discarded() || !pipelineOptionsFromJson(j, &options).ok()) {
+        std::fprintf(stderr, "e2e: bad --options %s\n", argv[i + 1]);
+        return 2;
+      }
+    }
   bool mismatch = false, qa_table = false;  // --mismatch: each front with another's profile
   // --out-of-model: people drawn with all 100 of ICT's identity modes (shapes.f32, beyond the K
   // the shipped shape model carries) and photographed with random expressions (jaw open, smile,
@@ -562,13 +572,23 @@ int main(int argc, char** argv) {
             ? fc["fx"].get<double>() * std::hypot(36.0, 24.0) /
                   std::hypot(fc["width"].get<double>(), fc["height"].get<double>())
             : 0.0;
+    // The profile camera's yaw from the front one's, about the model's vertical (degrees).
+    const auto yawOf = [](const auto& cam) {
+      const auto& r = cam["rotation"];
+      return std::atan2(r[2][0].template get<double>(), -r[2][2].template get<double>()) * 180.0 /
+             M_PI;
+    };
+    const double fit_yaw = report["fit"].contains("profile_camera")
+                               ? std::abs(yawOf(report["fit"]["profile_camera"]) - yawOf(fc))
+                               : 0.0;
     std::fprintf(stderr,
                  "head %d: median %.3f mm within 100 mm of the nose tip, quality %.2f, focal %.1f "
-                 "(true %.1f) mm, perspective evidence %.1f (penalty %.1f), landmark rms %s px\n",
+                 "(true %.1f) mm, perspective evidence %.1f (penalty %.1f), landmark rms %s px, "
+                 "profile yaw %.1f (true %.1f)\n",
                  h, per_head100.back(), r->quality, fit_focal, true_focal,
                  report["fit"].value("perspective_evidence", 0.0),
                  report["fit"].value("perspective_penalty", 0.0),
-                 report["qa"]["landmark_rms_px"].dump().c_str());
+                 report["qa"]["landmark_rms_px"].dump().c_str(), fit_yaw, double(profile_yaw));
   }
   std::error_code ec;
   if (!std::getenv("E2E_KEEP")) fs::remove_all(work, ec);  // E2E_KEEP=1 keeps the photos

@@ -75,6 +75,41 @@ TEST(ModelFit, OptionsAreChecked) {
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_translation_step_scale = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_damping = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.front_anchor_drop_m = {{"ibug.30", 0.2f}}; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.profile_sigma_scale = 0; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.unconfirmed_profile_sigma_scale = 0.5f; }));
+}
+
+// A profile read with every outline point one feature too high (the nose tip found at the brow,
+// as on bearded realistic renders whose eye the read did not find) bends the head when it is
+// trusted; unconfirmed, its noise is scaled up and the front photo and the prior decide. A read
+// whose eye was found keeps its weight whatever the unconfirmed scale.
+TEST(ModelFit, UnconfirmedProfileReadIsDiscounted) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 5));
+  FitInputs misread = photos(*f, truth);
+  const float px_per_m = misread.profile.camera.fy;  // orthographic: pixels per metre
+  for (Landmark2D& l : misread.profile.landmarks)    // the skull's outline points stay right
+    if (l.id.rfind("fdp.11.", 0) != 0 && l.id.rfind("profile.neck", 0) != 0)
+      l.position.y() -= 0.03f * px_per_m;
+  misread.profile.yaw_confidence = 0;
+  ModelFitOptions trusted;
+  trusted.fit_expressions = false;
+  ModelFitOptions discounted = trusted;
+  discounted.unconfirmed_profile_sigma_scale = 100;
+  auto bent = fitShapeModel(f->tmpl, f->model, misread, trusted);
+  auto kept = fitShapeModel(f->tmpl, f->model, misread, discounted);
+  ASSERT_TRUE(bent.ok() && kept.ok());
+  const double e_bent = faceRms(*f, bent->neutral, truth),
+               e_kept = faceRms(*f, kept->neutral, truth);
+  EXPECT_LT(e_kept, 0.8 * e_bent) << e_kept * 1000 << " mm against " << e_bent * 1000;
+
+  FitInputs confirmed = misread;
+  confirmed.profile.yaw_confidence = 0.8f;
+  auto a = fitShapeModel(f->tmpl, f->model, confirmed, trusted);
+  auto b = fitShapeModel(f->tmpl, f->model, confirmed, discounted);
+  ASSERT_TRUE(a.ok() && b.ok());
+  EXPECT_EQ(a->identity, b->identity);
 }
 
 // The front anchor drop is the detector's convention: photos whose nose-bridge points sit that
