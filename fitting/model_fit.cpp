@@ -35,8 +35,12 @@ struct Landmark {
   Vec3i vertices;
   Vec3f bary;
   Vec3f offset = Vec3f::Zero();  // model frame, added to the anchor (front_anchor_drop_m)
-  float sigma_scale = 1;         // the view's factor on landmark_sigma (profile_sigma_scale)
 };
+
+// The view's factor on both sigmas (ModelFitOptions::profile_sigma_scale for the profile).
+float noiseScale(const ModelFitOptions& options, int view) {
+  return view == kProfile ? options.profile_sigma_scale : 1.0f;
+}
 
 float pixelsPerUnit(const Camera& c, const Vec3f& x) {
   if (c.projection == Projection::kOrthographic) return 0.5f * (c.fx + c.fy);
@@ -203,9 +207,8 @@ Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const Fi
       if (view == kFront)
         for (const auto& [id, drop] : options.front_anchor_drop_m)
           if (id == l.id) offset.y() = -drop;
-      const float sigma_scale = view == kProfile ? options.profile_sigma_scale : 1.0f;
-      lms.push_back({view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights,
-                     offset, sigma_scale});
+      lms.push_back(
+          {view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights, offset});
     }
   if (std::count_if(lms.begin(), lms.end(), [](const Landmark& l) { return l.view == 0; }) < 4)
     return makeError(ErrorCode::kInvalidArgument, "fitShapeModel: fewer than 4 front landmarks");
@@ -255,7 +258,7 @@ std::vector<Obs> landmarkObservations(std::span<const Landmark> lms, const Model
     o.view = l.view;
     o.pixel = l.pixel;
     o.weight = l.weight;
-    o.sigma = options.landmark_sigma * l.sigma_scale;
+    o.sigma = options.landmark_sigma * noiseScale(options, l.view);
     o.B = basisOf(mc.used, l.vertices, l.bary, mc.cols.total());
     o.p0 = pointOf(l, model.neutral);
     obs.push_back(std::move(o));
@@ -322,7 +325,7 @@ int contourObservations(const FitTemplate& tmpl, const ShapeModel& model, const 
     o.view = view;
     o.pixel = *q;
     o.weight = options.contour_weight;
-    o.sigma = options.contour_sigma * (view == kProfile ? options.profile_sigma_scale : 1.0f);
+    o.sigma = options.contour_sigma * noiseScale(options, view);
     o.along = true;
     o.dir = dir;
     o.B = mc.used.basis.block(3 * long(v), 0, 3, mc.cols.total());
