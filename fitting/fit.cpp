@@ -70,6 +70,10 @@ FitTemplate makeFitTemplate(const TemplateHead& head) {
     if (it != head.regions.end())
       t.no_contour.insert(t.no_contour.end(), it->second.begin(), it->second.end());
   }
+  for (const char* region : {"ear_l", "ear_r"}) {
+    auto it = head.regions.find(region);
+    if (it != head.regions.end()) t.ears.insert(t.ears.end(), it->second.begin(), it->second.end());
+  }
   for (int i = 0; i <= 16; ++i) t.outline_features.push_back(ibugId(i));
   t.outer_faces = head.mesh.partFaces("skin");
   std::vector<char> on_skin(size_t(head.mesh.numVertices()), 0);

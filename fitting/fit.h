@@ -89,6 +89,8 @@ struct FitTemplate {
   std::vector<int> symmetry;           // #V mirror vertex, or empty (no symmetry prior)
   std::vector<int> rigid;              // vertices moved only rigidly (eyeballs, teeth ...)
   std::vector<int> no_contour;         // vertices never matched to a silhouette (neck ...)
+  std::vector<int> ears;  // the ears' vertices: their folds turn edge-on everywhere, so the
+                          // sliding outline landmarks (ModelFitOptions) never take them
   // Inner surfaces (the mouth cavity's vertices that no skin face uses) kept
   // behind `outer_faces` (the skin) after the fit, with their #inner depths
   // behind it at rest (depthsBehindSurface); inner empty: no such step.
@@ -97,7 +99,8 @@ struct FitTemplate {
   std::vector<int> outer_faces;
   // Landmark ids (e.g. "ibug.0".."ibug.16") that lie on the silhouette of the
   // neutral head: constrained in the front view only, as photo detectors put
-  // them on the visible outline.
+  // them on the visible outline (on another person, or in perspective, the
+  // anchors can lie 10-35 mm from it: stage 1 lets them slide, ModelFitOptions).
   std::vector<std::string> outline_features;
 };
 

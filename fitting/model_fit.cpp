@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "fitting/inner_parts.h"
+#include "fitting/occluding_contour.h"
 #include "fitting/silhouette.h"
 
 namespace ph {
@@ -35,6 +36,9 @@ struct Landmark {
   Vec3i vertices;
   Vec3f bary;
   Vec3f offset = Vec3f::Zero();  // model frame, added to the anchor (front_anchor_drop_m)
+  // A front outline landmark matched to the mesh's occluding contour each round
+  // (ModelFitOptions::slide_outline_features); the anchor only says where to look.
+  bool slides = false;
 };
 
 // The view's factor on both sigmas (ModelFitOptions::profile_sigma_scale for the profile).
@@ -207,8 +211,9 @@ Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const Fi
       if (view == kFront)
         for (const auto& [id, drop] : options.front_anchor_drop_m)
           if (id == l.id) offset.y() = -drop;
-      lms.push_back(
-          {view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights, offset});
+      const bool slides = options.slide_outline_features && view == kFront && in(outline);
+      lms.push_back({view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights,
+                     offset, slides});
     }
   if (std::count_if(lms.begin(), lms.end(), [](const Landmark& l) { return l.view == 0; }) < 4)
     return makeError(ErrorCode::kInvalidArgument, "fitShapeModel: fewer than 4 front landmarks");
@@ -223,10 +228,12 @@ struct ContourSetup {
       std::make_shared<const fitting_internal::ContourTarget>(),
       std::make_shared<const fitting_internal::ContourTarget>()};
   fitting_internal::VertexFaces adjacency;
-  std::vector<char> eligible;  // per vertex: may be a silhouette vertex
-  int chin = -1;               // feature index of the chin (ibug.8), -1: none
-  std::vector<int> eyes;       // feature indices of the eye landmarks (ibug.36..47)
-  bool active() const { return use && chin >= 0 && !eyes.empty(); }
+  std::vector<char> eligible;              // per vertex: may be a silhouette vertex
+  int chin = -1;                           // feature index of the chin (ibug.8), -1: none
+  std::vector<int> eyes;                   // feature indices of the eye landmarks (ibug.36..47)
+  std::vector<std::pair<int, int>> edges;  // where outline landmarks slide: eligible, not ears
+  bool extent() const { return chin >= 0 && !eyes.empty(); }  // faceExtent can be measured
+  bool active() const { return use && extent(); }
 };
 
 ContourSetup prepareContours(const FitTemplate& tmpl, const FitInputs& inputs,
@@ -246,14 +253,20 @@ ContourSetup prepareContours(const FitTemplate& tmpl, const FitInputs& inputs,
   cs.chin = featureIndex(tmpl, "ibug.8");
   for (int i = 36; i <= 47; ++i)
     if (int f = featureIndex(tmpl, "ibug." + std::to_string(i)); f >= 0) cs.eyes.push_back(f);
+  std::vector<char> outline_eligible = cs.eligible;
+  for (int v : tmpl.ears) outline_eligible[size_t(v)] = 0;
+  cs.edges = fitting_internal::meshEdges(tmpl.mesh.triangles(), outline_eligible);
   return cs;
 }
 
-// Landmark observations (their model points do not move over the surface).
+// Landmark observations at their anchors (their model points do not move over the surface);
+// with `sliding` false, those that slide (Landmark::slides) are left to outlineObservations.
 std::vector<Obs> landmarkObservations(std::span<const Landmark> lms, const ModelColumns& mc,
-                                      const ShapeModel& model, const ModelFitOptions& options) {
+                                      const ShapeModel& model, const ModelFitOptions& options,
+                                      bool sliding = true) {
   std::vector<Obs> obs;
   for (const Landmark& l : lms) {
+    if (l.slides && !sliding) continue;
     Obs o;
     o.view = l.view;
     o.pixel = l.pixel;
@@ -336,21 +349,72 @@ int contourObservations(const FitTemplate& tmpl, const ShapeModel& model, const 
   return matched;
 }
 
-// Observations at the current shape: landmarks, then each view's silhouette (matches[view]
-// is set for the views whose silhouette was matched this round).
+// The sliding landmarks on the front view's occluding contour at the shape `pos`, appended to
+// `obs`: each pulls the contour point within outline_search_radius of its anchor that projects
+// nearest it, along the contour's image normal, so that it may slide along the outline. The
+// landmark net marks the face's edge, not a vertex: at the template's anchors the fixed points
+// read iBUG 5..11 5-9 mm inside the net's (bench/RESULTS.md). One without a contour point near
+// its anchor holds at the anchor.
+void outlineObservations(std::span<const Landmark> lms, const ModelColumns& mc,
+                         const ShapeModel& model, const ContourSetup& cs,
+                         const ModelFitOptions& options, const Camera& cam,
+                         std::span<const Vec3f> pos, std::span<const Vec3f> normals,
+                         const FaceExtent& fe, std::vector<Obs>& obs) {
+  std::vector<fitting_internal::ContourPoint> contour;
+  bool traced = false;
+  const long M = mc.cols.total();
+  for (const Landmark& l : lms) {
+    if (!l.slides) continue;
+    if (!traced) contour = fitting_internal::occludingContour(pos, normals, cs.edges, cam);
+    traced = true;
+    const fitting_internal::ContourPoint* c = fitting_internal::nearestContourPoint(
+        contour, pointOf(l, pos), options.outline_search_radius, l.pixel);
+    Obs o;
+    o.view = l.view;
+    o.pixel = l.pixel;
+    o.weight = l.weight;
+    o.sigma = options.landmark_sigma * noiseScale(options, l.view);
+    // At its anchor too, loosely (outline_anchor_sigma_scale); alone without a contour point.
+    Obs at_anchor = o;
+    at_anchor.B = basisOf(mc.used, l.vertices, l.bary, int(M));
+    at_anchor.p0 = pointOf(l, model.neutral);
+    if (c != nullptr) at_anchor.sigma *= options.outline_anchor_sigma_scale;
+    obs.push_back(std::move(at_anchor));
+    if (c == nullptr) continue;
+    const Vec2f dir =
+        cam.project(c->position + options.contour_normal_offset * fe.face_h * c->normal).head<2>() -
+        c->pixel;
+    if (dir.norm() < 1e-6f) continue;
+    o.along = true;
+    o.dir = dir.normalized();
+    o.B = (1 - c->t) * mc.used.basis.block(3 * long(c->a), 0, 3, M) +
+          c->t * mc.used.basis.block(3 * long(c->b), 0, 3, M);
+    o.p0 = (1 - c->t) * model.neutral[size_t(c->a)] + c->t * model.neutral[size_t(c->b)];
+    obs.push_back(std::move(o));
+  }
+}
+
+// Observations at the current shape: landmarks, the sliding ones on the mesh's contour, then
+// each view's silhouette (matches[view] is set for the views whose silhouette was matched this
+// round).
 std::vector<Obs> roundObservations(const FitTemplate& tmpl, const ShapeModel& model,
                                    const ModelColumns& mc, std::span<const Landmark> lms,
                                    const ContourSetup& cs, const Cameras& cameras,
                                    const ModelFitOptions& options, std::span<const Vec3f> pos,
                                    int matches[2]) {
-  std::vector<Obs> obs = landmarkObservations(lms, mc, model, options);
-  if (!cs.active()) return obs;
+  const bool slide = cs.extent() && std::any_of(lms.begin(), lms.end(),
+                                                [](const Landmark& l) { return l.slides; });
+  std::vector<Obs> obs = landmarkObservations(lms, mc, model, options, !slide);
+  if (!slide && !cs.active()) return obs;
   const FaceExtent fe = faceExtent(tmpl, cs, pos);
   const std::vector<Vec3f> normals = [&] {
     Mesh m = tmpl.mesh;
     m.setPositions(pos);
     return m.vertexNormals();
   }();
+  if (slide)
+    outlineObservations(lms, mc, model, cs, options, cameras.cams[kFront], pos, normals, fe, obs);
+  if (!cs.active()) return obs;
   for (int view = 0; view < cameras.numViews(); ++view) {
     if (cs.target[view]->empty()) continue;
     matches[view] = contourObservations(tmpl, model, mc, cs, options, view, cameras.cams[view], pos,
@@ -851,6 +915,8 @@ Status ModelFitOptions::check() const {
   if (identity_modes < 0) return bad("identity_modes must be >= 0");
   if (rounds < 1 || rounds > 50) return bad("rounds must be in 1..50");
   if (!(landmark_sigma > 0) || !(contour_sigma > 0)) return bad("sigmas must be > 0");
+  if (!(outline_search_radius > 0)) return bad("outline_search_radius must be > 0");
+  if (!(outline_anchor_sigma_scale >= 1)) return bad("outline_anchor_sigma_scale must be >= 1");
   if (!(contour_weight >= 0)) return bad("contour_weight must be >= 0");
   if (max_contour_points < 0) return bad("max_contour_points must be >= 0");
   if (!(huber > 0)) return bad("huber must be > 0");

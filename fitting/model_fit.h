@@ -125,6 +125,16 @@ struct ModelFitOptions {
   // The jaw's outline landmarks (FitTemplate::outline_features) as fixed points in the front
   // view; false leaves the jaw's outline to the silhouette term.
   bool use_outline_features = true;
+  // Those outline landmarks slide: each round they pull the mesh's occluding contour where it
+  // passes nearest them, within outline_search_radius (metres, > 0) of their anchors, instead of
+  // the anchors themselves (the net marks the face's edge, which a perspective photo or another
+  // face puts elsewhere on the head than the template's anchors). false: fixed at the anchors.
+  bool slide_outline_features = true;
+  float outline_search_radius = 0.035f;
+  // A sliding landmark still holds to its anchor, with this factor on its sigma (>= 1): the
+  // net's place along the outline is loose, not free. Both chosen on e2e (20 heads) and the
+  // realistic bench's seed 2 (bench/RESULTS.md).
+  float outline_anchor_sigma_scale = 3.0f;
   // Landmarks left out (the back of the skull is the profile's rearmost point, not a vertex).
   std::vector<std::string> excluded_features = {"fdp.11.6"};
   // Front-photo landmarks whose detector convention differs from the model's anchor: the

@@ -459,8 +459,11 @@ int main(int argc, char** argv) {
     }
     if (r && qa_table) {
       const auto& qa = report["qa"];
-      std::fprintf(stderr, "qa %d: quality %.2f scores %s lm_rms %s contour_rms %s iou %s\n", h,
-                   r->quality, qa["scores"].dump().c_str(), qa["landmark_rms_px"].dump().c_str(),
+      std::fprintf(stderr,
+                   "qa %d: quality %.2f scores %s lm_rms %s (%.4f of the face width) contour_rms "
+                   "%s iou %s\n",
+                   h, r->quality, qa["scores"].dump().c_str(), qa["landmark_rms_px"].dump().c_str(),
+                   qa.value("landmark_rms_rel_face_width", 0.0),
                    qa["contour_rms_px"].dump().c_str(), qa["silhouette_iou"].dump().c_str());
     }
     if (!r) {

@@ -4,10 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <limits>
 #include <random>
 
 #include "core/landmarks.h"
+#include "fitting/occluding_contour.h"
 #include "head/shape_model.h"
 #include "head/template_head.h"
 #include "render/renderer.h"
@@ -77,6 +79,8 @@ TEST(ModelFit, OptionsAreChecked) {
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.front_anchor_drop_m = {{"ibug.30", 0.2f}}; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.profile_sigma_scale = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.unconfirmed_profile_sigma_scale = 0.5f; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.outline_search_radius = 0; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.outline_anchor_sigma_scale = 0.5f; }));
 }
 
 // A profile read with every outline point one feature too high (the nose tip found at the brow,
@@ -121,6 +125,9 @@ TEST(ModelFit, FrontAnchorDropAbsorbsAShiftedNoseBridge) {
   const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 3));
   const FitInputs exact = photos(*f, truth);
   ModelFitOptions with_drop;
+  // Fixed jaw points: the sliding ones' nearest-contour matches can differ by a vertex between
+  // the two fits, which is not what this test measures.
+  with_drop.slide_outline_features = false;
   ModelFitOptions no_drop = with_drop;
   no_drop.front_anchor_drop_m.clear();
   ASSERT_FALSE(with_drop.front_anchor_drop_m.empty());
@@ -138,6 +145,60 @@ TEST(ModelFit, FrontAnchorDropAbsorbsAShiftedNoseBridge) {
   EXPECT_LT(d_absorbed, 0.0001) << d_absorbed * 1000 << " mm";
   // Not zero: fitHead's global fit, which places the cameras first, has no drop.
   EXPECT_LT(d_absorbed, 0.5 * d_bent) << d_absorbed * 1000 << " mm against " << d_bent * 1000;
+}
+
+// The landmark net marks the face's edge, wherever along it: front outline points moved along
+// the true head's outline (the cheeks': a frontal view sees no occluding contour at the chin)
+// fit as the exact ones do when they slide, while fixed anchors follow them and bend the face.
+TEST(ModelFit, OutlineLandmarksSlideAlongTheJaw) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 9));
+  const FitInputs exact = photos(*f, truth);
+  Mesh m = f->tmpl.mesh;
+  m.setPositions(truth);
+  const Camera& cam = exact.front.camera;
+  const auto contour = fitting_internal::occludingContour(
+      m.positions(), m.vertexNormals(), fitting_internal::meshEdges(m.triangles()), cam);
+  // The outline points on the true head's contour, where it passes nearest the anchors (on
+  // `edge`), and 8 mm further down it (on `moved`).
+  FitInputs edge = exact, moved = exact;
+  const float px_per_m = cam.fy;  // orthographic: pixels per metre
+  int n = 0;
+  for (size_t k = 0; k < exact.front.landmarks.size(); ++k) {
+    const Landmark2D& l = exact.front.landmarks[k];
+    const int i = l.id.rfind("ibug.", 0) == 0 ? std::stoi(l.id.substr(5)) : -1;
+    if (i < 0 || (i > 3 && i < 13) || i > 16) continue;  // the cheeks' outline, not the chin's
+    const Vec3f anchor = f->head.findFeature(l.id)->point.position(m);
+    const auto* at = fitting_internal::nearestContourPoint(contour, anchor, 0.03f, l.position);
+    const auto* down = fitting_internal::nearestContourPoint(
+        contour, anchor, 0.03f, l.position + Vec2f(0, 0.008f * px_per_m));
+    ASSERT_TRUE(at && down) << l.id;
+    edge.front.landmarks[k].position = at->pixel;
+    moved.front.landmarks[k].position = down->pixel;
+    ++n;
+  }
+  ASSERT_EQ(n, 8);
+  ModelFitOptions sliding = model_fit_test::exactPhotoOptions();
+  sliding.fit_expressions = false;
+  sliding.landmark_sigma = 0.001f;  // exact data: the photos, not the prior, shape the head
+  sliding.contour_sigma = 0.001f;
+  ModelFitOptions fixed = sliding;
+  fixed.slide_outline_features = false;
+  auto ref = fitShapeModel(f->tmpl, f->model, edge, sliding);
+  auto slid = fitShapeModel(f->tmpl, f->model, moved, sliding);
+  auto bent = fitShapeModel(f->tmpl, f->model, moved, fixed);
+  ASSERT_TRUE(ref.ok() && slid.ok() && bent.ok());
+  const double e_ref = faceRms(*f, ref->neutral, truth), e_slid = faceRms(*f, slid->neutral, truth),
+               e_bent = faceRms(*f, bent->neutral, truth);
+  const double d_slid = faceRms(*f, slid->neutral, ref->neutral),
+               d_bent = faceRms(*f, bent->neutral, ref->neutral);
+  std::printf(
+      "face RMS: on the edge %.3f mm, moved and sliding %.3f (%.3f from the edge's fit), moved "
+      "and fixed %.3f (%.3f)\n",
+      e_ref * 1000, e_slid * 1000, d_slid * 1000, e_bent * 1000, d_bent * 1000);
+  EXPECT_LT(e_slid, e_bent);
+  EXPECT_LT(d_slid, 0.5 * d_bent);
 }
 
 TEST(ModelFit, RecoversKnownCoefficientsFromExactLandmarks) {
