@@ -100,7 +100,7 @@ struct FitTemplate {
   // Landmark ids (e.g. "ibug.0".."ibug.16") that lie on the silhouette of the
   // neutral head: constrained in the front view only, as photo detectors put
   // them on the visible outline (on another person, or in perspective, the
-  // anchors can lie 10-35 mm from it: stage 1 lets them slide, ModelFitOptions).
+  // anchors lie off it: stage 1 lets them slide, ModelFitOptions).
   std::vector<std::string> outline_features;
 };
 

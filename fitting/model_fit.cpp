@@ -259,23 +259,27 @@ ContourSetup prepareContours(const FitTemplate& tmpl, const FitInputs& inputs,
   return cs;
 }
 
-// Landmark observations at their anchors (their model points do not move over the surface);
-// with `sliding` false, those that slide (Landmark::slides) are left to outlineObservations.
+// A landmark's observation at its anchor (its model point does not move over the surface).
+Obs anchorObservation(const Landmark& l, const ModelColumns& mc, const ShapeModel& model,
+                      const ModelFitOptions& options) {
+  Obs o;
+  o.view = l.view;
+  o.pixel = l.pixel;
+  o.weight = l.weight;
+  o.sigma = options.landmark_sigma * noiseScale(options, l.view);
+  o.B = basisOf(mc.used, l.vertices, l.bary, mc.cols.total());
+  o.p0 = pointOf(l, model.neutral);
+  return o;
+}
+
+// Landmark observations at their anchors; with `sliding` false, those that slide
+// (Landmark::slides) are left to outlineObservations.
 std::vector<Obs> landmarkObservations(std::span<const Landmark> lms, const ModelColumns& mc,
                                       const ShapeModel& model, const ModelFitOptions& options,
                                       bool sliding = true) {
   std::vector<Obs> obs;
-  for (const Landmark& l : lms) {
-    if (l.slides && !sliding) continue;
-    Obs o;
-    o.view = l.view;
-    o.pixel = l.pixel;
-    o.weight = l.weight;
-    o.sigma = options.landmark_sigma * noiseScale(options, l.view);
-    o.B = basisOf(mc.used, l.vertices, l.bary, mc.cols.total());
-    o.p0 = pointOf(l, model.neutral);
-    obs.push_back(std::move(o));
-  }
+  for (const Landmark& l : lms)
+    if (sliding || !l.slides) obs.push_back(anchorObservation(l, mc, model, options));
   return obs;
 }
 
@@ -351,36 +355,29 @@ int contourObservations(const FitTemplate& tmpl, const ShapeModel& model, const 
 
 // The sliding landmarks on the front view's occluding contour at the shape `pos`, appended to
 // `obs`: each pulls the contour point within outline_search_radius of its anchor that projects
-// nearest it, along the contour's image normal, so that it may slide along the outline. The
-// landmark net marks the face's edge, not a vertex: at the template's anchors the fixed points
-// read iBUG 5..11 5-9 mm inside the net's (bench/RESULTS.md). One without a contour point near
-// its anchor holds at the anchor.
+// nearest it, along the contour's image normal, so that it may slide along the outline: the
+// landmark net marks the face's edge, not a vertex. Each also holds to its anchor, loosely
+// (outline_anchor_sigma_scale), or fully when no contour point is near it.
 void outlineObservations(std::span<const Landmark> lms, const ModelColumns& mc,
                          const ShapeModel& model, const ContourSetup& cs,
                          const ModelFitOptions& options, const Camera& cam,
                          std::span<const Vec3f> pos, std::span<const Vec3f> normals,
                          const FaceExtent& fe, std::vector<Obs>& obs) {
-  std::vector<fitting_internal::ContourPoint> contour;
-  bool traced = false;
+  const std::vector<fitting_internal::ContourPoint> contour =
+      fitting_internal::occludingContour(pos, normals, cs.edges, cam);
   const long M = mc.cols.total();
   for (const Landmark& l : lms) {
     if (!l.slides) continue;
-    if (!traced) contour = fitting_internal::occludingContour(pos, normals, cs.edges, cam);
-    traced = true;
     const fitting_internal::ContourPoint* c = fitting_internal::nearestContourPoint(
         contour, pointOf(l, pos), options.outline_search_radius, l.pixel);
-    Obs o;
-    o.view = l.view;
-    o.pixel = l.pixel;
-    o.weight = l.weight;
-    o.sigma = options.landmark_sigma * noiseScale(options, l.view);
-    // At its anchor too, loosely (outline_anchor_sigma_scale); alone without a contour point.
+    Obs o = anchorObservation(l, mc, model, options);
+    if (c == nullptr) {
+      obs.push_back(std::move(o));
+      continue;
+    }
     Obs at_anchor = o;
-    at_anchor.B = basisOf(mc.used, l.vertices, l.bary, int(M));
-    at_anchor.p0 = pointOf(l, model.neutral);
-    if (c != nullptr) at_anchor.sigma *= options.outline_anchor_sigma_scale;
+    at_anchor.sigma *= options.outline_anchor_sigma_scale;
     obs.push_back(std::move(at_anchor));
-    if (c == nullptr) continue;
     const Vec2f dir =
         cam.project(c->position + options.contour_normal_offset * fe.face_h * c->normal).head<2>() -
         c->pixel;

@@ -132,8 +132,8 @@ struct ModelFitOptions {
   bool slide_outline_features = true;
   float outline_search_radius = 0.035f;
   // A sliding landmark still holds to its anchor, with this factor on its sigma (>= 1): the
-  // net's place along the outline is loose, not free. Both chosen on e2e (20 heads) and the
-  // realistic bench's seed 2 (bench/RESULTS.md).
+  // net's place along the outline is loose, not free. Both chosen on e2e and the realistic
+  // bench (bench/RESULTS.md).
   float outline_anchor_sigma_scale = 3.0f;
   // Landmarks left out (the back of the skull is the profile's rearmost point, not a vertex).
   std::vector<std::string> excluded_features = {"fdp.11.6"};

@@ -26,13 +26,13 @@ std::vector<ContourPoint> occludingContour(std::span<const Vec3f> positions,
                                            const Camera& camera) {
   const bool ortho = camera.projection == Projection::kOrthographic;
   const Vec3f view = camera.viewDirection(), eye = camera.position();
-  const auto facing = [&](int v) {
-    const Vec3f ray = ortho ? view : Vec3f((positions[size_t(v)] - eye).normalized());
-    return normals[size_t(v)].dot(ray);
-  };
+  // n . ray once per vertex: every vertex is on several edges.
+  std::vector<float> facing(positions.size());
+  for (size_t v = 0; v < positions.size(); ++v)
+    facing[v] = normals[v].dot(ortho ? view : Vec3f((positions[v] - eye).normalized()));
   std::vector<ContourPoint> out;
   for (const auto& [a, b] : edges) {
-    const float sa = facing(a), sb = facing(b);
+    const float sa = facing[size_t(a)], sb = facing[size_t(b)];
     if (!(sa * sb < 0)) continue;
     ContourPoint c;
     c.a = a, c.b = b;
