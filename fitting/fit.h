@@ -48,6 +48,10 @@ struct FitView {
   // head's outline: a head point inside the mask is not drawn to it, only one outside is
   // pulled in. Empty, of another size or without any skin: every boundary is the head's.
   Raster<uint8_t> skin;
+  // Factor (> 0) on the shape-prior fit's silhouette noise in this view
+  // (ModelFitOptions::contour_sigma): above 1 where the mask was cut from a busy background and
+  // its outline is to be trusted less (PipelineOptions::silhouette_trust).
+  float silhouette_sigma_scale = 1.0f;
   // Intrinsics only: `projection`, and for kPinhole fx, fy, cx, cy (see
   // Camera::focalPixelsFrom35mm). Pose, and the scale of an orthographic
   // camera, are estimated.

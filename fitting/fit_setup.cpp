@@ -1,5 +1,6 @@
 // Stage 0 of the fit: input checks, landmark-to-feature matching and the views' set-up.
 #include <algorithm>
+#include <cmath>
 #include <set>
 
 #include "fitting/internal/fit_context.h"
@@ -30,6 +31,9 @@ Status validateInputs(const FitTemplate& tmpl, const FitInputs& inputs) {
     if (!m.empty() && (m.width != fv->camera.width || m.height != fv->camera.height))
       return makeError(ErrorCode::kInvalidArgument,
                        "fitHead: mask size differs from the camera's image size");
+    if (!(fv->silhouette_sigma_scale > 0) || !std::isfinite(fv->silhouette_sigma_scale))
+      return makeError(ErrorCode::kInvalidArgument,
+                       "fitHead: silhouette_sigma_scale must be finite and > 0");
   }
   return Status::success();
 }

@@ -232,6 +232,7 @@ struct ContourSetup {
   int chin = -1;                           // feature index of the chin (ibug.8), -1: none
   std::vector<int> eyes;                   // feature indices of the eye landmarks (ibug.36..47)
   std::vector<std::pair<int, int>> edges;  // where outline landmarks slide: eligible, not ears
+  float sigma_scale[2] = {1.0f, 1.0f};     // FitView::silhouette_sigma_scale per view
   bool extent() const { return chin >= 0 && !eyes.empty(); }  // faceExtent can be measured
   bool active() const { return use && extent(); }
 };
@@ -243,8 +244,10 @@ ContourSetup prepareContours(const FitTemplate& tmpl, const FitInputs& inputs,
   const FitView* fv[2] = {&inputs.front, &inputs.profile};
   cs.use = options.contour_weight > 0 && options.max_contour_points > 0;
   if (cs.use)
-    for (int view = 0; view < num_views; ++view)
+    for (int view = 0; view < num_views; ++view) {
       cs.target[view] = fitting_internal::contourTargetOf(*fv[view]);
+      cs.sigma_scale[view] = fv[view]->silhouette_sigma_scale;
+    }
   cs.adjacency = fitting_internal::buildVertexFaces(nv, tmpl.mesh.triangles());
   cs.eligible.assign(size_t(nv), 1);
   for (int v : tmpl.rigid) cs.eligible[size_t(v)] = 0;
@@ -342,7 +345,7 @@ int contourObservations(const FitTemplate& tmpl, const ShapeModel& model, const 
     o.view = view;
     o.pixel = *q;
     o.weight = options.contour_weight;
-    o.sigma = options.contour_sigma * noiseScale(options, view);
+    o.sigma = options.contour_sigma * noiseScale(options, view) * cs.sigma_scale[view];
     o.along = true;
     o.dir = dir;
     o.B = mc.used.basis.block(3 * long(v), 0, 3, mc.cols.total());

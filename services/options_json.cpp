@@ -96,6 +96,10 @@ void toJson(Json& j, const TextureBuilderOptions& o);
 void fromJson(const Json& j, TextureBuilderOptions& o);
 void toJson(Json& j, const HeadTopOptions& o);
 void fromJson(const Json& j, HeadTopOptions& o);
+void toJson(Json& j, const BackgroundSpreadOptions& o);
+void fromJson(const Json& j, BackgroundSpreadOptions& o);
+void toJson(Json& j, const SilhouetteTrustOptions& o);
+void fromJson(const Json& j, SilhouetteTrustOptions& o);
 void toJson(Json& j, const EyeStateOptions& o);
 void fromJson(const Json& j, EyeStateOptions& o);
 void toJson(Json& j, const PlausibilityOptions& o);
@@ -1435,6 +1439,40 @@ void fromJson(const Json& j, HeadTopOptions& o) {
   get(j, "confidence", o.confidence);
 }
 
+// BackgroundSpreadOptions: 3 fields.
+static_assert(fieldCount<BackgroundSpreadOptions>() == 3,
+              "BackgroundSpreadOptions: a field is missing below");
+void toJson(Json& j, const BackgroundSpreadOptions& o) {
+  j = Json::object();
+  put(j, "band_inner", o.band_inner);
+  put(j, "band_outer", o.band_outer);
+  put(j, "min_samples", o.min_samples);
+}
+void fromJson(const Json& j, BackgroundSpreadOptions& o) {
+  get(j, "band_inner", o.band_inner);
+  get(j, "band_outer", o.band_outer);
+  get(j, "min_samples", o.min_samples);
+}
+
+// SilhouetteTrustOptions: 5 fields.
+static_assert(fieldCount<SilhouetteTrustOptions>() == 5,
+              "SilhouetteTrustOptions: a field is missing below");
+void toJson(Json& j, const SilhouetteTrustOptions& o) {
+  j = Json::object();
+  put(j, "plain_spread", o.plain_spread);
+  put(j, "busy_spread", o.busy_spread);
+  put(j, "front_max_sigma_scale", o.front_max_sigma_scale);
+  put(j, "profile_max_sigma_scale", o.profile_max_sigma_scale);
+  put(j, "band", o.band);
+}
+void fromJson(const Json& j, SilhouetteTrustOptions& o) {
+  get(j, "plain_spread", o.plain_spread);
+  get(j, "busy_spread", o.busy_spread);
+  get(j, "front_max_sigma_scale", o.front_max_sigma_scale);
+  get(j, "profile_max_sigma_scale", o.profile_max_sigma_scale);
+  get(j, "band", o.band);
+}
+
 // EyeStateOptions: 3 fields.
 static_assert(fieldCount<EyeStateOptions>() == 3, "EyeStateOptions: a field is missing below");
 void toJson(Json& j, const EyeStateOptions& o) {
@@ -1536,8 +1574,8 @@ void fromJson(const Json& j, QaOptions& o) {
   get(j, "plausibility", o.plausibility);
 }
 
-// PipelineOptions: 29 fields.
-static_assert(fieldCount<PipelineOptions>() == 29, "PipelineOptions: a field is missing below");
+// PipelineOptions: 30 fields.
+static_assert(fieldCount<PipelineOptions>() == 30, "PipelineOptions: a field is missing below");
 void toJson(Json& j, const PipelineOptions& o) {
   j = Json::object();
   put(j, "texture_size", o.texture_size);
@@ -1553,6 +1591,7 @@ void toJson(Json& j, const PipelineOptions& o) {
   put(j, "front_mask_min_face_share", o.front_mask_min_face_share);
   put(j, "front_silhouette_skin", o.front_silhouette_skin);
   put(j, "profile_silhouette_skin", o.profile_silhouette_skin);
+  put(j, "silhouette_trust", o.silhouette_trust);
   put(j, "front_only_fallback", o.front_only_fallback);
   put(j, "greyscale_max_spread", o.greyscale_max_spread);
   put(j, "front_only_on_unread_profile", o.front_only_on_unread_profile);
@@ -1584,6 +1623,7 @@ void fromJson(const Json& j, PipelineOptions& o) {
   get(j, "front_mask_min_face_share", o.front_mask_min_face_share);
   get(j, "front_silhouette_skin", o.front_silhouette_skin);
   get(j, "profile_silhouette_skin", o.profile_silhouette_skin);
+  get(j, "silhouette_trust", o.silhouette_trust);
   get(j, "front_only_fallback", o.front_only_fallback);
   get(j, "greyscale_max_spread", o.greyscale_max_spread);
   get(j, "front_only_on_unread_profile", o.front_only_on_unread_profile);

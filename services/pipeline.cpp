@@ -41,6 +41,23 @@ Status HeadTopOptions::check() const {
   return {};
 }
 
+Status SilhouetteTrustOptions::check() const {
+  if (!(plain_spread >= 0 && busy_spread > plain_spread) || !std::isfinite(busy_spread))
+    return makeError(ErrorCode::kInvalidArgument,
+                     "silhouette_trust: need 0 <= plain_spread < busy_spread");
+  for (float f : {front_max_sigma_scale, profile_max_sigma_scale})
+    if (!(f >= 1 && f <= 100))
+      return makeError(ErrorCode::kInvalidArgument,
+                       "silhouette_trust: the max sigma scales must be in [1, 100]");
+  return band.check();
+}
+
+float SilhouetteTrustOptions::sigmaScale(std::optional<float> spread, bool profile) const {
+  if (!spread) return 1.0f;
+  const float t = std::clamp((*spread - plain_spread) / (busy_spread - plain_spread), 0.0f, 1.0f);
+  return 1.0f + t * ((profile ? profile_max_sigma_scale : front_max_sigma_scale) - 1.0f);
+}
+
 Status QaOptions::check() const {
   if (!(reason_below >= 0 && reason_below <= 1) ||
       !(unregistered_profile >= 0 && unregistered_profile <= 1) ||
@@ -87,6 +104,7 @@ Status PipelineOptions::check() const {
       return makeError(ErrorCode::kInvalidArgument,
                        "front_fit_fdp holds FDP ids (fdp.G.I), not '" + id + "'");
   PH_RETURN_IF_ERROR(head_top.check());
+  PH_RETURN_IF_ERROR(silhouette_trust.check());
   PH_RETURN_IF_ERROR(qa.check());
   PH_RETURN_IF_ERROR(front.check());
   PH_RETURN_IF_ERROR(profile.check());
@@ -336,6 +354,11 @@ Expected<ProfileStage> detectProfileView(const DecodedPhotos& photos,
   }
   out.mask_small = out.result.mask;  // for the fit and QA
   out.small_scale = small.scale;
+  std::optional<float> chin_row;
+  if (const Landmark2D* chin = findLandmark(out.result.landmarks, "fdp.2.1"))
+    chin_row = chin->position.y() * small.scale;
+  out.background_spread =
+      backgroundSpread(profile, out.mask_small, options.silhouette_trust.band, chin_row);
   out.result.mask = upscaleMask(out.result.mask, profile.width, profile.height);
   return out;
 }
@@ -388,6 +411,10 @@ FrontMask segmentFront(const Image& front, const FrontLandmarks& lm,
     out.small = std::move(*seg);
     out.small_scale = small.scale;
     out.full = upscaleMask(out.small, front.width, front.height);
+    std::optional<float> chin_row;
+    if (lm.ibug.size() > 8) chin_row = lm.ibug[8].position.y() * small.scale;
+    out.background_spread =
+        backgroundSpread(front, out.small, options.silhouette_trust.band, chin_row);
     if (options.front_silhouette_skin) {
       Landmarks2D ibug = lm.ibug;
       for (Landmark2D& l : ibug) l.position *= small.scale;
@@ -405,6 +432,7 @@ FitView frontFitView(const DecodedPhotos& photos, FrontStage& front, const Front
   FitView v;
   v.mask = mask.small;
   v.skin = mask.skin_small;  // FitView::skin
+  v.silhouette_sigma_scale = options.silhouette_trust.sigmaScale(mask.background_spread, false);
   v.camera = scaledCamera(intrinsicsFor(photos.front, photos.front_info), s,
                           int(std::lround(photos.front.width * s)),
                           int(std::lround(photos.front.height * s)));
@@ -463,6 +491,7 @@ FitView profileFitView(const DecodedPhotos& photos, const ProfileStage& profile,
   v.mask = profile.mask_small;
   // Hair and clothing inside the silhouette are not the skull's outline (FitView::skin).
   if (options.profile_silhouette_skin) v.skin = profile.result.skin_mask;
+  v.silhouette_sigma_scale = options.silhouette_trust.sigmaScale(profile.background_spread, true);
   v.yaw_deg = profile.result.yaw_deg;  // the fit's camera prior (CameraPriorOptions)
   v.yaw_confidence = profile.result.yaw_confidence;
   for (const std::string& id : profile.corrected) v.pinned.push_back(id);
@@ -712,8 +741,8 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   auto glb = writeHeadGlb(m.head, *fit, *tex, *face_rig, o, outputs.glb);
   if (!glb) return glb.error();
   clock.start("qa");
-  const BuildRecord record{*photos,   *front, *profile,  *fit,       *tex,
-                           *face_rig, *glb,   prior_fit, &*plausible};
+  const BuildRecord record{*photos, *front,    *profile,    *fit,        *tex, *face_rig,
+                           *glb,    prior_fit, &*plausible, &front_mask, &o};
   const QaResult qa = assessBuild(record, front_mask, o.qa);
   addBuildReport(record, qa, outputs.glb.string(), &report);
   if (o.thumbnails && !outputs.thumbnail_dir.empty()) {

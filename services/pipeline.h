@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <nlohmann/json_fwd.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "core/error.h"
 #include "fitting/fit.h"
 #include "fitting/model_fit.h"
+#include "landmarks/background_spread.h"
 #include "landmarks/front_eyes.h"
 #include "landmarks/front_landmarks.h"
 #include "landmarks/profile_landmarks.h"
@@ -56,6 +58,26 @@ struct HeadTopOptions {
   float confidence = 0.8f;  // of the point, for the fit's weights
 
   Status check() const;
+};
+
+// Each view's silhouette noise from how busy the background next to its head mask is
+// (landmarks/background_spread.h): a mask cut against a plain wall follows the head's outline,
+// while one cut from a photographic or cluttered background often takes in some of it or leaves
+// out some head, and the fit should lean on it less (bench/RESULTS.md, realistic).
+struct SilhouetteTrustOptions {
+  // The spread (8-bit levels) at or below which a background is plain (factor 1) and at or
+  // above which it is busy (the view's max factor), linear between: a plain wall reads about
+  // its JPEG noise, photographic and cluttered backgrounds tens of levels.
+  float plain_spread = 8.0f;
+  float busy_spread = 40.0f;
+  // The factors on ModelFitOptions::contour_sigma for a busy background, per view; 1: off.
+  float front_max_sigma_scale = 2.0f;
+  float profile_max_sigma_scale = 2.0f;
+  BackgroundSpreadOptions band;
+
+  Status check() const;
+  // FitView::silhouette_sigma_scale for a view's spread (nullopt: unmeasured, 1).
+  float sigmaScale(std::optional<float> spread, bool profile) const;
 };
 
 // Plausibility checks of the fitted head (services/plausibility.cpp; docs/report.md
@@ -162,6 +184,7 @@ struct PipelineOptions {
   // silhouette term is not drawn to hair or clothing over the head's outline (FitView::skin).
   bool front_silhouette_skin = true;
   bool profile_silhouette_skin = true;
+  SilhouetteTrustOptions silhouette_trust;
   // When the profile stage fails (NO_HEAD, HEAD_CROPPED, WRONG_VIEW) on a photo in which the
   // face search sees a face turned away and no frontal one, build from the front photo alone:
   // depth from the shape prior; QA's profile component and the report's `fallback` say why. A

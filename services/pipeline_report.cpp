@@ -298,6 +298,15 @@ void addBuildReport(const BuildRecord& r, const QaResult& qa, const std::string&
     report["fit"]["perspective_penalty"] = r.stage1->perspective_penalty;
     report["fit"]["profile_unconfirmed"] = r.stage1->profile_unconfirmed;
   }
+  if (r.front_mask && r.options) {  // each view's silhouette trust (SilhouetteTrustOptions)
+    const SilhouetteTrustOptions& st = r.options->silhouette_trust;
+    auto trust = [&](std::optional<float> spread, bool profile) {
+      return Json{{"background_spread", spread ? Json(*spread) : Json()},
+                  {"sigma_scale", st.sigmaScale(spread, profile)}};
+    };
+    report["fit"]["silhouette_trust"] = {{"front", trust(r.front_mask->background_spread, false)},
+                                         {"profile", trust(r.profile.background_spread, true)}};
+  }
   report["output"] = Json{{"glb", glb_path},
                           {"glb_bytes", r.glb.bytes.size()},
                           {"morph_targets", r.rig.targets.size()}};

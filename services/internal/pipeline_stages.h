@@ -43,6 +43,7 @@ struct ProfileStage {
   // Set when the profile stage failed and the head is built from the front photo alone
   // (PipelineOptions::front_only_fallback): the profile stage's error.
   std::string fallback_error;
+  std::optional<float> background_spread;  // next to mask_small (landmarks/background_spread.h)
 };
 
 // The front photo's head mask; empty where the photo could not be segmented.
@@ -50,6 +51,7 @@ struct FrontMask {
   Raster<uint8_t> full, small;
   Raster<uint8_t> skin_small;  // the skin in `small` (frontSkinMask); empty: not labelled
   float small_scale = 1.0f;    // segmentation copy / photo pixels
+  std::optional<float> background_spread;  // next to `small` (landmarks/background_spread.h)
 };
 
 // The GLB as written, and the mesh in it (the atlas UVs, the eyes' stock UVs).
@@ -76,6 +78,8 @@ struct BuildRecord {
   const GlbStage& glb;
   const ModelFitResult* stage1 = nullptr;  // the shape prior's fit; null when it did not run
   const PlausibilityCheck* plausibility = nullptr;  // of the head as written
+  const FrontMask* front_mask = nullptr;
+  const PipelineOptions* options = nullptr;  // the build's
 };
 
 // The top of the head (fdp.11.4) in the front photo from its head mask: the highest mask

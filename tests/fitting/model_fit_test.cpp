@@ -116,6 +116,53 @@ TEST(ModelFit, UnconfirmedProfileReadIsDiscounted) {
   EXPECT_EQ(a->identity, b->identity);
 }
 
+// A front mask that took in the background beside one cheek (a wall the colour of the skin)
+// widens the face when trusted; with the view's silhouette noise scaled up
+// (FitView::silhouette_sigma_scale) the landmarks and the prior decide. A scale of 1 is the
+// unscaled fit, to the bit, and a scale that is not > 0 is refused.
+TEST(ModelFit, ADistrustedSilhouetteBendsTheHeadLess) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 7));
+  const FitInputs exact = photos(*f, truth);
+  FitInputs merged = exact;
+  Raster<uint8_t>& m = merged.front.mask;
+  const float px_per_m = exact.front.camera.fy;  // orthographic: pixels per metre
+  const int grow = int(0.008f * px_per_m);       // 8 mm of background beside the left cheek
+  Raster<uint8_t> grown = m;
+  for (int y = 0; y < m.height; ++y)
+    for (int x = 0; x < m.width / 2; ++x)
+      for (int d = 1; d <= grow && x + d < m.width; ++d)
+        if (m.at(x + d, y) >= 128) grown.at(x, y) = 255;
+  m = grown;
+  ModelFitOptions o;
+  o.fit_expressions = false;
+  auto bent = fitShapeModel(f->tmpl, f->model, merged, o);
+  FitInputs distrusted = merged;
+  distrusted.front.silhouette_sigma_scale = 4;
+  auto kept = fitShapeModel(f->tmpl, f->model, distrusted, o);
+  auto clean = fitShapeModel(f->tmpl, f->model, exact, o);
+  ASSERT_TRUE(bent.ok() && kept.ok() && clean.ok());
+  // What the merged background costs over the exact mask's fit.
+  const double e_clean = faceRms(*f, clean->neutral, truth);
+  const double e_bent = faceRms(*f, bent->neutral, truth) - e_clean,
+               e_kept = faceRms(*f, kept->neutral, truth) - e_clean;
+  EXPECT_GT(e_bent, 0.0001) << "the merged background did not bend the head";
+  EXPECT_LT(e_kept, 0.5 * e_bent) << e_kept * 1000 << " mm against " << e_bent * 1000
+                                  << " over the exact mask's " << e_clean * 1000;
+
+  FitInputs unit = merged;
+  unit.front.silhouette_sigma_scale = 1;
+  auto same = fitShapeModel(f->tmpl, f->model, unit, o);
+  ASSERT_TRUE(same.ok());
+  EXPECT_EQ(same->identity, bent->identity);
+  FitInputs bad = merged;
+  bad.front.silhouette_sigma_scale = 0;
+  auto refused = fitShapeModel(f->tmpl, f->model, bad, o);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
+}
+
 // The front anchor drop is the detector's convention: photos whose nose-bridge points sit that
 // far below the exact anchors fit to the head that exact photos give without the drop, and the
 // same photos without the drop bend the head.

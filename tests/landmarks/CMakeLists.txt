@@ -1,6 +1,6 @@
 photohead_add_test(landmarks_test
   SOURCES landmark68_net_test.cpp front_landmarks_test.cpp front_detection_test.cpp cv_image_test.cpp
-          front_eyes_test.cpp
+          front_eyes_test.cpp background_spread_test.cpp
   LIBS photohead_landmarks photohead_opencv nlohmann_json::nlohmann_json)
 target_compile_definitions(landmarks_test PRIVATE PHOTOHEAD_NPM_DIR="${PROJECT_SOURCE_DIR}/.cache/npm")
 

@@ -146,6 +146,13 @@ TEST_F(PipelineTest, BuildsAValidRiggedGlbWithAReport) {
   EXPECT_GT(report["qa"]["silhouette_iou"][1].get<double>(), 0.8);
   EXPECT_EQ(report["front"]["ibug"].size(), 68u);
   EXPECT_GT(report["fdp_model"].size(), 30u);
+  // synth's photos have a plain backdrop: both silhouettes keep their full weight.
+  for (const char* view : {"front", "profile"}) {
+    const auto& st = report["fit"]["silhouette_trust"][view];
+    ASSERT_TRUE(st["background_spread"].is_number()) << view;
+    EXPECT_LT(st["background_spread"].get<double>(), SilhouetteTrustOptions{}.plain_spread);
+    EXPECT_DOUBLE_EQ(st["sigma_scale"].get<double>(), 1.0) << view;
+  }
   // The top of the head in the front photo comes from its silhouette, where the truth has it.
   auto truth = synth::readGroundTruthLandmarks(dir_ / "front.json");
   ASSERT_TRUE(truth.ok());
@@ -383,6 +390,22 @@ TEST_F(PipelineTest, LandmarkCorrectionsMoveTheRefittedHead) {
       << proportion(fit_after) << " vs " << proportion(fit_before);
 }
 
+// A view's silhouette noise factor: 1 up to a plain background's spread, each view's max from a
+// busy one's, linear between; 1 when the spread was not measured.
+TEST(PipelineOptions, SilhouetteTrustFollowsTheBackgroundSpread) {
+  SilhouetteTrustOptions o;
+  o.plain_spread = 10;
+  o.busy_spread = 30;
+  o.front_max_sigma_scale = 3;
+  o.profile_max_sigma_scale = 2;
+  EXPECT_FLOAT_EQ(o.sigmaScale(std::nullopt, false), 1.0f);
+  EXPECT_FLOAT_EQ(o.sigmaScale(5.0f, false), 1.0f);
+  EXPECT_FLOAT_EQ(o.sigmaScale(20.0f, false), 2.0f);
+  EXPECT_FLOAT_EQ(o.sigmaScale(20.0f, true), 1.5f);
+  EXPECT_FLOAT_EQ(o.sigmaScale(90.0f, false), 3.0f);
+  EXPECT_FLOAT_EQ(o.sigmaScale(90.0f, true), 2.0f);
+}
+
 TEST(PipelineOptions, Checked) {
   PipelineOptions o;
   EXPECT_TRUE(o.check().ok());
@@ -403,6 +426,15 @@ TEST(PipelineOptions, Checked) {
   EXPECT_EQ(q.check().code(), ErrorCode::kInvalidArgument);
   q = PipelineOptions{};
   q.head_top.confidence = 0.0f;
+  EXPECT_EQ(q.check().code(), ErrorCode::kInvalidArgument);
+  q = PipelineOptions{};
+  q.silhouette_trust.busy_spread = q.silhouette_trust.plain_spread;
+  EXPECT_EQ(q.check().code(), ErrorCode::kInvalidArgument);
+  q = PipelineOptions{};
+  q.silhouette_trust.profile_max_sigma_scale = 0.5f;
+  EXPECT_EQ(q.check().code(), ErrorCode::kInvalidArgument);
+  q = PipelineOptions{};
+  q.silhouette_trust.band.band_inner = -0.01f;
   EXPECT_EQ(q.check().code(), ErrorCode::kInvalidArgument);
   q = PipelineOptions{};
   q.rig.shape.nose_radius = -1.0f;
