@@ -334,6 +334,17 @@ Expected<FrontStage> detectFront(FrontLandmarker& landmarker, const DecodedPhoto
   return out;
 }
 
+// A view's silhouette trust from the background next to its head mask (`mask` a segmentation
+// copy of `photo`; rows below `chin_row`, mask pixels, are not read).
+SilhouetteTrust silhouetteTrust(const Image& photo, const Raster<uint8_t>& mask,
+                                std::optional<float> chin_row, bool profile,
+                                const SilhouetteTrustOptions& options) {
+  SilhouetteTrust t;
+  t.background_spread = backgroundSpread(photo, mask, options.band, chin_row);
+  t.sigma_scale = options.sigmaScale(t.background_spread, profile);
+  return t;
+}
+
 // Profile landmarks and head silhouette, detected on the segmentation copy.
 Expected<ProfileStage> detectProfileView(const DecodedPhotos& photos,
                                          const PipelineOptions& options,
@@ -357,8 +368,7 @@ Expected<ProfileStage> detectProfileView(const DecodedPhotos& photos,
   std::optional<float> chin_row;
   if (const Landmark2D* chin = findLandmark(out.result.landmarks, "fdp.2.1"))
     chin_row = chin->position.y() * small.scale;
-  out.background_spread =
-      backgroundSpread(profile, out.mask_small, options.silhouette_trust.band, chin_row);
+  out.trust = silhouetteTrust(profile, out.mask_small, chin_row, true, options.silhouette_trust);
   out.result.mask = upscaleMask(out.result.mask, profile.width, profile.height);
   return out;
 }
@@ -413,8 +423,7 @@ FrontMask segmentFront(const Image& front, const FrontLandmarks& lm,
     out.full = upscaleMask(out.small, front.width, front.height);
     std::optional<float> chin_row;
     if (lm.ibug.size() > 8) chin_row = lm.ibug[8].position.y() * small.scale;
-    out.background_spread =
-        backgroundSpread(front, out.small, options.silhouette_trust.band, chin_row);
+    out.trust = silhouetteTrust(front, out.small, chin_row, false, options.silhouette_trust);
     if (options.front_silhouette_skin) {
       Landmarks2D ibug = lm.ibug;
       for (Landmark2D& l : ibug) l.position *= small.scale;
@@ -432,7 +441,7 @@ FitView frontFitView(const DecodedPhotos& photos, FrontStage& front, const Front
   FitView v;
   v.mask = mask.small;
   v.skin = mask.skin_small;  // FitView::skin
-  v.silhouette_sigma_scale = options.silhouette_trust.sigmaScale(mask.background_spread, false);
+  v.silhouette_sigma_scale = mask.trust.sigma_scale;
   v.camera = scaledCamera(intrinsicsFor(photos.front, photos.front_info), s,
                           int(std::lround(photos.front.width * s)),
                           int(std::lround(photos.front.height * s)));
@@ -491,7 +500,7 @@ FitView profileFitView(const DecodedPhotos& photos, const ProfileStage& profile,
   v.mask = profile.mask_small;
   // Hair and clothing inside the silhouette are not the skull's outline (FitView::skin).
   if (options.profile_silhouette_skin) v.skin = profile.result.skin_mask;
-  v.silhouette_sigma_scale = options.silhouette_trust.sigmaScale(profile.background_spread, true);
+  v.silhouette_sigma_scale = profile.trust.sigma_scale;
   v.yaw_deg = profile.result.yaw_deg;  // the fit's camera prior (CameraPriorOptions)
   v.yaw_confidence = profile.result.yaw_confidence;
   for (const std::string& id : profile.corrected) v.pinned.push_back(id);
@@ -741,9 +750,9 @@ Expected<BuildSummary> Pipeline::build(const fs::path& front_path, const fs::pat
   auto glb = writeHeadGlb(m.head, *fit, *tex, *face_rig, o, outputs.glb);
   if (!glb) return glb.error();
   clock.start("qa");
-  const BuildRecord record{*photos, *front,    *profile,    *fit,        *tex, *face_rig,
-                           *glb,    prior_fit, &*plausible, &front_mask, &o};
-  const QaResult qa = assessBuild(record, front_mask, o.qa);
+  const BuildRecord record{*photos, *front,    *profile, front_mask, *fit,
+                           *tex,    *face_rig, *glb,     prior_fit,  &*plausible};
+  const QaResult qa = assessBuild(record, o.qa);
   addBuildReport(record, qa, outputs.glb.string(), &report);
   if (o.thumbnails && !outputs.thumbnail_dir.empty()) {
     clock.start("thumbnails");

@@ -145,8 +145,9 @@ double qualityFromPrediction(const BuildRecord& r, float face_width, const QaOpt
 
 }  // namespace
 
-QaResult assessBuild(const BuildRecord& r, const FrontMask& front_mask, const QaOptions& o) {
+QaResult assessBuild(const BuildRecord& r, const QaOptions& o) {
   const FitResult& fit = r.fit;
+  const FrontMask& front_mask = r.front_mask;
   const TextureStats& st = r.texture.stats;
   const FaceQuality& face = r.front.landmarks.quality;
   const float face_width = std::max(1.0f, face.face_width_px);
@@ -298,15 +299,12 @@ void addBuildReport(const BuildRecord& r, const QaResult& qa, const std::string&
     report["fit"]["perspective_penalty"] = r.stage1->perspective_penalty;
     report["fit"]["profile_unconfirmed"] = r.stage1->profile_unconfirmed;
   }
-  if (r.front_mask && r.options) {  // each view's silhouette trust (SilhouetteTrustOptions)
-    const SilhouetteTrustOptions& st = r.options->silhouette_trust;
-    auto trust = [&](std::optional<float> spread, bool profile) {
-      return Json{{"background_spread", spread ? Json(*spread) : Json()},
-                  {"sigma_scale", st.sigmaScale(spread, profile)}};
-    };
-    report["fit"]["silhouette_trust"] = {{"front", trust(r.front_mask->background_spread, false)},
-                                         {"profile", trust(r.profile.background_spread, true)}};
-  }
+  auto trust = [](const SilhouetteTrust& t) {
+    return Json{{"background_spread", t.background_spread ? Json(*t.background_spread) : Json()},
+                {"sigma_scale", t.sigma_scale}};
+  };
+  report["fit"]["silhouette_trust"] = {{"front", trust(r.front_mask.trust)},
+                                       {"profile", trust(r.profile.trust)}};
   report["output"] = Json{{"glb", glb_path},
                           {"glb_bytes", r.glb.bytes.size()},
                           {"morph_targets", r.rig.targets.size()}};

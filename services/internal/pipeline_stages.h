@@ -35,6 +35,14 @@ struct FrontStage {
 };
 
 // Profile landmarks (photo pixels) and head mask, at photo size and at segmentation size.
+// A view's silhouette trust (PipelineOptions::silhouette_trust), measured where its head mask
+// is made: the background's spread next to the mask (nullopt: no mask) and the factor it puts
+// on the view's silhouette noise (FitView::silhouette_sigma_scale).
+struct SilhouetteTrust {
+  std::optional<float> background_spread;
+  float sigma_scale = 1.0f;
+};
+
 struct ProfileStage {
   ProfileResult result;  // mask: photo size
   Raster<uint8_t> mask_small;
@@ -43,7 +51,7 @@ struct ProfileStage {
   // Set when the profile stage failed and the head is built from the front photo alone
   // (PipelineOptions::front_only_fallback): the profile stage's error.
   std::string fallback_error;
-  std::optional<float> background_spread;  // next to mask_small (landmarks/background_spread.h)
+  SilhouetteTrust trust;  // of mask_small
 };
 
 // The front photo's head mask; empty where the photo could not be segmented.
@@ -51,7 +59,7 @@ struct FrontMask {
   Raster<uint8_t> full, small;
   Raster<uint8_t> skin_small;  // the skin in `small` (frontSkinMask); empty: not labelled
   float small_scale = 1.0f;    // segmentation copy / photo pixels
-  std::optional<float> background_spread;  // next to `small` (landmarks/background_spread.h)
+  SilhouetteTrust trust;       // of `small`
 };
 
 // The GLB as written, and the mesh in it (the atlas UVs, the eyes' stock UVs).
@@ -72,14 +80,13 @@ struct BuildRecord {
   const DecodedPhotos& photos;
   const FrontStage& front;
   const ProfileStage& profile;
+  const FrontMask& front_mask;
   const FitResult& fit;
   const TextureResult& texture;
   const rig::FaceRig& rig;
   const GlbStage& glb;
   const ModelFitResult* stage1 = nullptr;  // the shape prior's fit; null when it did not run
   const PlausibilityCheck* plausibility = nullptr;  // of the head as written
-  const FrontMask* front_mask = nullptr;
-  const PipelineOptions* options = nullptr;  // the build's
 };
 
 // The top of the head (fdp.11.4) in the front photo from its head mask: the highest mask
@@ -102,7 +109,7 @@ FrontOnlyReason frontOnlyReason(ErrorCode profile_error, ErrorCode face_search,
 Camera scaledCamera(Camera c, float scale, int width, int height);
 
 // QA figures and scores (docs/report.md); renders the fitted head for the silhouette IoU.
-QaResult assessBuild(const BuildRecord& r, const FrontMask& front_mask, const QaOptions& options);
+QaResult assessBuild(const BuildRecord& r, const QaOptions& options);
 
 // The report's stage sections (photos, front, profile, corrected_landmarks, texture_cpu_ms,
 // qa, fdp_model, fapu_reference_m, fit, output) into `report`.
