@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 #include <string_view>
 
 #include "fitting/inner_parts.h"
@@ -39,6 +40,10 @@ struct Landmark {
   // A front outline landmark matched to the mesh's occluding contour each round
   // (ModelFitOptions::slide_outline_features); the anchor only says where to look.
   bool slides = false;
+  // Only the residual along `across` (unit, image) counts: a point between the ends of a
+  // feature's contour (ModelFitOptions::slide_contour_features).
+  bool across_only = false;
+  Vec2f across = Vec2f::Zero();
 };
 
 // The view's factor on both sigmas (ModelFitOptions::profile_sigma_scale for the profile).
@@ -188,6 +193,39 @@ Expected<Cameras> initialCameras(const FitTemplate& tmpl, const ShapeModel& mode
   return c;
 }
 
+// The iBUG points between the ends of a contour, with the neighbours whose chord gives the
+// contour's direction there.
+struct ContourPoint {
+  int point, before, after;
+};
+constexpr ContourPoint kContourPoints[] = {
+    {18, 17, 19}, {19, 18, 20}, {20, 19, 21}, {23, 22, 24}, {24, 23, 25}, {25, 24, 26},
+    {37, 36, 38}, {38, 37, 39}, {40, 39, 41}, {41, 40, 36}, {43, 42, 44}, {44, 43, 45},
+    {46, 45, 47}, {47, 46, 42}, {49, 48, 50}, {50, 49, 51}, {52, 51, 53}, {53, 52, 54},
+    {55, 54, 56}, {56, 55, 57}, {58, 57, 59}, {59, 58, 48}, {61, 60, 62}, {63, 62, 64},
+    {65, 64, 66}, {67, 66, 60}};
+
+// The unit image normal of the front contour through `id`, from its neighbours' detections;
+// nullopt when `id` is not between the ends of a contour or a neighbour is missing.
+std::optional<Vec2f> contourNormal(const FitView& front, std::string_view id) {
+  const auto find = [&](int i) -> const Landmark2D* {
+    const std::string want = "ibug." + std::to_string(i);
+    for (const Landmark2D& l : front.landmarks)
+      if (l.id == want && l.confidence > 0 && l.position.allFinite()) return &l;
+    return nullptr;
+  };
+  for (const ContourPoint& c : kContourPoints) {
+    if (id != "ibug." + std::to_string(c.point)) continue;
+    const Landmark2D* a = find(c.before);
+    const Landmark2D* b = find(c.after);
+    if (!a || !b) return std::nullopt;
+    const Vec2f t = b->position - a->position;
+    if (!(t.norm() > 0)) return std::nullopt;
+    return Vec2f(-t.y(), t.x()) / t.norm();
+  }
+  return std::nullopt;
+}
+
 // Landmark matches, as fitHead makes them.
 Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const FitInputs& inputs,
                                                const ModelFitOptions& options,
@@ -205,7 +243,8 @@ Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const Fi
       };
       if (in(options.excluded_features)) continue;
       if (in(outline) && (view == kProfile || !options.use_outline_features)) continue;
-      const float pin = in(fv[view]->pinned) ? camera_init.pinned_landmark_weight : 1.0f;
+      const bool placed = in(fv[view]->pinned);
+      const float pin = placed ? camera_init.pinned_landmark_weight : 1.0f;
       const SurfacePoint& sp = tmpl.features[size_t(fi)].point;
       Vec3f offset = Vec3f::Zero();
       if (view == kFront)
@@ -214,6 +253,12 @@ Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const Fi
       const bool slides = options.slide_outline_features && view == kFront && in(outline);
       lms.push_back({view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights,
                      offset, slides});
+      // A reviewer's placed point counts whole: its place along the contour is theirs.
+      if (options.slide_contour_features && view == kFront && !placed)
+        if (auto n = contourNormal(*fv[view], l.id)) {
+          lms.back().across_only = true;
+          lms.back().across = *n;
+        }
     }
   if (std::count_if(lms.begin(), lms.end(), [](const Landmark& l) { return l.view == 0; }) < 4)
     return makeError(ErrorCode::kInvalidArgument, "fitShapeModel: fewer than 4 front landmarks");
@@ -272,6 +317,8 @@ Obs anchorObservation(const Landmark& l, const ModelColumns& mc, const ShapeMode
   o.sigma = options.landmark_sigma * noiseScale(options, l.view);
   o.B = basisOf(mc.used, l.vertices, l.bary, mc.cols.total());
   o.p0 = pointOf(l, model.neutral);
+  o.along = l.across_only;
+  o.dir = l.across;
   return o;
 }
 

@@ -135,6 +135,14 @@ struct ModelFitOptions {
   // net's place along the outline is loose, not free. Both chosen on e2e and the realistic
   // bench (bench/RESULTS.md).
   float outline_anchor_sigma_scale = 3.0f;
+  // Front landmarks between the ends of a feature's contour (the lids, brows and lips: iBUG 18-20,
+  // 23-25, 37, 38, 40, 41, 43, 44, 46, 47, 49, 50, 52, 53, 55, 56, 58, 59, 61, 63, 65, 67) count
+  // only across that contour, whose direction the net's neighbouring points give. Where along a
+  // lid or lip line such a point sits is the annotation's convention, not the face's shape
+  // (geometric morphometrics' sliding semilandmarks, Bookstein 1997); the corners, the ends and
+  // the midline points keep both components. Off: it gains on e2e's clean renders but loses on
+  // the realistic bench, where the jaw's outline points then weigh more (bench/RESULTS.md).
+  bool slide_contour_features = false;
   // Landmarks left out (the back of the skull is the profile's rearmost point, not a vertex).
   std::vector<std::string> excluded_features = {"fdp.11.6"};
   // Front-photo landmarks whose detector convention differs from the model's anchor: the

@@ -469,8 +469,8 @@ void fromJson(const Json& j, FocalEstimateOptions& o) {
   get(j, "max_selected_35mm", o.max_selected_35mm);
 }
 
-// ModelFitOptions: 29 fields.
-static_assert(fieldCount<ModelFitOptions>() == 29, "ModelFitOptions: a field is missing below");
+// ModelFitOptions: 30 fields.
+static_assert(fieldCount<ModelFitOptions>() == 30, "ModelFitOptions: a field is missing below");
 void toJson(Json& j, const ModelFitOptions& o) {
   j = Json::object();
   put(j, "identity_modes", o.identity_modes);
@@ -487,6 +487,7 @@ void toJson(Json& j, const ModelFitOptions& o) {
   put(j, "slide_outline_features", o.slide_outline_features);
   put(j, "outline_search_radius", o.outline_search_radius);
   put(j, "outline_anchor_sigma_scale", o.outline_anchor_sigma_scale);
+  put(j, "slide_contour_features", o.slide_contour_features);
   put(j, "excluded_features", o.excluded_features);
   put(j, "front_anchor_drop_m", o.front_anchor_drop_m);
   put(j, "profile_sigma_scale", o.profile_sigma_scale);
@@ -518,6 +519,7 @@ void fromJson(const Json& j, ModelFitOptions& o) {
   get(j, "slide_outline_features", o.slide_outline_features);
   get(j, "outline_search_radius", o.outline_search_radius);
   get(j, "outline_anchor_sigma_scale", o.outline_anchor_sigma_scale);
+  get(j, "slide_contour_features", o.slide_contour_features);
   get(j, "excluded_features", o.excluded_features);
   get(j, "front_anchor_drop_m", o.front_anchor_drop_m);
   get(j, "profile_sigma_scale", o.profile_sigma_scale);

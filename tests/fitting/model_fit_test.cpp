@@ -194,6 +194,62 @@ TEST(ModelFit, FrontAnchorDropAbsorbsAShiftedNoseBridge) {
   EXPECT_LT(d_absorbed, 0.5 * d_bent) << d_absorbed * 1000 << " mm against " << d_bent * 1000;
 }
 
+// Where along a lid, brow or lip line the net puts the points between its ends is its own
+// convention: those points moved 3 mm along their contour (toward one end, as the landmark net
+// squeezes the lips' points toward the mouth's middle) fit as the exact ones do when they count
+// only across the contour, and bend the face when both components count. Moved 1.5 mm across
+// instead, they still move the fit.
+TEST(ModelFit, ContourLandmarksCountOnlyAcrossTheirContour) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 4));
+  const FitInputs exact = photos(*f, truth);
+  ModelFitOptions across = model_fit_test::exactPhotoOptions();
+  across.fit_expressions = false;
+  across.landmark_sigma = 0.001f;  // exact data: the photos, not the prior, shape the head
+  across.contour_sigma = 0.001f;
+  across.slide_outline_features = false;  // as in FrontAnchorDropAbsorbsAShiftedNoseBridge
+  across.slide_contour_features = true;
+  ModelFitOptions both = across;
+  both.slide_contour_features = false;
+  const auto at = [](const FitInputs& in, int i) {
+    for (const Landmark2D& l : in.front.landmarks)
+      if (l.id == "ibug." + std::to_string(i)) return l.position;
+    return Vec2f(Vec2f::Constant(std::numeric_limits<float>::quiet_NaN()));
+  };
+  // Between-the-ends points with the neighbours that give their contour's direction.
+  const int points[][3] = {{19, 18, 20}, {24, 23, 25}, {37, 36, 38}, {44, 43, 45}, {49, 48, 50},
+                           {50, 49, 51}, {52, 51, 53}, {53, 52, 54}, {56, 55, 57}, {58, 57, 59},
+                           {61, 60, 62}, {63, 62, 64}, {65, 64, 66}, {67, 66, 60}};
+  const float step = 0.003f * exact.front.camera.fy;  // orthographic: pixels per metre
+  FitInputs along = exact, off = exact;
+  for (const auto& p : points) {
+    const Vec2f t = (at(exact, p[2]) - at(exact, p[1])).normalized();
+    ASSERT_TRUE(t.allFinite()) << "ibug." << p[0];
+    const Vec2f n(-t.y(), t.x());
+    for (FitInputs* in : {&along, &off})
+      for (Landmark2D& l : in->front.landmarks)
+        if (l.id == "ibug." + std::to_string(p[0]))
+          l.position += in == &along ? Vec2f(step * t) : Vec2f(0.5f * step * n);
+  }
+  auto ref = fitShapeModel(f->tmpl, f->model, exact, across);
+  ASSERT_TRUE(ref.ok()) << ref.error().toString();
+  auto ref_both = fitShapeModel(f->tmpl, f->model, exact, both);
+  ASSERT_TRUE(ref_both.ok()) << ref_both.error().toString();
+  const double slid = movedFrom(*f, *ref, along, across);
+  const double bent = movedFrom(*f, *ref_both, along, both);
+  std::printf(
+      "face RMS from the exact fit: moved along %.3f mm (both components %.3f), across "
+      "%.3f (%.3f)\n",
+      slid * 1000, bent * 1000, movedFrom(*f, *ref, off, across) * 1000,
+      movedFrom(*f, *ref_both, off, both) * 1000);
+  EXPECT_LT(slid, 0.3 * bent) << slid * 1000 << " mm against " << bent * 1000;
+  const double off_across = movedFrom(*f, *ref, off, across);
+  const double off_both = movedFrom(*f, *ref_both, off, both);
+  EXPECT_GT(off_across, 0.5 * off_both) << off_across * 1000 << " mm against " << off_both * 1000;
+  EXPECT_GT(off_across, 2 * slid) << off_across * 1000 << " mm against " << slid * 1000;
+}
+
 // The landmark net marks the face's edge, wherever along it: front outline points moved along
 // the true head's outline (the cheeks': a frontal view sees no occluding contour at the chin)
 // fit as the exact ones do when they slide, while fixed anchors follow them and bend the face.
@@ -230,6 +286,9 @@ TEST(ModelFit, OutlineLandmarksSlideAlongTheJaw) {
   sliding.fit_expressions = false;
   sliding.landmark_sigma = 0.001f;  // exact data: the photos, not the prior, shape the head
   sliding.contour_sigma = 0.001f;
+  // The inner features' both components: with only their across-contour residuals the jaw's
+  // points weigh more against them, which is not what this test measures.
+  sliding.slide_contour_features = false;
   ModelFitOptions fixed = sliding;
   fixed.slide_outline_features = false;
   auto ref = fitShapeModel(f->tmpl, f->model, edge, sliding);
