@@ -7,6 +7,7 @@
 #include <optional>
 #include <string_view>
 
+#include "core/landmarks.h"
 #include "fitting/inner_parts.h"
 #include "fitting/occluding_contour.h"
 #include "fitting/silhouette.h"
@@ -208,22 +209,20 @@ constexpr ContourPoint kContourPoints[] = {
 // The unit image normal of the front contour through `id`, from its neighbours' detections;
 // nullopt when `id` is not between the ends of a contour or a neighbour is missing.
 std::optional<Vec2f> contourNormal(const FitView& front, std::string_view id) {
-  const auto find = [&](int i) -> const Landmark2D* {
-    const std::string want = "ibug." + std::to_string(i);
-    for (const Landmark2D& l : front.landmarks)
-      if (l.id == want && l.confidence > 0 && l.position.allFinite()) return &l;
-    return nullptr;
+  const std::optional<int> i = ibugIndex(id);
+  const ContourPoint* c = std::find_if(std::begin(kContourPoints), std::end(kContourPoints),
+                                       [&](const ContourPoint& p) { return i == p.point; });
+  if (!i || c == std::end(kContourPoints)) return std::nullopt;
+  const auto usable = [&](int k) {
+    const Landmark2D* l = findLandmark(front.landmarks, ibugId(k));
+    return l && l->confidence > 0 && l->position.allFinite() ? l : nullptr;
   };
-  for (const ContourPoint& c : kContourPoints) {
-    if (id != "ibug." + std::to_string(c.point)) continue;
-    const Landmark2D* a = find(c.before);
-    const Landmark2D* b = find(c.after);
-    if (!a || !b) return std::nullopt;
-    const Vec2f t = b->position - a->position;
-    if (!(t.norm() > 0)) return std::nullopt;
-    return Vec2f(-t.y(), t.x()) / t.norm();
-  }
-  return std::nullopt;
+  const Landmark2D* a = usable(c->before);
+  const Landmark2D* b = usable(c->after);
+  if (!a || !b) return std::nullopt;
+  const Vec2f t = b->position - a->position;
+  if (!(t.norm() > 0)) return std::nullopt;
+  return Vec2f(-t.y(), t.x()) / t.norm();
 }
 
 // Landmark matches, as fitHead makes them.

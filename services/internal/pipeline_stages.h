@@ -34,7 +34,6 @@ struct FrontStage {
   EyeState eyes;                       // closed eyes' lid points do not constrain the fit
 };
 
-// Profile landmarks (photo pixels) and head mask, at photo size and at segmentation size.
 // A view's silhouette trust (PipelineOptions::silhouette_trust), measured where its head mask
 // is made: the background's spread next to the mask (nullopt: no mask) and the factor it puts
 // on the view's silhouette noise (FitView::silhouette_sigma_scale).
@@ -43,6 +42,7 @@ struct SilhouetteTrust {
   float sigma_scale = 1.0f;
 };
 
+// Profile landmarks (photo pixels) and head mask, at photo size and at segmentation size.
 struct ProfileStage {
   ProfileResult result;  // mask: photo size
   Raster<uint8_t> mask_small;
