@@ -37,7 +37,7 @@ struct Landmark {
   float weight = 1;
   Vec3i vertices;
   Vec3f bary;
-  Vec3f offset = Vec3f::Zero();  // model frame, added to the anchor (front_anchor_drop_m)
+  Vec3f offset = Vec3f::Zero();  // model frame, added to the anchor (front_anchor_offset_m)
   // A front outline landmark matched to the mesh's occluding contour each round
   // (ModelFitOptions::slide_outline_features); the anchor only says where to look.
   bool slides = false;
@@ -247,8 +247,8 @@ Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const Fi
       const SurfacePoint& sp = tmpl.features[size_t(fi)].point;
       Vec3f offset = Vec3f::Zero();
       if (view == kFront)
-        for (const auto& [id, drop] : options.front_anchor_drop_m)
-          if (id == l.id) offset.y() = -drop;
+        for (const auto& [id, d] : options.front_anchor_offset_m)
+          if (id == l.id) offset.head<2>() = d;
       const bool slides = options.slide_outline_features && view == kFront && in(outline);
       lms.push_back({view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights,
                      offset, slides});
@@ -968,8 +968,9 @@ Status ModelFitOptions::check() const {
   if (!(huber > 0)) return bad("huber must be > 0");
   if (!(expression_prior >= 0)) return bad("expression_prior must be >= 0");
   if (!(contour_max_distance > 0)) return bad("contour_max_distance must be > 0");
-  for (const auto& [id, drop] : front_anchor_drop_m)
-    if (!(std::abs(drop) <= 0.05f)) return bad("front_anchor_drop_m must be within 0.05 m");
+  for (const auto& [id, d] : front_anchor_offset_m)
+    if (!(d.allFinite() && d.norm() <= 0.05f))
+      return bad("front_anchor_offset_m must be within 0.05 m");
   if (!(profile_sigma_scale >= 0.1f && profile_sigma_scale <= 100))
     return bad("profile_sigma_scale must be within [0.1, 100]");
   if (!(unconfirmed_profile_sigma_scale >= 1 && unconfirmed_profile_sigma_scale <= 100))

@@ -146,13 +146,16 @@ struct ModelFitOptions {
   // Landmarks left out (the back of the skull is the profile's rearmost point, not a vertex).
   std::vector<std::string> excluded_features = {"fdp.11.6"};
   // Front-photo landmarks whose detector convention differs from the model's anchor: the
-  // anchor moves this far down (metres, model -Y) for the front view. The nose-bridge points
-  // iBUG 27..30 lie 5-7 mm lower in the landmark net's output than on ICT-FaceKit's landmark
-  // vertices, which the template's anchors follow (0.66 mm RMS), on every render kind measured:
-  // e2e orthographic and pinhole, and realistic seed 2 (the calibration set; sd ~2 mm per
-  // photo); the nose is drawn by its geometry's shading, not by a texture of the renderer's.
-  std::vector<std::pair<std::string, float>> front_anchor_drop_m = {
-      {"ibug.27", 0.0048f}, {"ibug.28", 0.0060f}, {"ibug.29", 0.0071f}, {"ibug.30", 0.0058f}};
+  // anchor moves by this much (model X and Y, metres) for the front view. The nose-bridge
+  // points iBUG 27..30 lie 5-7 mm lower in the landmark net's output than on ICT-FaceKit's
+  // landmark vertices, which the template's anchors follow (0.66 mm RMS), on every render kind
+  // measured: e2e orthographic and pinhole, and realistic seed 2 (the calibration set; sd ~2 mm
+  // per photo); the nose is drawn by its geometry's shading, not by a texture of the renderer's.
+  std::vector<std::pair<std::string, Vec2f>> front_anchor_offset_m = {
+      {"ibug.27", Vec2f(0, -0.0048f)},
+      {"ibug.28", Vec2f(0, -0.0060f)},
+      {"ibug.29", Vec2f(0, -0.0071f)},
+      {"ibug.30", Vec2f(0, -0.0058f)}};
   // The profile photo's landmark and silhouette noise against the front's: a factor on both
   // sigmas for the profile view, [0.1, 100].
   float profile_sigma_scale = 1.0f;

@@ -489,7 +489,7 @@ void toJson(Json& j, const ModelFitOptions& o) {
   put(j, "outline_anchor_sigma_scale", o.outline_anchor_sigma_scale);
   put(j, "slide_contour_features", o.slide_contour_features);
   put(j, "excluded_features", o.excluded_features);
-  put(j, "front_anchor_drop_m", o.front_anchor_drop_m);
+  put(j, "front_anchor_offset_m", o.front_anchor_offset_m);
   put(j, "profile_sigma_scale", o.profile_sigma_scale);
   put(j, "unconfirmed_profile_sigma_scale", o.unconfirmed_profile_sigma_scale);
   put(j, "max_raster_size", o.max_raster_size);
@@ -521,7 +521,7 @@ void fromJson(const Json& j, ModelFitOptions& o) {
   get(j, "outline_anchor_sigma_scale", o.outline_anchor_sigma_scale);
   get(j, "slide_contour_features", o.slide_contour_features);
   get(j, "excluded_features", o.excluded_features);
-  get(j, "front_anchor_drop_m", o.front_anchor_drop_m);
+  get(j, "front_anchor_offset_m", o.front_anchor_offset_m);
   get(j, "profile_sigma_scale", o.profile_sigma_scale);
   get(j, "unconfirmed_profile_sigma_scale", o.unconfirmed_profile_sigma_scale);
   get(j, "max_raster_size", o.max_raster_size);

@@ -185,7 +185,7 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--no-focal-estimate") options.model_fit.focal.enabled = false;
     if (std::string(argv[i]) == "--no-skin-labels")  // silhouettes without skin labels
       options.front_silhouette_skin = options.profile_silhouette_skin = false;
-    if (std::string(argv[i]) == "--no-anchor-drop") options.model_fit.front_anchor_drop_m.clear();
+    if (std::string(argv[i]) == "--no-anchor-drop") options.model_fit.front_anchor_offset_m.clear();
     if (std::string(argv[i]) == "--focal-estimate") options.model_fit.focal.enabled = true;
     if (std::string(argv[i]) == "--no-focal-select") options.model_fit.focal.select = false;
     if (std::string(argv[i]) == "--no-focal-restart") options.model_fit.focal.restart = false;

@@ -38,10 +38,10 @@ using namespace ph;
 namespace {
 
 // The photos' landmarks are the true landmark vertices projected: no detector convention
-// (ModelFitOptions::front_anchor_drop_m) to undo.
+// (ModelFitOptions::front_anchor_offset_m) to undo.
 ModelFitOptions exactPhotos() {
   ModelFitOptions o;
-  o.front_anchor_drop_m.clear();
+  o.front_anchor_offset_m.clear();
   return o;
 }
 

@@ -78,10 +78,10 @@ inline std::vector<float> randomIdentity(int k, uint64_t seed) {
 }
 
 // Options for photos whose landmarks are the template anchors projected (shoot): no detector
-// convention to undo, so no front anchor drop.
+// convention to undo, so no front anchor offset.
 inline ModelFitOptions exactPhotoOptions() {
   ModelFitOptions o;
-  o.front_anchor_drop_m.clear();
+  o.front_anchor_offset_m.clear();
   return o;
 }
 

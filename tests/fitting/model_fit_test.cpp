@@ -76,7 +76,7 @@ TEST(ModelFit, OptionsAreChecked) {
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_jacobian_step = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_translation_step_scale = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_damping = 0; }));
-  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.front_anchor_drop_m = {{"ibug.30", 0.2f}}; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.front_anchor_offset_m = {{"ibug.30", Vec2f(0, 0.2f)}}; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.profile_sigma_scale = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.unconfirmed_profile_sigma_scale = 0.5f; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.outline_search_radius = 0; }));
@@ -163,10 +163,10 @@ TEST(ModelFit, ADistrustedSilhouetteBendsTheHeadLess) {
   EXPECT_EQ(refused.error().code, ErrorCode::kInvalidArgument);
 }
 
-// The front anchor drop is the detector's convention: photos whose nose-bridge points sit that
-// far below the exact anchors fit to the head that exact photos give without the drop, and the
-// same photos without the drop bend the head.
-TEST(ModelFit, FrontAnchorDropAbsorbsAShiftedNoseBridge) {
+// The front anchor offset is the detector's convention: photos whose landmarks sit that far
+// from the exact anchors fit to the head that exact photos give without the offset, and the
+// same photos without the offset bend the head.
+TEST(ModelFit, FrontAnchorOffsetAbsorbsTheDetectorsConvention) {
   const Fixture* f = fixture();
   ASSERT_NE(f, nullptr) << "template or shape model not installed";
   const std::vector<Vec3f> truth = f->model.evaluate(randomIdentity(20, 3));
@@ -176,15 +176,20 @@ TEST(ModelFit, FrontAnchorDropAbsorbsAShiftedNoseBridge) {
   // the two fits, which is not what this test measures.
   with_drop.slide_outline_features = false;
   ModelFitOptions no_drop = with_drop;
-  no_drop.front_anchor_drop_m.clear();
-  ASSERT_FALSE(with_drop.front_anchor_drop_m.empty());
+  no_drop.front_anchor_offset_m.clear();
+  ASSERT_FALSE(with_drop.front_anchor_offset_m.empty());
   FitInputs shifted = exact;
-  const float px_per_m = exact.front.camera.fy;  // orthographic: pixels per metre
+  // Orthographic: a model-frame offset moves every projection by the same pixels.
+  const Camera& cam = exact.front.camera;
+  const auto pixels = [&](const Vec2f& d) {
+    const Vec3f p = cam.project(Vec3f(d.x(), d.y(), 0)) - cam.project(Vec3f::Zero());
+    return Vec2f(p.head<2>());
+  };
   int moved = 0;
   for (Landmark2D& l : shifted.front.landmarks)
-    for (const auto& [id, drop] : with_drop.front_anchor_drop_m)
-      if (l.id == id) l.position.y() += drop * px_per_m, ++moved;  // image y points down
-  ASSERT_EQ(moved, int(with_drop.front_anchor_drop_m.size()));
+    for (const auto& [id, d] : with_drop.front_anchor_offset_m)
+      if (l.id == id) l.position += pixels(d), ++moved;
+  ASSERT_EQ(moved, int(with_drop.front_anchor_offset_m.size()));
   auto ref = fitShapeModel(f->tmpl, f->model, exact, no_drop);
   ASSERT_TRUE(ref.ok()) << ref.error().toString();
   const double d_absorbed = movedFrom(*f, *ref, shifted, with_drop);
