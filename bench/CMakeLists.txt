@@ -10,3 +10,8 @@ add_subdirectory(landmarks)
 add_subdirectory(detection)
 add_subdirectory(render)
 add_subdirectory(texturing)
+# dlib (Debian libdlib-dev) serves only as the reference detector of bench/run convention.
+find_package(dlib QUIET)
+if(dlib_FOUND)
+  add_subdirectory(convention)
+endif()
