@@ -151,6 +151,9 @@ struct ModelFitOptions {
   // landmark vertices, which the template's anchors follow (0.66 mm RMS), on every render kind
   // measured: e2e orthographic and pinhole, and realistic seed 2 (the calibration set; sd ~2 mm
   // per photo); the nose is drawn by its geometry's shading, not by a texture of the renderer's.
+  // On real faces the net reads the bridge lower than dlib's 300-W predictor too, by less
+  // (bench/run convention); that smaller drop and the brows' offsets lost on the realistic
+  // bench (bench/RESULTS.md).
   std::vector<std::pair<std::string, Vec2f>> front_anchor_offset_m = {
       {"ibug.27", Vec2f(0, -0.0048f)},
       {"ibug.28", Vec2f(0, -0.0060f)},
