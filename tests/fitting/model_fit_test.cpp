@@ -76,7 +76,9 @@ TEST(ModelFit, OptionsAreChecked) {
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_jacobian_step = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_translation_step_scale = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.camera_damping = 0; }));
-  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.front_anchor_offset_m = {{"ibug.30", Vec2f(0, 0.2f)}}; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) {
+    b.front_anchor_offset_m = {{"ibug.30", Vec2f(0, 0.2f)}};
+  }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.profile_sigma_scale = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.unconfirmed_profile_sigma_scale = 0.5f; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.outline_search_radius = 0; }));
