@@ -14,7 +14,7 @@
 #include <dlib/image_processing/frontal_face_detector.h>
 #include <dlib/opencv.h>
 
-#include <Eigen/SVD>
+#include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
@@ -36,25 +36,15 @@ constexpr float kMinFacePx = 60, kCropWidths = 3.2f, kFacePx = 220;
 constexpr float kMinOffsetMm = 1.0f, kMinStandardErrors = 3.0f;
 
 struct Face {
-  std::string name;
   Pts net, reference;  // image pixels of the crop
 };
 
 // `src` moved onto `dst` by the least-squares similarity over iBUG 17..67.
 Pts alignOnto(const Pts& src, const Pts& dst) {
-  const auto a = src.bottomRows<51>(), b = dst.bottomRows<51>();
-  const Eigen::RowVector2f ma = a.colwise().mean(), mb = b.colwise().mean();
-  const Eigen::Matrix<float, 51, 2> ca = a.rowwise() - ma, cb = b.rowwise() - mb;
-  Eigen::JacobiSVD<Eigen::Matrix2f> svd(ca.transpose() * cb,
-                                        Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix2f r = svd.matrixV() * svd.matrixU().transpose();
-  if (r.determinant() < 0) {
-    Eigen::Matrix2f v = svd.matrixV();
-    v.col(1) *= -1;
-    r = v * svd.matrixU().transpose();
-  }
-  const float s = svd.singularValues().sum() / ca.squaredNorm();
-  return ((s * (src.rowwise() - ma) * r.transpose()).rowwise() + mb);
+  const Eigen::Matrix3f t =
+      Eigen::umeyama(src.bottomRows<51>().transpose(), dst.bottomRows<51>().transpose(), true);
+  return ((t.topLeftCorner<2, 2>() * src.transpose()).colwise() + t.topRightCorner<2, 1>())
+      .transpose();
 }
 
 float eyeDistance(const Pts& p) {
@@ -116,7 +106,7 @@ int run() {
       Image crop = cropFace(photo, e.faces[f].box);
       auto lm = landmarker->run(crop);
       if (!lm) continue;
-      Face face{e.id + "#" + std::to_string(f), {}, {}};
+      Face face;
       for (int k = 0; k < 68; ++k) face.net.row(k) = lm->ibug[size_t(k)].position.transpose();
       if (referencePoints(crop, face.net.colwise().mean(), eyeDistance(face.net), detector, sp,
                           &face.reference))
