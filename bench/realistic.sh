@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
-# bench/run realistic [--pairs N] [--seed S] [--keep DIR] [--jobs J] [--options JSON]: the whole
-# pipeline on realistic photo pairs of out-of-model people (issue 19), against the truth.
+# bench/run realistic [--pairs N] [--seed S] [--keep DIR] [--jobs J] [--options JSON]
+# [--expression-scale S]: the whole pipeline on realistic photo pairs of out-of-model people
+# (issue 19), against the truth. --expression-scale scales every pair's expression weights
+# (0: neutral photos), to tell what the photos' expressions cost; --oracle front feeds the true
+# front iBUG points as a reviewer's corrections (what the front landmarks cost).
 # --options: JSON over the product's default options (services/options_json.h), inline or a
 # file, e.g. {"model_fit": {"focal": {"enabled": false}}}.
 #
@@ -38,7 +41,10 @@
 # neutral, unfitted: the fit's own start), fit_beats_model_neutral (built pairs whose head beats
 # it), median_over_model_neutral, template_median_mm_all (over all pairs),
 # quality_error_spearman (Spearman of the QA quality against minus the per-pair median error,
-# built pairs), failures_by_code and implausible_by_reason. Per-factor build rates and medians go
+# built pairs), identity_recovery_r and identity_recovery_slope (stage 1's identity coefficients
+# against the person's, modes 1..19: the mean Pearson r, and the mean slope of the true
+# coefficient on the fitted one, under 1 when the fit moves further than its photos justify),
+# failures_by_code and implausible_by_reason. Per-factor build rates and medians go
 # to stderr. --keep DIR keeps every pair's photos (JPEG, truth JSON, mask, label raster), GLB and
 # report, and pairs.jsonl (one line per pair: seed, scenario factors, status, error code,
 # quality, fitted/template scores, implausible reasons).
@@ -48,12 +54,16 @@ seed=1
 keep=""
 jobs=2
 options=""
+expression_scale=1
+oracle=none
 while [ $# -gt 0 ]; do
   case "$1" in
     --pairs) pairs="$2"; shift 2 ;;
     --seed) seed="$2"; shift 2 ;;
     --keep) keep="$2"; shift 2 ;;
     --jobs) jobs="$2"; shift 2 ;;
+    --expression-scale) expression_scale="$2"; shift 2 ;;
+    --oracle) oracle="$2"; shift 2 ;;
     --options) case "$2" in "{"*) options="$2" ;; *) options="$(realpath "$2")" ;; esac; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
@@ -76,8 +86,8 @@ trap 'rm -rf "$work"' EXIT
 start=$(date +%s)
 pids=()
 for k in $(seq 0 $((jobs - 1))); do
-  extra=()
-  [ -n "$keep" ] && extra=(--keep "$keep")
+  extra=(--expression-scale "$expression_scale" --oracle "$oracle")
+  [ -n "$keep" ] && extra+=(--keep "$keep")
   [ -n "$options" ] && extra+=(--options "$options")
   PHOTOHEAD_SHARED_DIR="$shared" "$exe" --pairs "$pairs" --seed "$seed" --shard "$k" --shards "$jobs" \
     --jsonl "$work/shard_$k.jsonl" "${extra[@]}" 2>"$work/shard_$k.log" &

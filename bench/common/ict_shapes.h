@@ -23,7 +23,8 @@ constexpr int kNarrowFaceLast = 6705;  // ICT vertices 0..6705: the narrow face 
 // Replaces model->identities by shapes.f32's 100 identity modes (metres) and returns the
 // expressions the out-of-model photos show, each with its largest random weight.
 inline bool addAllIctShapes(const std::filesystem::path& dir, synth::IctModel* model,
-                            std::vector<std::pair<std::vector<Vec3f>, float>>* expressions) {
+                            std::vector<std::pair<std::vector<Vec3f>, float>>* expressions,
+                            std::vector<std::string>* expression_names = nullptr) {
   std::ifstream js(dir / "shapes.json");
   std::ifstream in(dir / "shapes.f32", std::ios::binary);
   if (!js || !in) return false;
@@ -51,8 +52,10 @@ inline bool addAllIctShapes(const std::filesystem::path& dir, synth::IctModel* m
       delta[v] = 0.01f * Vec3f(buf[3 * v], buf[3 * v + 1], buf[3 * v + 2]) - model->neutral[v];
     if (name.rfind("identity", 0) == 0)
       model->identities.push_back(std::move(delta));
-    else
+    else {
       expressions->emplace_back(std::move(delta), w->second);
+      if (expression_names) expression_names->push_back(name);
+    }
   }
   return model->identities.size() == 100 && expressions->size() == wanted.size();
 }

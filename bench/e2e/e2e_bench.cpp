@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "bench/common/ict_shapes.h"
+#include "bench/common/identity_recovery.h"
 #include "bench/common/surface_error.h"
 #include "head/shape_model.h"
 #include "head/template_head.h"
@@ -328,10 +329,12 @@ int main(int argc, char** argv) {
                // alignment  // forehead, brows, eyes, nose, mouth, cheeks and jaw
   nlohmann::json failures = nlohmann::json::object();
   int built = 0;
+  std::vector<std::vector<float>> fitted_identities, true_identities;  // stage 1's, per head
   for (int h = 0; h < heads; ++h) {
     synth::IctOptions io;
     io.seed = 20261000u + unsigned(h);
-    auto head = synth::makeIctHead(*model, io);
+    std::vector<float> true_identity;
+    auto head = synth::makeIctHead(*model, io, &true_identity);
     if (!head) continue;
     // Out of model: the photos show the person with a random expression (same seed: same
     // identity and colours); the truth stays the neutral `head`.
@@ -435,6 +438,15 @@ int main(int argc, char** argv) {
     nlohmann::json report;
     auto r = pipeline->build(dir / "front.jpg", profile_path, {dir / "head.glb", {}, {}}, &report,
                              &fitted, &oracle_points);
+    if (r && report.contains("qa") && report["qa"].contains("signals") &&
+        report["qa"]["signals"].contains("identity")) {
+      fitted_identities.push_back(report["qa"]["signals"]["identity"].get<std::vector<float>>());
+      true_identities.push_back(true_identity);
+    }
+    if (std::getenv("E2E_REPORT_DIR"))  // the person's true identity weights, for diagnostics
+      std::ofstream(fs::path(std::getenv("E2E_REPORT_DIR")) /
+                    ("truth_identity_" + std::to_string(h) + ".json"))
+          << nlohmann::json(true_identity).dump();
     if (r && std::getenv("E2E_REPORT_DIR"))
       std::ofstream(fs::path(std::getenv("E2E_REPORT_DIR")) /
                     ((mismatch ? "mismatch_" : "match_") + std::to_string(h) + ".json"))
@@ -601,6 +613,8 @@ int main(int argc, char** argv) {
                  "template's unfitted neutral %.3f\n",
                  e2e::kFaceRegionNames[r], region_mm[r].size(), median(region_mm[r]),
                  median(region_neutral_mm[r]));
+  const bench::IdentityRecovery recovery =
+      bench::identityRecovery(fitted_identities, true_identities);
   nlohmann::json out = {
       {"e2e_heads", heads},
       {"e2e_oracle", oracle},
@@ -620,7 +634,10 @@ int main(int argc, char** argv) {
       {"e2e_outer_fraction", double(seen100.size()) / double(std::max<size_t>(1, all100.size()))},
       {"e2e_icp_median_mm_60", median(icp60)},
       {"e2e_fitted_to_true_p95_mm_60", percentile(reverse60, 0.95)},
-      {"e2e_fitted_to_true_max_mm_60", percentile(reverse60, 1.0)}};
+      {"e2e_fitted_to_true_max_mm_60", percentile(reverse60, 1.0)},
+      // Stage 1's identity against the person's, modes 1..19 (bench/common/identity_recovery.h).
+      {"e2e_identity_recovery_r", recovery.mean_r},
+      {"e2e_identity_recovery_slope", recovery.mean_slope}};
   std::cout << out.dump() << "\n";
   return 0;
 }

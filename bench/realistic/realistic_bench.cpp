@@ -39,6 +39,9 @@ struct Args {
   uint64_t seed = 1;
   fs::path jsonl, keep, backgrounds = "/usr/share/wallpapers";
   std::string options;  // JSON over the product's defaults (services/options_json.h), or a file
+  float expression_scale = 1;  // times each scenario's expression weights (0: neutral photos)
+  // Diagnostic: "front" feeds the true front iBUG points as a reviewer's corrections would.
+  std::string oracle = "none";
 };
 
 // Plasma's wallpapers that are photographs (the others are illustrations), each at the size
@@ -181,16 +184,24 @@ bool parse(int argc, char** argv, Args* a) {
       a->backgrounds = v;
     else if (k == "--options")
       a->options = v;
+    else if (k == "--oracle")
+      a->oracle = v;
+    else if (k == "--expression-scale")
+      a->expression_scale = std::strtof(v.c_str(), nullptr);
     else
       return false;
   }
-  return a->pairs > 0 && a->shards > 0 && a->shard >= 0 && a->shard < a->shards &&
+  return a->pairs > 0 && a->shards > 0 && a->expression_scale >= 0 &&
+         (a->oracle == "none" || a->oracle == "front") && a->shard >= 0 && a->shard < a->shards &&
          !a->jsonl.empty();
 }
 
 struct Context {
   synth::IctModel model;
   std::vector<std::pair<std::vector<Vec3f>, float>> expressions;
+  std::vector<std::string> expression_names;  // ctx.expressions' order (shapes.json's)
+  float expression_scale = 1;
+  bool oracle_front = false;
   TemplateHead tmpl;
   std::vector<int> tmpl_ibug;
   // The shipped shape model's neutral on the template's topology, unfitted: where stage 1
@@ -234,14 +245,18 @@ nlohmann::json runPair(Context& ctx, uint64_t seed, const fs::path& dir) {
       synth::sampleScenario(seed, int(ctx.expressions.size()), int(ctx.backgrounds.size()));
   nlohmann::json row = {{"seed", seed},
                         {"scenario", nlohmann::json::parse(synth::scenarioJson(sc))}};
+  // The scenario's expression weights are in shapes.json's order, not the wanted list's.
+  row["scenario"]["expression_names"] = ctx.expression_names;
+  row["scenario"]["expression_scale"] = ctx.expression_scale;
   synth::IctOptions io;
   io.seed = sc.identity_seed;
   io.random_skin_color = false;
   io.skin_color = sc.skin_color;
-  auto truth = synth::makeIctHead(ctx.model, io);
+  std::vector<float> true_identity;  // the person's weights on ICT's 100 identity modes
+  auto truth = synth::makeIctHead(ctx.model, io, &true_identity);
   synth::IctModel posed = ctx.model;
   for (size_t e = 0; e < ctx.expressions.size(); ++e) {
-    const float w = sc.expression[e] * ctx.expressions[e].second;
+    const float w = ctx.expression_scale * sc.expression[e] * ctx.expressions[e].second;
     for (size_t v = 0; v < posed.neutral.size(); ++v)
       posed.neutral[v] += w * ctx.expressions[e].first[v];
   }
@@ -265,8 +280,14 @@ nlohmann::json runPair(Context& ctx, uint64_t seed, const fs::path& dir) {
   row["ict_neutral_median_mm"] = bench::median(neutral);
   Mesh fitted;
   nlohmann::json report;
+  LandmarkCorrections oracle;
+  if (ctx.oracle_front)
+    if (auto t = synth::readGroundTruthLandmarks(dir / "front.json"))
+      for (const Landmark2D& l : *t)
+        if (ibugIndex(l.id)) oracle.front.push_back(l);
+  row["oracle"] = ctx.oracle_front ? "front" : "none";
   auto r = ctx.pipeline->build(dir / "front.jpg", dir / "profile.jpg", {dir / "head.glb", {}, {}},
-                               &report, &fitted);
+                               &report, &fitted, &oracle);
   if (!ctx.keep_reports.empty()) {  // the report and the true neutral head, for later scoring
     std::ofstream(dir / "report.json") << report.dump(1);
     (void)writeMesh(truth->mesh, dir / "truth_neutral.obj");
@@ -280,6 +301,11 @@ nlohmann::json runPair(Context& ctx, uint64_t seed, const fs::path& dir) {
   const Score s = scoreTemplateTopology(fitted, ctx.tmpl, ctx.tmpl_ibug, ctx.model, truth->mesh);
   row["status"] = "built";
   row["quality"] = r->quality;
+  // Stage 1's identity against the truth's: the shipped modes are ICT's first ones, carried over.
+  row["true_identity"] = true_identity;
+  if (report.contains("qa") && report["qa"].contains("signals") &&
+      report["qa"]["signals"].contains("identity"))
+    row["fitted_identity"] = report["qa"]["signals"]["identity"];
   row["fitted"] = scoreJson(s);
   row["implausible"] = implausible(s);
   row["profile_read"] = !report.contains("fallback") && report.contains("profile");
@@ -293,7 +319,8 @@ int main(int argc, char** argv) {
   Args args;
   if (!parse(argc, argv, &args)) {
     std::cerr << "usage: realistic_bench --pairs N --seed S [--shard K --shards M] --jsonl PATH "
-                 "[--keep DIR] [--backgrounds DIR] [--options JSON]\n";
+                 "[--keep DIR] [--backgrounds DIR] [--options JSON] [--expression-scale S] "
+                 "[--oracle front]\n";
     return 2;
   }
   const char* shared = std::getenv("PHOTOHEAD_SHARED_DIR");
@@ -318,7 +345,7 @@ int main(int argc, char** argv) {
   }
   ctx.model_neutral = ctx.tmpl.mesh;
   ctx.model_neutral.setPositions(shape_model->neutral);
-  if (!e2e::addAllIctShapes(ict_dir, &ctx.model, &ctx.expressions)) {
+  if (!e2e::addAllIctShapes(ict_dir, &ctx.model, &ctx.expressions, &ctx.expression_names)) {
     std::cerr << "cannot read " << ict_dir / "shapes.f32"
               << "\n";
     return 1;
@@ -327,6 +354,8 @@ int main(int argc, char** argv) {
   for (size_t f = 0; f < ctx.tmpl.ibug.size(); ++f)
     if (auto n = ibugIndex(ctx.tmpl.ibug[f].id)) ctx.tmpl_ibug[size_t(*n)] = int(f);
   ctx.backgrounds = backgroundPhotos(args.backgrounds);
+  ctx.expression_scale = args.expression_scale;
+  ctx.oracle_front = args.oracle == "front";
   std::cerr << "realistic_bench: " << ctx.backgrounds.size() << " background photos\n";
   PipelineOptions options;  // the product's defaults, one thread, no thumbnails
   options.threads = 1;

@@ -62,6 +62,36 @@ def factors(row):
     return out
 
 
+def pearson(x, y):
+    mx, my = statistics.fmean(x), statistics.fmean(y)
+    sxy = sum((a - mx) * (b - my) for a, b in zip(x, y))
+    sxx = sum((a - mx) ** 2 for a in x)
+    syy = sum((b - my) ** 2 for b in y)
+    return sxy / (sxx * syy) ** 0.5 if sxx > 0 and syy > 0 else 0.0
+
+
+def identity_recovery(built, modes=range(1, 20)):
+    """Over built pairs, per identity mode: Pearson's r of stage 1's coefficient against the
+    person's, and the least-squares slope of the person's on the fitted one (1: the fitted
+    coefficients are calibrated, under 1: they move further than the photos justify). Returns
+    the means over `modes` (mode 0 is mostly the head's size, which the cameras absorb)."""
+    rows = [r for r in built if r.get("fitted_identity") and r.get("true_identity")]
+    if len(rows) < 10:
+        return None, None
+    rs, slopes = [], []
+    for m in modes:
+        if any(len(r["fitted_identity"]) <= m for r in rows):
+            break
+        f = [r["fitted_identity"][m] for r in rows]
+        t = [r["true_identity"][m] for r in rows]
+        rs.append(pearson(f, t))
+        ff = sum(a * a for a in f)
+        slopes.append(sum(a * b for a, b in zip(f, t)) / ff if ff > 0 else 0.0)
+    if not rs:
+        return None, None
+    return round(statistics.fmean(rs), 3), round(statistics.fmean(slopes), 3)
+
+
 def main():
     rows = [json.loads(l) for l in open(sys.argv[1]) if l.strip()]
     wall = float(sys.argv[2]) if len(sys.argv) > 2 else None
@@ -88,6 +118,7 @@ def main():
                   f"gross {t['gross']:3d} median {med(t['mm'])}", file=sys.stderr)
     quality = [r["quality"] for r in built]
     minus_error = [-r["fitted"]["median_mm"] for r in built]
+    recovery_r, recovery_slope = identity_recovery(built)
     out = {
         "pairs": len(rows),
         "built": len(built),
@@ -113,6 +144,9 @@ def main():
         "failures_by_code": failures,
         "implausible_by_reason": reasons,
         "generation_failures": sum(1 for r in rows if r["status"] == "generation_failed"),
+        # How much of the person stage 1 recovers: modes 1..19, mean r and slope (see above).
+        "identity_recovery_r": recovery_r,
+        "identity_recovery_slope": recovery_slope,
     }
     if out["median_mm"] is not None and out["template_median_mm"]:
         out["median_over_template"] = round(out["median_mm"] / out["template_median_mm"], 3)
