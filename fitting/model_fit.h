@@ -120,7 +120,10 @@ struct ModelFitOptions {
   // Huber threshold in units of sigma: a residual beyond it counts linearly, not squared. > 0
   float huber = 2.0f;
   // Prior on the expression coefficients (each 0..1): weight of w_e^2 against the data. >= 0
-  float expression_prior = 1.0f;
+  // At 1 the detector's conventions read as expressions: on neutral photos the fit raised the
+  // brows by 0.4 of browInnerUp, as much as on expressive ones. 10 is measured on e2e and the
+  // realistic bench (bench/RESULTS.md).
+  float expression_prior = 10.0f;
   float contour_max_distance = 0.08f;  // correspondences farther (x face height) are dropped, > 0
   // The jaw's outline landmarks (FitTemplate::outline_features) as fixed points in the front
   // view; false leaves the jaw's outline to the silhouette term.
