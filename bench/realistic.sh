@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # bench/run realistic [--pairs N] [--seed S] [--keep DIR] [--jobs J] [--options JSON]
-# [--expression-scale S]: the whole pipeline on realistic photo pairs of out-of-model people
+# [--expression-scale S] [--oracle front]: the whole pipeline on realistic photo pairs of out-of-model people
 # (issue 19), against the truth. --expression-scale scales every pair's expression weights
 # (0: neutral photos), to tell what the photos' expressions cost; --oracle front feeds the true
 # front iBUG points as a reviewer's corrections (what the front landmarks cost).

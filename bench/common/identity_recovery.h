@@ -6,9 +6,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <vector>
 
 namespace ph::bench {
+
+constexpr size_t kMinRecoveryPeople = 10;  // a correlation over fewer says little
 
 struct IdentityRecovery {
   double mean_r = 0, mean_slope = 0;  // over the modes measured
@@ -17,13 +20,13 @@ struct IdentityRecovery {
 
 // fitted[i], truth[i]: person i's coefficients (unit variance, the same modes in the same
 // order). Modes first..last inclusive; mode 0 is mostly the head's size, which the cameras
-// absorb. Needs at least 3 people.
+// absorb. Needs at least kMinRecoveryPeople people (fewer: modes 0).
 inline IdentityRecovery identityRecovery(const std::vector<std::vector<float>>& fitted,
                                          const std::vector<std::vector<float>>& truth,
                                          int first = 1, int last = 19) {
   IdentityRecovery out;
   const size_t n = std::min(fitted.size(), truth.size());
-  if (n < 3) return out;
+  if (n < kMinRecoveryPeople) return out;
   for (int m = first; m <= last; ++m) {
     bool all = true;
     for (size_t i = 0; i < n; ++i)

@@ -636,8 +636,9 @@ int main(int argc, char** argv) {
       {"e2e_fitted_to_true_p95_mm_60", percentile(reverse60, 0.95)},
       {"e2e_fitted_to_true_max_mm_60", percentile(reverse60, 1.0)},
       // Stage 1's identity against the person's, modes 1..19 (bench/common/identity_recovery.h).
-      {"e2e_identity_recovery_r", recovery.mean_r},
-      {"e2e_identity_recovery_slope", recovery.mean_slope}};
+      {"e2e_identity_recovery_r", recovery.modes ? nlohmann::json(recovery.mean_r) : nullptr},
+      {"e2e_identity_recovery_slope",
+       recovery.modes ? nlohmann::json(recovery.mean_slope) : nullptr}};
   std::cout << out.dump() << "\n";
   return 0;
 }

@@ -19,15 +19,17 @@ def ranks(values):
     return r
 
 
-def spearman(x, y):
-    if len(x) < 3:
-        return None
-    rx, ry = ranks(x), ranks(y)
-    mx, my = statistics.fmean(rx), statistics.fmean(ry)
-    sxy = sum((a - mx) * (b - my) for a, b in zip(rx, ry))
-    sxx = sum((a - mx) ** 2 for a in rx)
-    syy = sum((b - my) ** 2 for b in ry)
+def pearson(x, y):
+    """Pearson's r; None when either side is constant."""
+    mx, my = statistics.fmean(x), statistics.fmean(y)
+    sxy = sum((a - mx) * (b - my) for a, b in zip(x, y))
+    sxx = sum((a - mx) ** 2 for a in x)
+    syy = sum((b - my) ** 2 for b in y)
     return sxy / (sxx * syy) ** 0.5 if sxx > 0 and syy > 0 else None
+
+
+def spearman(x, y):
+    return pearson(ranks(x), ranks(y)) if len(x) >= 3 else None
 
 
 def med(v):
@@ -62,12 +64,7 @@ def factors(row):
     return out
 
 
-def pearson(x, y):
-    mx, my = statistics.fmean(x), statistics.fmean(y)
-    sxy = sum((a - mx) * (b - my) for a, b in zip(x, y))
-    sxx = sum((a - mx) ** 2 for a in x)
-    syy = sum((b - my) ** 2 for b in y)
-    return sxy / (sxx * syy) ** 0.5 if sxx > 0 and syy > 0 else 0.0
+MIN_RECOVERY_PEOPLE = 10  # as bench/common/identity_recovery.h
 
 
 def identity_recovery(built, modes=range(1, 20)):
@@ -76,7 +73,7 @@ def identity_recovery(built, modes=range(1, 20)):
     coefficients are calibrated, under 1: they move further than the photos justify). Returns
     the means over `modes` (mode 0 is mostly the head's size, which the cameras absorb)."""
     rows = [r for r in built if r.get("fitted_identity") and r.get("true_identity")]
-    if len(rows) < 10:
+    if len(rows) < MIN_RECOVERY_PEOPLE:
         return None, None
     rs, slopes = [], []
     for m in modes:
@@ -84,7 +81,7 @@ def identity_recovery(built, modes=range(1, 20)):
             break
         f = [r["fitted_identity"][m] for r in rows]
         t = [r["true_identity"][m] for r in rows]
-        rs.append(pearson(f, t))
+        rs.append(pearson(f, t) or 0.0)
         ff = sum(a * a for a in f)
         slopes.append(sum(a * b for a, b in zip(f, t)) / ff if ff > 0 else 0.0)
     if not rs:

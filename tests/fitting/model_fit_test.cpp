@@ -215,7 +215,7 @@ TEST(ModelFit, ContourLandmarksCountOnlyAcrossTheirContour) {
   across.fit_expressions = false;
   across.landmark_sigma = 0.001f;  // exact data: the photos, not the prior, shape the head
   across.contour_sigma = 0.001f;
-  across.slide_outline_features = false;  // as in FrontAnchorDropAbsorbsAShiftedNoseBridge
+  across.slide_outline_features = false;  // as in FrontAnchorOffsetAbsorbsTheDetectorsConvention
   across.slide_contour_features = true;
   ModelFitOptions both = across;
   both.slide_contour_features = false;
