@@ -952,6 +952,40 @@ void assembleResult(const ShapeModel& model, const Columns& cols, std::span<cons
   result.has_profile = cameras.has_profile;
 }
 
+bool contains(const std::vector<std::string>& ids, const std::string& id) {
+  return std::find(ids.begin(), ids.end(), id) != ids.end();
+}
+
+// What the refinement follows (PriorRefineOptions): a landmark it leaves to stage 1 is held where
+// stage 1 put it (its anchor on `shape`, the stage-1 shape the photos show, through that view's
+// camera), so the surface stays there while the followed points pull. *followed counts the
+// points followed.
+FitInputs refinementInputs(const FitTemplate& tmpl, const FitInputs& in,
+                           const PriorRefineOptions& ro, std::span<const Vec3f> shape,
+                           const Camera* const cams[2], int* followed) {
+  *followed = 0;
+  FitInputs out = in;
+  Mesh m = tmpl.mesh;
+  m.setPositions(shape);
+  const bool placed_only =
+      ro.placed_only && !(in.front.pinned.empty() && in.profile.pinned.empty());
+  FitView* views[2] = {&out.front, &out.profile};
+  for (int view = 0; view < 2; ++view)
+    for (Landmark2D& l : views[view]->landmarks) {
+      const bool left = placed_only
+                            ? !contains(views[view]->pinned, l.id)
+                            : contains(ro.model_only_features, l.id) ||
+                                  (!ro.outline_features && contains(tmpl.outline_features, l.id));
+      const auto f = std::find_if(tmpl.features.begin(), tmpl.features.end(),
+                                  [&](const FeaturePoint& p) { return p.id == l.id; });
+      if (left && f != tmpl.features.end())
+        l.position = cams[view]->project(f->point.position(m)).head<2>();
+      else if (!left && !contains(views[view]->global_only, l.id))
+        ++*followed;
+    }
+  return out;
+}
+
 }  // namespace
 
 Status ModelFitOptions::check() const {
@@ -987,9 +1021,29 @@ Status ModelFitOptions::check() const {
   if (!(camera_translation_step_scale > 0)) return bad("camera_translation_step_scale must be > 0");
   if (!(camera_damping > 0)) return bad("camera_damping must be > 0");
   PH_RETURN_IF_ERROR(camera_prior.check());
+  PH_RETURN_IF_ERROR(refine.check());
   if (focal.selection_round < 0 || focal.selection_round >= rounds)
     return bad("focal.selection_round must be in 0..rounds-1");
   return focal.check();
+}
+
+std::vector<std::string> lipLandmarkIds() {
+  std::vector<std::string> ids;
+  for (int i = 48; i < 68; ++i) ids.push_back(ibugId(i));
+  return ids;
+}
+
+Status PriorRefineOptions::check() const {
+  auto bad = [](const std::string& what) {
+    return makeError(ErrorCode::kInvalidArgument, "PriorRefineOptions." + what);
+  };
+  if (icp_rounds < 0 || icp_rounds > 20) return bad("icp_rounds must be in 0..20");
+  if (soft_rounds < 0 || soft_rounds > 20) return bad("soft_rounds must be in 0..20");
+  if (!(symmetry_weight >= 0 && symmetry_weight <= 1))
+    return bad("symmetry_weight must be in [0, 1]");
+  if (!(landmark_slide_weight >= 0 && std::isfinite(landmark_slide_weight)))
+    return bad("landmark_slide_weight must be >= 0");
+  return Status::success();
 }
 
 Status CameraPriorOptions::check() const {
@@ -1136,32 +1190,42 @@ Expected<FitResult> fitHeadWithPrior(const FitTemplate& tmpl, const ShapeModel& 
   auto s1 = fitShapeModel(tmpl, model, shared, model_options, fit_options);
   if (!s1) return s1.error();
   if (stage1) *stage1 = *s1;
-  if (refine) {
-    FitInputs known = shared;  // with the focal lengths stage 1 estimated
-    FitView* views[2] = {&known.front, &known.profile};
-    const Camera* cams[2] = {&s1->front_camera, &s1->profile_camera};
-    for (int view = 0; view < 2; ++view)
-      if (cams[view]->projection == Projection::kPinhole &&
-          views[view]->camera.projection == Projection::kOrthographic) {
-        Camera& c = views[view]->camera;
-        c.projection = Projection::kPinhole;
-        c.fx = cams[view]->fx, c.fy = cams[view]->fy, c.cx = cams[view]->cx, c.cy = cams[view]->cy;
-      }
-    return fitHead(withRestShape(tmpl, s1->neutral), known, fit_options);
+  // Both paths start from the shape the photos show at stage 1's cameras, so no second global
+  // fit re-estimates the pose and proportions the prior set; the refinement (when asked) takes
+  // only what the model could not explain. The fitted expression is then taken back out, so a
+  // smile or an open jaw in the photos (which a reviewer's points follow too) stays out of the
+  // neutral head.
+  const PriorRefineOptions& ro = model_options.refine;
+  const Camera* const cams[2] = {&s1->front_camera, &s1->profile_camera};
+  const FitTemplate expressive = withRestShape(tmpl, s1->expressive);
+  int followed = 0;
+  const FitInputs refine_inputs =
+      refinementInputs(tmpl, shared, ro, s1->expressive, cams, &followed);
+  FitOptions options = fit_options;
+  options.icp_rounds = 0;  // the measuring pass: residuals, silhouette figures and inner parts
+  options.soft_rounds = 0;
+  std::optional<FitTemplate> refined;
+  if (refine && followed > 0) {
+    FitOptions ro_options = fit_options;
+    ro_options.icp_rounds = ro.icp_rounds;
+    ro_options.soft_rounds = ro.soft_rounds;
+    ro_options.symmetry_weight = ro.symmetry_weight;
+    ro_options.landmark_slide_weight = ro.landmark_slide_weight;
+    ro_options.nonrigid_front_contour = ro_options.nonrigid_profile_contour = ro.silhouettes;
+    auto x =
+        refineHead(expressive, refine_inputs, ro_options, s1->front_camera, s1->profile_camera);
+    if (!x) return x.error();
+    refined = withRestShape(tmpl, x->mesh.positions());
   }
-  // The stage-1 shape the photos show, through the non-rigid stage with no rounds: the
-  // residuals, silhouette figures and inner parts of a FitResult, at stage 1's cameras; then
-  // the fitted expression is taken back out.
-  FitOptions measure = fit_options;
-  measure.icp_rounds = 0;
-  measure.soft_rounds = 0;
-  auto r = refineHead(withRestShape(tmpl, s1->expressive), shared, measure, s1->front_camera,
+  // Measured against the photos' own landmarks, not the held ones.
+  auto r = refineHead(refined ? *refined : expressive, shared, options, s1->front_camera,
                       s1->profile_camera);
   if (!r) return r.error();
   std::vector<Vec3f> x(r->mesh.positions().begin(), r->mesh.positions().end());
   for (size_t v = 0; v < x.size(); ++v) x[v] += s1->neutral[v] - s1->expressive[v];
   r->mesh.setPositions(x);
-  r->global_mesh = r->mesh;
+  r->global_mesh = r->mesh;  // the stage-1 neutral, as the conservative fallback takes it
+  if (refined) r->global_mesh.setPositions(s1->neutral);
   r->has_profile = s1->has_profile;
   return r;
 }

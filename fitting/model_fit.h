@@ -6,8 +6,10 @@
 // A robust (Huber) loss keeps one bad landmark from bending the head. The cameras start from
 // fitHead's global fit of the model's neutral; then camera and coefficient Gauss-Newton steps
 // alternate, with the silhouette correspondences re-found every round.
-// Stage 2 (fitHeadWithPrior) hands the stage-1 neutral to fitHead as the template's rest shape,
-// so its ARAP and soft stages refine from, and are regularised toward, the model's shape.
+// Stage 2 (fitHeadWithPrior with refine) hands the stage-1 shape the photos show to fitHead's
+// non-rigid stage as the template's rest shape, at stage 1's cameras, so its ARAP rounds refine
+// from, and are regularised toward, the model's shape (PriorRefineOptions); the fitted expression
+// is then taken back out.
 
 #include <string>
 #include <vector>
@@ -107,6 +109,41 @@ struct FocalEstimateOptions {
   Status check() const;
 };
 
+// iBUG 48..67: the lips' points, outer and inner.
+std::vector<std::string> lipLandmarkIds();
+
+// The refinement after stage 1 (fitHeadWithPrior with refine: a reviewer's refit, or
+// PipelineOptions::ShapePrior::kModelThenRefine) runs FitOptions' non-rigid stage with these in
+// place of FitOptions' own, from stage 1's expressive shape at its cameras. Chosen on e2e with
+// true front points, all or some (bench/RESULTS.md).
+struct PriorRefineOptions {
+  int icp_rounds = 1;   // FitOptions::icp_rounds, 0..20
+  int soft_rounds = 0;  // FitOptions::soft_rounds, 0..20
+  // The template-only fit needs mirrored observations and tangent sliding to stand in for what
+  // its photos do not show; stage 1's shape already carries the person's asymmetry and the depth
+  // of the points one view sees, and those terms pull it back to the template's assumptions.
+  float symmetry_weight = 0.0f;        // FitOptions::symmetry_weight, 0..1
+  float landmark_slide_weight = 0.0f;  // FitOptions::landmark_slide_weight, >= 0
+  // FitOptions::nonrigid_front_contour and nonrigid_profile_contour: on realistic photos (hair,
+  // clutter, beards) the outlines mislead the refinement more than stage 1, whose silhouette
+  // noise follows the background (FitView::silhouette_sigma_scale).
+  bool silhouettes = false;
+  // When a person placed any point (FitView::pinned), the refinement follows those, all of
+  // them, and nothing else: detected points count in stage 1 alone, where the prior tempers
+  // their noise.
+  bool placed_only = true;
+  // Detected points the refinement leaves to stage 1 when it follows detections (no point
+  // placed, or placed_only false). The jaw's outline points (FitTemplate::outline_features)
+  // mark the face's edge, whose place on the head changes with the view: stage 1 slides them
+  // along the occluding contour, where the refinement would pin them to fixed anchors (false
+  // leaves them to stage 1).
+  bool outline_features = false;
+  // The lips move most with expression, and what the expression shapes do not explain of a
+  // smile would stay in the neutral head.
+  std::vector<std::string> model_only_features = lipLandmarkIds();
+  Status check() const;
+};
+
 struct ModelFitOptions {
   int identity_modes = 0;       // identity modes fitted (the first ones); 0: all the model has
   bool fit_expressions = true;  // explain expression shapes in the photos (then dropped)
@@ -192,6 +229,7 @@ struct ModelFitOptions {
   float camera_damping = 1e-3f;
   CameraPriorOptions camera_prior;
   FocalEstimateOptions focal;
+  PriorRefineOptions refine;
 
   Status check() const;
 };
@@ -225,8 +263,10 @@ Expected<ModelFitResult> fitShapeModel(const FitTemplate& tmpl, const ShapeModel
 // tmpl with `rest` as its mesh's positions (inner-part rest depths recomputed).
 FitTemplate withRestShape(const FitTemplate& tmpl, std::span<const Vec3f> rest);
 
-// Stage 1, then (refine) fitHead from the stage-1 neutral; without refine, the stage-1 neutral
-// with its cameras as a FitResult. stage1 (optional) receives the model fit.
+// Stage 1, then (refine) the non-rigid stage from the stage-1 expressive shape at its cameras
+// (ModelFitOptions::refine), less the fitted expression; without refine, the stage-1 neutral
+// with its cameras as a FitResult. Either way every landmark's residual is measured, followed
+// by the refinement or not. stage1 (optional) receives the model fit.
 Expected<FitResult> fitHeadWithPrior(const FitTemplate& tmpl, const ShapeModel& model,
                                      const FitInputs& inputs, const FitOptions& fit_options,
                                      const ModelFitOptions& model_options, bool refine,

@@ -48,6 +48,8 @@ void toJson(Json& j, const CameraPriorOptions& o);
 void fromJson(const Json& j, CameraPriorOptions& o);
 void toJson(Json& j, const FocalEstimateOptions& o);
 void fromJson(const Json& j, FocalEstimateOptions& o);
+void toJson(Json& j, const PriorRefineOptions& o);
+void fromJson(const Json& j, PriorRefineOptions& o);
 void toJson(Json& j, const FaceDetectorOptions& o);
 void fromJson(const Json& j, FaceDetectorOptions& o);
 void toJson(Json& j, const FaceConfirmOptions& o);
@@ -469,8 +471,33 @@ void fromJson(const Json& j, FocalEstimateOptions& o) {
   get(j, "max_selected_35mm", o.max_selected_35mm);
 }
 
-// ModelFitOptions: 30 fields.
-static_assert(fieldCount<ModelFitOptions>() == 30, "ModelFitOptions: a field is missing below");
+// PriorRefineOptions: 8 fields.
+static_assert(fieldCount<PriorRefineOptions>() == 8,
+              "PriorRefineOptions: a field is missing below");
+void toJson(Json& j, const PriorRefineOptions& o) {
+  j = Json::object();
+  put(j, "icp_rounds", o.icp_rounds);
+  put(j, "soft_rounds", o.soft_rounds);
+  put(j, "symmetry_weight", o.symmetry_weight);
+  put(j, "landmark_slide_weight", o.landmark_slide_weight);
+  put(j, "silhouettes", o.silhouettes);
+  put(j, "outline_features", o.outline_features);
+  put(j, "placed_only", o.placed_only);
+  put(j, "model_only_features", o.model_only_features);
+}
+void fromJson(const Json& j, PriorRefineOptions& o) {
+  get(j, "icp_rounds", o.icp_rounds);
+  get(j, "soft_rounds", o.soft_rounds);
+  get(j, "symmetry_weight", o.symmetry_weight);
+  get(j, "landmark_slide_weight", o.landmark_slide_weight);
+  get(j, "silhouettes", o.silhouettes);
+  get(j, "outline_features", o.outline_features);
+  get(j, "placed_only", o.placed_only);
+  get(j, "model_only_features", o.model_only_features);
+}
+
+// ModelFitOptions: 31 fields.
+static_assert(fieldCount<ModelFitOptions>() == 31, "ModelFitOptions: a field is missing below");
 void toJson(Json& j, const ModelFitOptions& o) {
   j = Json::object();
   put(j, "identity_modes", o.identity_modes);
@@ -503,6 +530,7 @@ void toJson(Json& j, const ModelFitOptions& o) {
   put(j, "camera_damping", o.camera_damping);
   put(j, "camera_prior", o.camera_prior);
   put(j, "focal", o.focal);
+  put(j, "refine", o.refine);
 }
 void fromJson(const Json& j, ModelFitOptions& o) {
   get(j, "identity_modes", o.identity_modes);
@@ -535,6 +563,7 @@ void fromJson(const Json& j, ModelFitOptions& o) {
   get(j, "camera_damping", o.camera_damping);
   get(j, "camera_prior", o.camera_prior);
   get(j, "focal", o.focal);
+  get(j, "refine", o.refine);
 }
 
 // FaceDetectorOptions: 7 fields.

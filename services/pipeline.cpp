@@ -521,7 +521,7 @@ Expected<FitResult> fitToPhotos(const FitTemplate& tmpl, const ShapeModel& model
   inputs.profile = profileFitView(photos, profile, options);
   using Prior = PipelineOptions::ShapePrior;
   // Points a reviewer placed are trusted as detections are not: the refinement then follows
-  // them where the model alone cannot.
+  // them (and only them) where the model alone cannot.
   const bool reviewed = !front.corrected.empty() || !profile.corrected.empty();
   auto fit =
       options.shape_prior == Prior::kOff

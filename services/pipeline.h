@@ -215,10 +215,11 @@ struct PipelineOptions {
   FitOptions fit = detectedLandmarkFitOptions();
   // Shape prior (fitting/model_fit.h, issue 18): kOff fits the template alone; kModelOnly
   // outputs the statistical model's fit (stage 1, with its residuals measured at its own
-  // cameras); kModelThenRefine refines that by fitHead. On clean renders the refinement gains a
-  // little; on varied photos (perspective, hair, other light) it follows the landmark and
-  // silhouette errors and loses far more (bench/RESULTS.md), so the model alone is the default;
-  // a refit with a reviewer's corrected landmarks refines, to follow them.
+  // cameras); kModelThenRefine refines that by the non-rigid stage (ModelFitOptions::refine).
+  // On varied photos (perspective, hair, other light) the refinement follows the detected
+  // landmarks' and silhouettes' errors and loses (bench/RESULTS.md), so the model alone is the
+  // default; a refit with a reviewer's corrected landmarks refines toward the placed points
+  // alone (PriorRefineOptions::placed_only).
   enum class ShapePrior { kOff, kModelOnly, kModelThenRefine };
   ShapePrior shape_prior = ShapePrior::kModelOnly;
   ModelFitOptions model_fit = detectedProfileModelFitOptions();

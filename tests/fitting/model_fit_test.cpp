@@ -83,6 +83,10 @@ TEST(ModelFit, OptionsAreChecked) {
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.unconfirmed_profile_sigma_scale = 0.5f; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.outline_search_radius = 0; }));
   EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.outline_anchor_sigma_scale = 0.5f; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.refine.icp_rounds = 21; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.refine.soft_rounds = -1; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.refine.symmetry_weight = 1.5f; }));
+  EXPECT_TRUE(rejects([](ModelFitOptions& b) { b.refine.landmark_slide_weight = -1; }));
 }
 
 // A profile read with every outline point one feature too high (the nose tip found at the brow,
@@ -402,6 +406,76 @@ TEST(ModelFit, SmileAndOpenJawStillGiveAClosedNeutralMouth) {
   }();
   EXPECT_LT(err, 0.0015) << err * 1000 << " mm";
   EXPECT_LT(err, ignore_expression) << "explaining the expression beats ignoring it";
+}
+
+// A reviewer's refit refines stage 1 toward their points (fitHeadWithPrior with refine), and
+// those points show the photo's expression: the refinement starts from the expressive stage-1
+// shape at stage 1's cameras and takes the expression back out, so the neutral head's mouth
+// still closes, though the refinement follows the placed lips too. Refining the neutral toward
+// the smiling points instead opened it by 12 mm.
+TEST(ModelFit, RefinedFitOfASmileKeepsTheNeutralMouthClosed) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  std::vector<float> e(size_t(f->model.numExpressions()), 0.0f);
+  const int jaw = f->model.expressionIndex("jawOpen");
+  const int smile_l = f->model.expressionIndex("mouthSmile_L");
+  const int smile_r = f->model.expressionIndex("mouthSmile_R");
+  ASSERT_GE(jaw, 0);
+  ASSERT_GE(smile_l, 0);
+  e[size_t(jaw)] = 0.4f;
+  e[size_t(smile_l)] = e[size_t(smile_r)] = 0.7f;
+  const std::vector<float> w = randomIdentity(20, 9);
+  const std::vector<Vec3f> neutral_truth = f->model.evaluate(w);
+  FitInputs in = photos(*f, f->model.evaluate(w, e));
+  for (const Landmark2D& l : in.front.landmarks) in.front.pinned.push_back(l.id);
+  Mesh m = f->tmpl.mesh;
+  const auto gap = [&](std::span<const Vec3f> p) {
+    m.setPositions(p);
+    return (f->head.findFeature("ibug.62")->point.position(m) -
+            f->head.findFeature("ibug.66")->point.position(m))
+        .norm();
+  };
+  ModelFitResult stage1;
+  auto r = fitHeadWithPrior(f->tmpl, f->model, in, FitOptions{},
+                            model_fit_test::exactPhotoOptions(), true, &stage1);
+  ASSERT_TRUE(r.ok()) << r.error().toString();
+  const std::vector<Vec3f> refined(r->mesh.positions().begin(), r->mesh.positions().end());
+  // The photo's lips part over 4 mm more than the neutral's
+  // (SmileAndOpenJawStillGiveAClosedNeutralMouth).
+  EXPECT_LT(gap(refined), gap(neutral_truth) + 0.003f) << "the neutral mouth closes";
+  const double err = faceRms(*f, refined, neutral_truth);
+  const double stage1_err = faceRms(*f, stage1.neutral, neutral_truth);
+  EXPECT_LT(err, 1.25 * stage1_err) << err * 1000 << " mm against stage 1's " << stage1_err * 1000;
+  EXPECT_LT(r->landmark_rms_px[0], 0.5f * stage1.landmark_rms_px[0])
+      << "the refinement follows the placed points";
+  // No second global fit: the cameras are stage 1's.
+  EXPECT_TRUE(r->front_camera.rotation.isApprox(stage1.front_camera.rotation, 1e-6f));
+  EXPECT_NEAR(r->front_camera.fx, stage1.front_camera.fx, 1e-3f * stage1.front_camera.fx);
+}
+
+// With any point placed by a person, the refinement follows those alone: a detected point,
+// which stage 1 weighs as one of many under the prior, does not drag the refined surface to it.
+TEST(ModelFit, RefinementFollowsOnlyThePlacedPoints) {
+  const Fixture* f = fixture();
+  ASSERT_NE(f, nullptr) << "template or shape model not installed";
+  FitInputs in = photos(*f, f->model.evaluate(randomIdentity(20, 4)));
+  for (int i = 36; i < 48; ++i) in.front.pinned.push_back(ibugId(i));  // the eyes, placed
+  FitInputs moved = in;
+  bool found = false;
+  for (Landmark2D& l : moved.front.landmarks)
+    if (l.id == "ibug.30") l.position.x() += 8.0f, found = true;  // the nose tip, 4 mm aside
+  ASSERT_TRUE(found);
+  const auto nose_shift = [&](bool placed_only) {
+    ModelFitOptions o = model_fit_test::exactPhotoOptions();
+    o.refine.placed_only = placed_only;
+    auto a = fitHeadWithPrior(f->tmpl, f->model, in, FitOptions{}, o, true);
+    auto b = fitHeadWithPrior(f->tmpl, f->model, moved, FitOptions{}, o, true);
+    if (!a || !b) return std::numeric_limits<double>::infinity();
+    const SurfacePoint& tip = f->head.findFeature("ibug.30")->point;
+    return double((tip.position(b->mesh) - tip.position(a->mesh)).norm());
+  };
+  const double placed_only = nose_shift(true), all = nose_shift(false);
+  EXPECT_LT(placed_only, 0.5 * all) << placed_only * 1000 << " mm against " << all * 1000;
 }
 
 // Exact-photo options for a person drawn from the first `modes` identity modes, in 4 rounds.
