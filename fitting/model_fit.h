@@ -114,8 +114,8 @@ std::vector<std::string> lipLandmarkIds();
 
 // The refinement after stage 1 (fitHeadWithPrior with refine: a reviewer's refit, or
 // PipelineOptions::ShapePrior::kModelThenRefine) runs FitOptions' non-rigid stage with these in
-// place of FitOptions' own, from stage 1's expressive shape at its cameras. Chosen on e2e with
-// true front points, all or some (bench/RESULTS.md).
+// place of FitOptions' own, from stage 1's expressive shape at its cameras. Chosen on e2e and
+// the realistic bench with true front points as a reviewer's, all or some (bench/RESULTS.md).
 struct PriorRefineOptions {
   int icp_rounds = 1;   // FitOptions::icp_rounds, 0..20
   int soft_rounds = 0;  // FitOptions::soft_rounds, 0..20
