@@ -38,10 +38,6 @@ Status validateInputs(const FitTemplate& tmpl, const FitInputs& inputs) {
   return Status::success();
 }
 
-bool contains(const std::vector<std::string>& ids, const std::string& id) {
-  return std::find(ids.begin(), ids.end(), id) != ids.end();
-}
-
 std::vector<FeatureMatch> matchLandmarks(const FitTemplate& tmpl, const FitInputs& inputs,
                                          const FitOptions& options) {
   std::vector<FeatureMatch> matches;
@@ -91,6 +87,10 @@ int dominantVertex(const SurfacePoint& sp) {
   for (int k = 1; k < 3; ++k)
     if (sp.vertices[k] >= 0 && sp.weights[k] > sp.weights[best]) best = k;
   return sp.vertices[best];
+}
+
+bool contains(const std::vector<std::string>& ids, std::string_view id) {
+  return std::find(ids.begin(), ids.end(), id) != ids.end();
 }
 
 int findFeatureIndex(const FitTemplate& t, std::string_view id) {

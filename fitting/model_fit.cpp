@@ -9,11 +9,15 @@
 
 #include "core/landmarks.h"
 #include "fitting/inner_parts.h"
+#include "fitting/internal/fit_context.h"
 #include "fitting/occluding_contour.h"
 #include "fitting/silhouette.h"
 
 namespace ph {
 namespace {
+
+using fitting_internal::contains;
+using fitting_internal::findFeatureIndex;
 
 constexpr int kFront = 0, kProfile = 1;
 using Mat3X = Eigen::Matrix<float, 3, Eigen::Dynamic>;
@@ -99,12 +103,6 @@ int residual(const Obs& o, const Camera& c, const Vec3f& p, float ppu, float* ou
 }
 
 float huberWeight(float r, float k) { return r <= k ? 1.0f : k / r; }
-
-int featureIndex(const FitTemplate& t, std::string_view id) {
-  for (size_t i = 0; i < t.features.size(); ++i)
-    if (t.features[i].id == id) return int(i);
-  return -1;
-}
 
 Vec3f pointOf(const Landmark& l, std::span<const Vec3f> pos) {
   Vec3f p = Vec3f::Zero();
@@ -230,26 +228,23 @@ Expected<std::vector<Landmark>> matchLandmarks(const FitTemplate& tmpl, const Fi
                                                const ModelFitOptions& options,
                                                const FitOptions& camera_init, int num_views) {
   std::vector<Landmark> lms;
-  const std::vector<std::string> outline(tmpl.outline_features.begin(),
-                                         tmpl.outline_features.end());
+  const std::vector<std::string>& outline = tmpl.outline_features;
   const FitView* fv[2] = {&inputs.front, &inputs.profile};
   for (int view = 0; view < num_views; ++view)
     for (const Landmark2D& l : fv[view]->landmarks) {
-      const int fi = featureIndex(tmpl, l.id);
+      const int fi = findFeatureIndex(tmpl, l.id);
       if (fi < 0 || !(l.confidence > 0) || !l.position.allFinite()) continue;
-      const auto in = [&](const std::vector<std::string>& list) {
-        return std::find(list.begin(), list.end(), l.id) != list.end();
-      };
-      if (in(options.excluded_features)) continue;
-      if (in(outline) && (view == kProfile || !options.use_outline_features)) continue;
-      const bool placed = in(fv[view]->pinned);
+      if (contains(options.excluded_features, l.id)) continue;
+      if (contains(outline, l.id) && (view == kProfile || !options.use_outline_features)) continue;
+      const bool placed = contains(fv[view]->pinned, l.id);
       const float pin = placed ? camera_init.pinned_landmark_weight : 1.0f;
       const SurfacePoint& sp = tmpl.features[size_t(fi)].point;
       Vec3f offset = Vec3f::Zero();
       if (view == kFront)
         for (const auto& [id, d] : options.front_anchor_offset_m)
           if (id == l.id) offset.head<2>() = d;
-      const bool slides = options.slide_outline_features && view == kFront && in(outline);
+      const bool slides =
+          options.slide_outline_features && view == kFront && contains(outline, l.id);
       lms.push_back({view, l.position, pin * std::min(1.0f, l.confidence), sp.vertices, sp.weights,
                      offset, slides});
       // A reviewer's placed point counts whole: its place along the contour is theirs.
@@ -297,9 +292,9 @@ ContourSetup prepareContours(const FitTemplate& tmpl, const FitInputs& inputs,
   for (int v : tmpl.rigid) cs.eligible[size_t(v)] = 0;
   for (int v : tmpl.no_contour) cs.eligible[size_t(v)] = 0;
   for (int b : tmpl.mesh.boundaryVertices()) cs.eligible[size_t(b)] = 0;
-  cs.chin = featureIndex(tmpl, "ibug.8");
+  cs.chin = findFeatureIndex(tmpl, "ibug.8");
   for (int i = 36; i <= 47; ++i)
-    if (int f = featureIndex(tmpl, "ibug." + std::to_string(i)); f >= 0) cs.eyes.push_back(f);
+    if (int f = findFeatureIndex(tmpl, "ibug." + std::to_string(i)); f >= 0) cs.eyes.push_back(f);
   std::vector<char> outline_eligible = cs.eligible;
   for (int v : tmpl.ears) outline_eligible[size_t(v)] = 0;
   cs.edges = fitting_internal::meshEdges(tmpl.mesh.triangles(), outline_eligible);
@@ -952,10 +947,6 @@ void assembleResult(const ShapeModel& model, const Columns& cols, std::span<cons
   result.has_profile = cameras.has_profile;
 }
 
-bool contains(const std::vector<std::string>& ids, const std::string& id) {
-  return std::find(ids.begin(), ids.end(), id) != ids.end();
-}
-
 // What the refinement follows (PriorRefineOptions): a landmark it leaves to stage 1 is held where
 // stage 1 put it (its anchor on `shape`, the stage-1 shape the photos show, through that view's
 // camera), so the surface stays there while the followed points pull. *followed counts the
@@ -976,10 +967,9 @@ FitInputs refinementInputs(const FitTemplate& tmpl, const FitInputs& in,
                             ? !contains(views[view]->pinned, l.id)
                             : contains(ro.model_only_features, l.id) ||
                                   (!ro.outline_features && contains(tmpl.outline_features, l.id));
-      const auto f = std::find_if(tmpl.features.begin(), tmpl.features.end(),
-                                  [&](const FeaturePoint& p) { return p.id == l.id; });
-      if (left && f != tmpl.features.end())
-        l.position = cams[view]->project(f->point.position(m)).head<2>();
+      const int f = findFeatureIndex(tmpl, l.id);
+      if (left && f >= 0)
+        l.position = cams[view]->project(tmpl.features[size_t(f)].point.position(m)).head<2>();
       else if (!left && !contains(views[view]->global_only, l.id))
         ++*followed;
     }
@@ -1200,12 +1190,12 @@ Expected<FitResult> fitHeadWithPrior(const FitTemplate& tmpl, const ShapeModel& 
   const FitTemplate expressive = withRestShape(tmpl, s1->expressive);
   int followed = 0;
   const FitInputs refine_inputs =
-      refinementInputs(tmpl, shared, ro, s1->expressive, cams, &followed);
+      refine ? refinementInputs(tmpl, shared, ro, s1->expressive, cams, &followed) : FitInputs{};
   FitOptions options = fit_options;
   options.icp_rounds = 0;  // the measuring pass: residuals, silhouette figures and inner parts
   options.soft_rounds = 0;
   std::optional<FitTemplate> refined;
-  if (refine && followed > 0) {
+  if (followed > 0) {
     FitOptions ro_options = fit_options;
     ro_options.icp_rounds = ro.icp_rounds;
     ro_options.soft_rounds = ro.soft_rounds;

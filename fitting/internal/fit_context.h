@@ -24,6 +24,7 @@ inline constexpr double kTinyCost = 1e-30;
 Vec3f evalPoint(const SurfacePoint& sp, std::span<const Vec3f> pos);
 int dominantVertex(const SurfacePoint& sp);
 int findFeatureIndex(const FitTemplate& t, std::string_view id);
+bool contains(const std::vector<std::string>& ids, std::string_view id);
 
 // 2x3 Jacobian of the pixel projection at a world point.
 Eigen::Matrix<float, 2, 3> projectionJacobian(const Camera& cam, const Vec3f& world);
