@@ -114,9 +114,19 @@ inline std::vector<int> faceRegions(const synth::IctModel& model, std::span<cons
   return out;
 }
 
-// Distances (mm) from the person's narrow-face points within 100 mm of the nose tip to ICT's
-// generic neutral (same topology), after a similarity on the iBUG points 17..67, as the bench
-// aligns a fitted head.
+// ICT's own neutral plus `weights` times its first identity modes: a fit's identity on ICT's
+// topology rather than the template's, to measure what the template's topology costs a fit.
+inline std::vector<Vec3f> ictTopologyHead(const synth::IctModel& model,
+                                          const std::vector<float>& weights) {
+  std::vector<Vec3f> out = model.neutral;
+  for (size_t k = 0; k < weights.size() && k < model.identities.size(); ++k)
+    for (size_t v = 0; v < out.size(); ++v) out[v] += weights[k] * model.identities[k][v];
+  return out;
+}
+
+// Distances (mm) from the person's narrow-face points within 100 mm of the nose tip to a head
+// of ICT's topology (its generic neutral, or ictTopologyHead's), after a similarity on the
+// iBUG points 17..67, as the bench aligns a fitted head.
 inline void unfittedNeutralDistances(const std::vector<Vec3f>& neutral,
                                      const synth::IctModel& model, const Mesh& person,
                                      std::vector<double>* out) {

@@ -310,9 +310,12 @@ int main(int argc, char** argv) {
   const fs::path work = fs::temp_directory_path() / ("photohead_e2e_" + std::to_string(::getpid()));
   std::vector<double> all100, all60, per_head100, reverse60;
   std::vector<double> neutral100;  // ICT's own generic neutral, unfitted, against the truth
+  // The fitted identity on ICT's topology (out-of-model runs): all points, seen ones.
+  std::vector<double> ict_topology100, ict_topology_seen100;
   // The shape model's neutral on the template's topology, unfitted: all points, seen ones.
   std::vector<double> template_neutral100, template_neutral_seen100, ict_neutral_seen100;
   std::vector<double> region_neutral_mm[e2e::kFaceRegions];
+  std::vector<double> region_topology_mm[e2e::kFaceRegions];  // the fit on ICT's topology
   Mesh model_neutral = tmpl->mesh;
   {
     auto shape_model = loadShapeModel();
@@ -438,10 +441,18 @@ int main(int argc, char** argv) {
     nlohmann::json report;
     auto r = pipeline->build(dir / "front.jpg", profile_path, {dir / "head.glb", {}, {}}, &report,
                              &fitted, &oracle_points);
+    std::vector<double> topology_mm;  // this head's distances to its fit on ICT's topology
     if (r && report.contains("qa") && report["qa"].contains("signals") &&
         report["qa"]["signals"].contains("identity")) {
       fitted_identities.push_back(report["qa"]["signals"]["identity"].get<std::vector<float>>());
       true_identities.push_back(true_identity);
+      // The same identity on ICT's own topology: what the template's topology costs the fit
+      // (out-of-model runs only, which load all of ICT's modes).
+      if (model->identities.size() >= fitted_identities.back().size()) {
+        e2e::unfittedNeutralDistances(e2e::ictTopologyHead(*model, fitted_identities.back()),
+                                      *model, head->mesh, &topology_mm);
+        ict_topology100.insert(ict_topology100.end(), topology_mm.begin(), topology_mm.end());
+      }
     }
     if (std::getenv("E2E_REPORT_DIR"))  // the person's true identity weights, for diagnostics
       std::ofstream(fs::path(std::getenv("E2E_REPORT_DIR")) /
@@ -521,6 +532,10 @@ int main(int argc, char** argv) {
       const double neutral_mm = 1000.0 * std::sqrt(neutral_aligned.skin.distance2(p));
       template_neutral100.push_back(neutral_mm);
       region_neutral_mm[size_t(region)].push_back(neutral_mm);
+      if (d100.size() <= topology_mm.size()) {
+        region_topology_mm[size_t(region)].push_back(topology_mm[d100.size() - 1]);
+        if (true_seen[size_t(v)]) ict_topology_seen100.push_back(topology_mm[d100.size() - 1]);
+      }
       if (true_seen[size_t(v)]) {
         template_neutral_seen100.push_back(neutral_mm);
         ict_neutral_seen100.push_back(neutral100[neutral_first + d100.size() - 1]);
@@ -610,9 +625,9 @@ int main(int argc, char** argv) {
   for (int r = 0; r < e2e::kFaceRegions; ++r)
     std::fprintf(stderr,
                  "region %-9s n %6zu median %.3f mm (within 100 mm of the nose tip), the "
-                 "template's unfitted neutral %.3f\n",
+                 "template's unfitted neutral %.3f, the fit on ICT's topology %.3f\n",
                  e2e::kFaceRegionNames[r], region_mm[r].size(), median(region_mm[r]),
-                 median(region_neutral_mm[r]));
+                 median(region_neutral_mm[r]), median(region_topology_mm[r]));
   const bench::IdentityRecovery recovery =
       bench::identityRecovery(fitted_identities, true_identities);
   nlohmann::json out = {
@@ -624,6 +639,8 @@ int main(int argc, char** argv) {
       {"e2e_out_of_model", out_of_model},
       {"e2e_prior", prior},
       {"e2e_ict_neutral_median_mm", median(neutral100)},
+      {"e2e_ict_topology_fit_median_mm", median(ict_topology100)},
+      {"e2e_ict_topology_fit_outer_median_mm", median(ict_topology_seen100)},
       {"e2e_template_neutral_median_mm", median(template_neutral100)},
       {"e2e_template_neutral_outer_median_mm", median(template_neutral_seen100)},
       {"e2e_ict_neutral_outer_median_mm", median(ict_neutral_seen100)},

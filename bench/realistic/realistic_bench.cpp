@@ -304,8 +304,15 @@ nlohmann::json runPair(Context& ctx, uint64_t seed, const fs::path& dir) {
   // Stage 1's identity against the truth's: the shipped modes are ICT's first ones, carried over.
   row["true_identity"] = true_identity;
   if (report.contains("qa") && report["qa"].contains("signals") &&
-      report["qa"]["signals"].contains("identity"))
+      report["qa"]["signals"].contains("identity")) {
     row["fitted_identity"] = report["qa"]["signals"]["identity"];
+    // The same identity on ICT's own topology: what the template's topology costs the fit.
+    std::vector<double> d;
+    e2e::unfittedNeutralDistances(
+        e2e::ictTopologyHead(ctx.model, row["fitted_identity"].get<std::vector<float>>()),
+        ctx.model, truth->mesh, &d);
+    row["ict_topology_fit_median_mm"] = bench::median(d);
+  }
   row["fitted"] = scoreJson(s);
   row["implausible"] = implausible(s);
   row["profile_read"] = !report.contains("fallback") && report.contains("profile");

@@ -125,6 +125,9 @@ def main():
         "median_mm": med([r["fitted"]["median_mm"] for r in built]),
         "template_median_mm": med([r["template"]["median_mm"] for r in built]),
         "ict_neutral_median_mm": med([r["ict_neutral_median_mm"] for r in built]),
+        # The fitted identity on ICT's own topology: what the template's topology costs the fit.
+        "ict_topology_fit_median_mm": med([r["ict_topology_fit_median_mm"] for r in built
+                                           if "ict_topology_fit_median_mm" in r]),
         # The shape model's own neutral, unfitted (rows from before it was recorded have none).
         "model_neutral_median_mm": med([r["model_neutral"]["median_mm"] for r in built
                                         if "model_neutral" in r]),
