@@ -948,28 +948,28 @@ void assembleResult(const ShapeModel& model, const Columns& cols, std::span<cons
 }
 
 // What the refinement follows (PriorRefineOptions): a landmark it leaves to stage 1 is held where
-// stage 1 put it (its anchor on `shape`, the stage-1 shape the photos show, through that view's
-// camera), so the surface stays there while the followed points pull. *followed counts the
-// points followed.
-FitInputs refinementInputs(const FitTemplate& tmpl, const FitInputs& in,
-                           const PriorRefineOptions& ro, std::span<const Vec3f> shape,
-                           const Camera* const cams[2], int* followed) {
+// stage 1 put it (its anchor on `expressive`, the template at the stage-1 shape the photos show,
+// through that view's camera), so the surface stays there while the followed points pull.
+// *followed counts the points followed.
+FitInputs refinementInputs(const FitTemplate& expressive, const FitInputs& in,
+                           const PriorRefineOptions& ro, const Camera* const cams[2],
+                           int* followed) {
   *followed = 0;
   FitInputs out = in;
-  Mesh m = tmpl.mesh;
-  m.setPositions(shape);
   const bool placed_only =
       ro.placed_only && !(in.front.pinned.empty() && in.profile.pinned.empty());
   FitView* views[2] = {&out.front, &out.profile};
   for (int view = 0; view < 2; ++view)
     for (Landmark2D& l : views[view]->landmarks) {
-      const bool left = placed_only
-                            ? !contains(views[view]->pinned, l.id)
-                            : contains(ro.model_only_features, l.id) ||
-                                  (!ro.outline_features && contains(tmpl.outline_features, l.id));
-      const int f = findFeatureIndex(tmpl, l.id);
+      const bool left =
+          placed_only ? !contains(views[view]->pinned, l.id)
+                      : contains(ro.model_only_features, l.id) ||
+                            (!ro.outline_features && contains(expressive.outline_features, l.id));
+      const int f = findFeatureIndex(expressive, l.id);
       if (left && f >= 0)
-        l.position = cams[view]->project(tmpl.features[size_t(f)].point.position(m)).head<2>();
+        l.position = cams[view]
+                         ->project(expressive.features[size_t(f)].point.position(expressive.mesh))
+                         .head<2>();
       else if (!left && !contains(views[view]->global_only, l.id))
         ++*followed;
     }
@@ -1190,7 +1190,7 @@ Expected<FitResult> fitHeadWithPrior(const FitTemplate& tmpl, const ShapeModel& 
   const FitTemplate expressive = withRestShape(tmpl, s1->expressive);
   int followed = 0;
   const FitInputs refine_inputs =
-      refine ? refinementInputs(tmpl, shared, ro, s1->expressive, cams, &followed) : FitInputs{};
+      refine ? refinementInputs(expressive, shared, ro, cams, &followed) : FitInputs{};
   FitOptions options = fit_options;
   options.icp_rounds = 0;  // the measuring pass: residuals, silhouette figures and inner parts
   options.soft_rounds = 0;

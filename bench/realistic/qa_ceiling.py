@@ -39,9 +39,10 @@ def observables(rep, names, keys):
     return row
 
 
-def design(rows, names, keys):
+def design(rows, names, keys, width=None):
+    """Rows padded (a head without a fitted identity) or cut to `width`, the calibration's."""
     X = [observables(r["report"], names, keys) for r in rows]
-    width = max(len(x) for x in X)
+    width = width or max(len(x) for x in X)
     return np.array([(x + [0.0] * width)[:width] for x in X]), width
 
 
@@ -85,7 +86,7 @@ def main():
         if i == 0:
             learned = cv[best]
         else:
-            Xd, _ = design(rows, names, keys)
+            Xd, _ = design(rows, names, keys, width)
             learned = spearman(list(-model(Xd)), err)
         norm = [-math.sqrt(sum(c * c for c in r["true_identity"])) for r in rows]
         neutral = [-r["model_neutral"]["median_mm"] for r in rows]
